@@ -1,0 +1,71 @@
+"""The ``ringbuckle`` command line.
+
+Sub-commands are registered by small modules (``cli_simulate``, ``cli_theory``),
+each exposing ``register(subparsers)``; the handler returns an exit status.
+Bad input raises :class:`UsageError` (or argparse fails): one line on stderr,
+exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import math
+import sys
+
+from . import __version__
+
+
+class UsageError(Exception):
+    """Bad input from the user: reported as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def finite_float(text: str) -> float:
+    """argparse type: a finite float."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite: {text!r}")
+    return value
+
+
+SUBCOMMAND_MODULES = ("cli_simulate", "cli_theory")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="ringbuckle", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"ringbuckle {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in SUBCOMMAND_MODULES:
+        try:
+            module = importlib.import_module(f"ringbuckle.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"ringbuckle.{name}":
+                continue
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args) or 0)
+    except UsageError as exc:
+        print(f"ringbuckle {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("ringbuckle: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
