@@ -18,13 +18,23 @@ recorded in ``notes/paper_formulas.md``.
 from __future__ import annotations
 
 import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.special import ellipj, ellipk
 
 __all__ = [
     "sigma2",
     "mu",
     "mu_tilde",
-    "initial_shape",
+    "amplitude_rescaled",
+    "amplitude_rescaled_numeric",
+    "period_rescaled",
+    "amplitude",
+    "fields",
     "shape",
+    "theta",
+    "forces",
+    "area",
+    "initial_shape",
 ]
 
 
@@ -150,3 +160,296 @@ def initial_shape(s, n, alpha0):
         + a**2 * (c / (4 * n**2) * np.cos(s) - c / (8 * n**3) * np.sin(s) * np.sin(2 * n * s))
     )
     return x, y
+
+
+# ---------------------------------------------------------------------------
+# amplitude equation
+# ---------------------------------------------------------------------------
+
+def _check_mu_tilde(mu_tilde):
+    mt = float(mu_tilde)
+    if not np.isfinite(mt) or mt < 0:
+        raise ValueError(f"mu_tilde must be finite and >= 0, got {mu_tilde!r}")
+    return mt
+
+
+def amplitude_rescaled(t_tilde, mu_tilde):
+    r"""Closed-form solution of `eq:ampEq2` from rest, real for all times.
+
+    Solves :math:`\tilde\alpha'' = \tilde\alpha - 2\tilde\mu\tilde\alpha^3`,
+    :math:`\tilde\alpha(0)=1`, :math:`\tilde\alpha'(0)=0`.  The energy integral
+
+    .. math:: (\tilde\alpha')^2 = (\tilde\alpha^2-1)\,[1-\tilde\mu(\tilde\alpha^2+1)]
+
+    gives, with Jacobi elliptic functions of parameter ``m``
+    (``scipy.special.ellipj`` convention),
+
+    * ``mu_tilde = 0``: :math:`\tilde\alpha = \cosh\tilde t` (linear theory);
+    * ``0 < mu_tilde < 1/2``: growth then periodic oscillation between 1 and
+      :math:`\tilde\alpha_{\max}=\sqrt{(1-\tilde\mu)/\tilde\mu}`,
+      :math:`\tilde\alpha = 1/\operatorname{dn}(\sqrt{1-\tilde\mu}\,\tilde t\,|\,m)`,
+      :math:`m=(1-2\tilde\mu)/(1-\tilde\mu)`;
+    * ``mu_tilde = 1/2``: the equilibrium :math:`\tilde\alpha\equiv1`;
+    * ``1/2 < mu_tilde < 1``: decay then oscillation between
+      :math:`\sqrt{(1-\tilde\mu)/\tilde\mu}` and 1,
+      :math:`\tilde\alpha = \operatorname{dn}(\sqrt{\tilde\mu}\,\tilde t\,|\,m)`,
+      :math:`m=(2\tilde\mu-1)/\tilde\mu`;
+    * ``mu_tilde = 1``: the homoclinic orbit :math:`\tilde\alpha=\operatorname{sech}\tilde t`;
+    * ``mu_tilde > 1``: oscillation between -1 and 1,
+      :math:`\tilde\alpha = \operatorname{cn}(\sqrt{2\tilde\mu-1}\,\tilde t\,|\,m)`,
+      :math:`m=\tilde\mu/(2\tilde\mu-1)`.
+
+    The printed `eq:EllipticIntegrals` is the analytic continuation of the
+    first case (its individual terms are complex for ``alpha_tilde > 1``);
+    see ``notes/paper_formulas.md``.
+
+    Parameters
+    ----------
+    t_tilde : array_like
+        Rescaled time :math:`\tilde t = \sigma t`.
+    mu_tilde : float
+        `eq:tmuDefn`, must be >= 0.
+
+    Returns
+    -------
+    ndarray
+        :math:`\tilde\alpha = \alpha/\alpha(0)`.
+    """
+    mt = _check_mu_tilde(mu_tilde)
+    tt = np.asarray(t_tilde, dtype=float)
+    if mt == 0.0:
+        return np.cosh(tt)
+    if mt == 1.0:
+        return 1.0 / np.cosh(tt)
+    if mt < 0.5:
+        m = (1.0 - 2.0 * mt) / (1.0 - mt)
+        _, _, dn, _ = ellipj(np.sqrt(1.0 - mt) * tt, m)
+        return 1.0 / dn
+    if mt == 0.5:
+        return np.ones_like(tt)
+    if mt < 1.0:
+        m = (2.0 * mt - 1.0) / mt
+        _, _, dn, _ = ellipj(np.sqrt(mt) * tt, m)
+        return dn
+    m = mt / (2.0 * mt - 1.0)
+    _, cn, _, _ = ellipj(np.sqrt(2.0 * mt - 1.0) * tt, m)
+    return cn
+
+
+def period_rescaled(mu_tilde):
+    r"""Period in :math:`\tilde t` of the solution of `eq:ampEq2` from rest.
+
+    .. math::
+        \tilde T = \frac{2K(m)}{\sqrt{1-\tilde\mu}}\ (0<\tilde\mu<\tfrac12),\quad
+        \frac{2K(m)}{\sqrt{\tilde\mu}}\ (\tfrac12<\tilde\mu<1),\quad
+        \frac{4K(m)}{\sqrt{2\tilde\mu-1}}\ (\tilde\mu>1),
+
+    with ``m`` as in :func:`amplitude_rescaled` and ``K = scipy.special.ellipk``.
+    Returns ``inf`` for ``mu_tilde`` in {0, 1} (no return) and, at the
+    equilibrium ``mu_tilde = 1/2``, the period ``pi*sqrt(2)`` of small
+    oscillations about it.  The first case is the real form of the printed
+    period below `eq:EllipticIntegrals`; the amplitude first peaks at
+    :math:`\tilde t = \tilde T/2`.
+    """
+    mt = _check_mu_tilde(mu_tilde)
+    if mt == 0.0 or mt == 1.0:
+        return np.inf
+    if mt < 0.5:
+        return 2.0 * ellipk((1.0 - 2.0 * mt) / (1.0 - mt)) / np.sqrt(1.0 - mt)
+    if mt < 1.0:
+        return 2.0 * ellipk((2.0 * mt - 1.0) / mt) / np.sqrt(mt)
+    return 4.0 * ellipk(mt / (2.0 * mt - 1.0)) / np.sqrt(2.0 * mt - 1.0)
+
+
+def amplitude_rescaled_numeric(t_tilde, mu_tilde, rtol=1e-12, atol=1e-14):
+    r"""Numerical solution of `eq:ampEq2` from rest (``solve_ivp``, DOP853).
+
+    Reference for :func:`amplitude_rescaled`; ``t_tilde`` must be >= 0.
+    """
+    mt = _check_mu_tilde(mu_tilde)
+    tt = np.asarray(t_tilde, dtype=float)
+    if np.any(tt < 0):
+        raise ValueError("t_tilde must be >= 0")
+    flat = tt.ravel()
+    t_end = float(flat.max()) if flat.size else 0.0
+    if t_end == 0.0:
+        return np.ones_like(tt)
+    sol = solve_ivp(
+        lambda t, y: [y[1], y[0] - 2.0 * mt * y[0] ** 3],
+        (0.0, t_end), [1.0, 0.0], method="DOP853",
+        rtol=rtol, atol=atol, dense_output=True,
+    )
+    if not sol.success:  # pragma: no cover - DOP853 on a smooth ODE
+        raise RuntimeError(sol.message)
+    return sol.sol(flat)[0].reshape(tt.shape)
+
+
+def amplitude(t, n, pressure, alpha0, method="closed"):
+    r"""Amplitude :math:`\alpha(t)` of mode ``n`` from `eq:ampEq`, starting at rest.
+
+    .. math:: \ddot\alpha = \sigma^2\alpha - \mu\alpha^3,\qquad
+              \alpha(0)=\alpha_0,\ \dot\alpha(0)=0,
+
+    with :math:`\sigma^2,\mu` from `eq:ampEqVars`.  ``method="closed"`` uses
+    :math:`\alpha = \alpha_0\tilde\alpha(\sigma t;\tilde\mu)` (needs
+    ``P > p_n``); ``method="numeric"`` integrates `eq:ampEq` itself with
+    DOP853 (rtol 1e-12) and works for any ``P`` (``P < p_n`` oscillates).
+    """
+    t = np.asarray(t, dtype=float)
+    s2 = float(sigma2(n, pressure))
+    m = float(mu(_mode(n)))
+    a0 = float(alpha0)
+    if method == "closed":
+        if s2 <= 0:
+            raise ValueError("closed-form amplitude needs P > p_n; use method='numeric'")
+        return a0 * amplitude_rescaled(np.sqrt(s2) * t, mu_tilde(n, pressure, a0))
+    if method == "numeric":
+        if np.any(t < 0):
+            raise ValueError("t must be >= 0")
+        t_end = float(t.max()) if t.size else 0.0
+        if t_end == 0.0:
+            return np.full_like(t, a0)
+        sol = solve_ivp(
+            lambda _, y: [y[1], s2 * y[0] - m * y[0] ** 3],
+            (0.0, t_end), [a0, 0.0], method="DOP853",
+            rtol=1e-12, atol=1e-14 * max(abs(a0), 1e-300), dense_output=True,
+        )
+        return sol.sol(t.ravel())[0].reshape(t.shape)
+    raise ValueError(f"method must be 'closed' or 'numeric', got {method!r}")
+
+
+# ---------------------------------------------------------------------------
+# fields to second order
+# ---------------------------------------------------------------------------
+
+def lambda1_coefficient(n, pressure):
+    r"""Coefficient of :math:`\alpha\sin ns` in :math:`\lambda` (`eq:U1`).
+
+    .. math:: \frac{(n^2-1)(4n^2-P+2)}{n^2+1}.
+
+    We evaluate it at the actual ``P`` (not ``p_n``): this makes ``alpha * U1``
+    the exact linear eigenmode at ``P``; the difference is
+    :math:`O(\epsilon^2\alpha)=O(\epsilon^3)`, beyond the order of the theory.
+    """
+    n = np.asarray(n, dtype=float)
+    return (n**2 - 1.0) * (4.0 * n**2 - np.asarray(pressure, dtype=float) + 2.0) / (n**2 + 1.0)
+
+
+def lambda2_coefficient(n):
+    r"""Coefficient of :math:`\alpha^2\cos 2ns` in :math:`\lambda` (`eq:l2`).
+
+    .. math:: \frac{3(n^4-1)^2}{4n^2(n^2+1)}.
+
+    Verified against `eq:GOE-Polar-Start`--`eq:GOE-Polar-End`; the value
+    printed in Appendix B, :math:`(n^4-1)^2/(4n^2(n+1)^2)`, is wrong (see
+    ``notes/paper_formulas.md``).
+    """
+    n = np.asarray(n, dtype=float)
+    return 3.0 * (n**4 - 1.0) ** 2 / (4.0 * n**2 * (n**2 + 1.0))
+
+
+def fields(s, alpha, n, pressure):
+    r"""Weakly nonlinear fields ``U0 + alpha U1 + alpha**2 U2`` (`eq:U1`, `eq:U2`).
+
+    With :math:`c=(n^2-1)^2`:
+
+    .. math::
+        u &= \alpha\sin ns + \alpha^2 \frac{c}{4n^2}, \qquad
+        v = -\frac{\alpha}{n}\cos ns - \alpha^2\frac{c}{8n^3}\sin 2ns,\\
+        \phi &= \alpha\frac{n^2-1}{n}\cos ns - \alpha^2\frac{c}{8n^3}\sin 2ns,\qquad
+        \kappa = 1-\alpha(n^2-1)\sin ns - \alpha^2\frac{c}{4n^2}\cos 2ns,\\
+        \lambda &= -P-1 + \alpha\frac{(n^2-1)(4n^2-P+2)}{n^2+1}\sin ns
+                 + \alpha^2\frac{3(n^4-1)^2}{4n^2(n^2+1)}\cos 2ns .
+
+    These satisfy `eq:GOE-Polar-Start`--`eq:GOE-Polar-End` with residual
+    :math:`O(\epsilon^3)` when ``P = p_n + epsilon**2`` and
+    ``alpha = O(epsilon)`` (tested).  Note that :math:`\lambda` here is the
+    multiplier of `eq:Force`; the tangential internal force is
+    :math:`\bm F\cdot\bm t = \lambda + \kappa^2`.
+
+    Parameters
+    ----------
+    s : array_like
+        Arc length.
+    alpha : array_like
+        Amplitude (broadcasts against ``s``).
+    n : int
+        Mode number (>= 2).
+    pressure : float
+        Dimensionless pressure ``P`` (`eqn:Pdefn`).
+
+    Returns
+    -------
+    dict
+        Arrays ``u, v, phi, kappa, lam``.
+    """
+    n = _mode(n)
+    s = np.asarray(s, dtype=float)
+    a = np.asarray(alpha, dtype=float)
+    P = float(pressure)
+    c = _c2(n)
+    sn, cn = np.sin(n * s), np.cos(n * s)
+    s2n, c2n = np.sin(2 * n * s), np.cos(2 * n * s)
+    return {
+        "u": a * sn + a**2 * c / (4 * n**2) + 0.0 * s,
+        "v": -a / n * cn - a**2 * c / (8 * n**3) * s2n,
+        "phi": a * (n**2 - 1) / n * cn - a**2 * c / (8 * n**3) * s2n,
+        "kappa": 1.0 - a * (n**2 - 1) * sn - a**2 * c / (4 * n**2) * c2n,
+        "lam": -P - 1.0 + a * lambda1_coefficient(n, P) * sn + a**2 * lambda2_coefficient(n) * c2n,
+    }
+
+
+def theta(s, alpha, n):
+    r"""Tangent angle :math:`\theta = s + \phi` to second order (App. B).
+
+    .. math:: \theta = s + \frac{n^2-1}{n}\alpha\cos ns - \frac{(n^2-1)^2}{8n^3}\alpha^2\sin 2ns.
+
+    Appendix B prints :math:`\cos ns - 1` in place of :math:`\cos ns`; the
+    extra constant :math:`-\alpha(n^2-1)/n` is a rigid rotation of the tangent
+    that does not belong to the shape `eq:yst` (``theta`` must equal
+    ``atan2(y', x')``; tested), so it is dropped here.
+    """
+    n = _mode(n)
+    s = np.asarray(s, dtype=float)
+    a = np.asarray(alpha, dtype=float)
+    return s + a * (n**2 - 1) / n * np.cos(n * s) - a**2 * _c2(n) / (8 * n**3) * np.sin(2 * n * s)
+
+
+def forces(s, alpha, n, pressure):
+    r"""Internal force :math:`\bm F = -\bm r''' + \lambda\bm r'` (`eq:Force`, App. B).
+
+    .. math::
+        F_x &= \theta''\sin\theta + (\theta')^2\cos\theta + \lambda\cos\theta,\\
+        F_y &= -\theta''\cos\theta + (\theta')^2\sin\theta + \lambda\sin\theta,
+
+    with :math:`\theta` from :func:`theta`, :math:`\theta' = \kappa` and
+    :math:`\lambda` from :func:`fields`, derivatives taken analytically.
+
+    Returns
+    -------
+    Fx, Fy, lam : ndarray
+    """
+    n = _mode(n)
+    s = np.asarray(s, dtype=float)
+    a = np.asarray(alpha, dtype=float)
+    c = _c2(n)
+    th = theta(s, a, n)
+    th1 = 1.0 - a * (n**2 - 1) * np.sin(n * s) - a**2 * c / (4 * n**2) * np.cos(2 * n * s)
+    th2 = -a * n * (n**2 - 1) * np.cos(n * s) + a**2 * c / (2 * n) * np.sin(2 * n * s)
+    lam = fields(s, a, n, pressure)["lam"]
+    fx = th2 * np.sin(th) + th1**2 * np.cos(th) + lam * np.cos(th)
+    fy = -th2 * np.cos(th) + th1**2 * np.sin(th) + lam * np.sin(th)
+    return fx, fy, lam
+
+
+def area(alpha, n):
+    r"""Enclosed area to second order, `eq:DeltaAPredMSA`.
+
+    .. math:: A_n = \pi - \frac{(n^2-1)\pi}{2}\alpha^2 .
+
+    The area of the reconstructed shape is even in ``alpha`` (``alpha -> -alpha``
+    is the shift ``s -> s + pi/n``), so the error is :math:`O(\alpha^4)`.
+    """
+    n = _mode(n)
+    a = np.asarray(alpha, dtype=float)
+    return np.pi - (n**2 - 1) * np.pi / 2.0 * a**2

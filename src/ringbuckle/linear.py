@@ -1,0 +1,198 @@
+"""Linear stability of the pressurised ring (section III.B).
+
+The circle ``u = v = phi = 0``, ``kappa = 1``, ``lam = -P - 1`` is perturbed by
+a mode ``exp(sigma t + i n s)``; the dispersion relation is `eq:Sigma`.  All
+functions take the dimensionless pressure ``P = p a**3 / B`` (`eqn:Pdefn`) and
+return dimensionless rates (time unit ``t_*``, see :mod:`ringbuckle.units`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import brentq
+
+__all__ = [
+    "sigma2",
+    "growth_rate",
+    "frequency",
+    "critical_pressure",
+    "most_unstable_mode",
+    "unstable_modes",
+    "continuous_mode",
+    "asymptotic_mode",
+    "asymptotic_sigma_max",
+    "switch_pressure",
+    "switch_pressures",
+]
+
+
+def sigma2(n, pressure):
+    r"""Squared growth rate of mode ``n``, the dispersion relation `eq:Sigma`.
+
+    .. math:: \sigma^2 = \frac{n^2(n^2-1)}{n^2+1}\,\bigl[P-(n^2-1)\bigr].
+
+    ``n`` may be real (used for the continuous maximisation); broadcasts.
+    """
+    n = np.asarray(n, dtype=float)
+    pressure = np.asarray(pressure, dtype=float)
+    return n**2 * (n**2 - 1.0) / (n**2 + 1.0) * (pressure - (n**2 - 1.0))
+
+
+def growth_rate(n, pressure):
+    r"""Growth rate :math:`\sigma = \sqrt{\max(\sigma^2, 0)}` (`eq:Sigma`)."""
+    return np.sqrt(np.maximum(sigma2(n, pressure), 0.0))
+
+
+def frequency(n, pressure):
+    r"""Angular frequency :math:`\omega = \sqrt{\max(-\sigma^2, 0)}` of a stable mode.
+
+    At ``P = 0`` this is Hoppe's (1871) result
+    :math:`\omega = n(n^2-1)/\sqrt{n^2+1}`.
+    """
+    return np.sqrt(np.maximum(-sigma2(n, pressure), 0.0))
+
+
+def critical_pressure(n):
+    r"""Static buckling pressure of mode ``n``, :math:`p_n = n^2-1` (`eq:Sigma`)."""
+    n = np.asarray(n, dtype=float)
+    return n**2 - 1.0
+
+
+def _scalar_pressure(pressure):
+    P = float(pressure)
+    if not np.isfinite(P):
+        raise ValueError(f"pressure must be finite, got {pressure!r}")
+    return P
+
+
+def unstable_modes(pressure):
+    r"""Integer modes :math:`n\ge2` with :math:`\sigma^2>0`, i.e. :math:`n^2-1<P`.
+
+    Returns an empty list for ``P <= 3``.
+    """
+    P = _scalar_pressure(pressure)
+    if P <= 3.0:
+        return []
+    top = int(np.floor(np.sqrt(P + 1.0))) + 1
+    return [n for n in range(2, top + 1) if sigma2(n, P) > 0]
+
+
+def _most_unstable_scalar(P):
+    modes = unstable_modes(P)
+    if not modes:
+        return 0, 0.0
+    s2 = sigma2(np.array(modes), P)
+    k = int(np.argmax(s2))  # first maximum: ties (switch pressures) go to the lower n
+    return modes[k], float(np.sqrt(s2[k]))
+
+
+def most_unstable_mode(pressure):
+    r"""Fastest-growing integer mode :math:`n_*\ge2` and its growth rate.
+
+    :math:`n_* = \arg\max_{n\in\{2,3,\dots\}}\sigma^2(n,P)` (`eq:Sigma`, red
+    dots of Fig. ``fig:Results``).  At a switch pressure (a tie) the lower
+    mode is returned.  For a stable ring, ``P <= 3``, returns ``(0, 0.0)``.
+
+    Parameters
+    ----------
+    pressure : float or array_like
+
+    Returns
+    -------
+    n_star : int (or int ndarray)
+    sigma_max : float (or ndarray)
+    """
+    P = np.asarray(pressure, dtype=float)
+    if P.ndim == 0:
+        return _most_unstable_scalar(float(P))
+    out = [_most_unstable_scalar(p) for p in P.ravel()]
+    n_star = np.array([o[0] for o in out], dtype=int).reshape(P.shape)
+    sig = np.array([o[1] for o in out], dtype=float).reshape(P.shape)
+    return n_star, sig
+
+
+def mode_selection_rhs(n):
+    r"""Right-hand side of `eq:ModeSelection` as a function of real ``n``.
+
+    .. math:: P(n) = \frac{(n^2-1)(2n^4+3n^2-1)}{n^4+2n^2-1}.
+    """
+    x = np.asarray(n, dtype=float) ** 2
+    return (x - 1.0) * (2.0 * x**2 + 3.0 * x - 1.0) / (x**2 + 2.0 * x - 1.0)
+
+
+def _continuous_scalar(P):
+    if not np.isfinite(P) or P <= 0:
+        raise ValueError(f"continuous_mode needs a finite P > 0, got {P!r}")
+    # x = n^2 in (1, P+1): rhs(1) = 0 < P and rhs(P+1) > P (see docstring)
+    x = brentq(lambda x: mode_selection_rhs(np.sqrt(x)) - P, 1.0, P + 1.0, xtol=1e-14, rtol=1e-15)
+    return float(np.sqrt(x))
+
+
+def continuous_mode(pressure):
+    r"""Continuous most unstable mode :math:`n_c`, the root of `eq:ModeSelection`.
+
+    `eq:ModeSelection` is :math:`\partial\sigma^2/\partial n = 0`; with
+    :math:`x=n^2` it is the cubic
+    :math:`2x^3+(1-P)x^2-(4+2P)x+(1+P)=0`, which for ``P > 0`` has one
+    negative root, one root in ``(0, 1)`` (where :math:`\sigma^2<0`: not a
+    maximum) and one root ``x > 1``.  We return the branch :math:`n_c =
+    \sqrt{x} > 1`, bracketed in ``1 < x < P + 1`` (the unstable band), which is
+    the maximiser of :math:`\sigma^2` over real ``n``.  Defined for every
+    ``P > 0`` but physically meaningful for ``P > 3`` (for ``P <= 3`` there is
+    no unstable integer mode and :math:`n_c<2` for ``P < 5.6``).
+
+    Large ``P``: :math:`n_c^2 = (P+3)/2 + O(1/P)`, so
+    :math:`n_c\sim(P/2)^{1/2}` (`eqn:nDim`).
+    """
+    P = np.asarray(pressure, dtype=float)
+    if P.ndim == 0:
+        return _continuous_scalar(float(P))
+    return np.array([_continuous_scalar(p) for p in P.ravel()]).reshape(P.shape)
+
+
+def asymptotic_mode(pressure):
+    r"""Large-``P`` mode number :math:`n_c\sim(P/2)^{1/2}` (`eqn:nDim`).
+
+    The next correction is :math:`n_c^2 = (P+3)/2 + O(P^{-1})`.
+    """
+    return np.sqrt(np.asarray(pressure, dtype=float) / 2.0)
+
+
+def asymptotic_sigma_max(pressure):
+    r"""Large-``P`` maximal growth rate :math:`\sigma_{\max}\sim P/2`.
+
+    `eqn:sigmaDim` in units of ``1/t_*``: :math:`P/(2t_*) = pa/(2\sqrt{\rho A B})`.
+    Derivation: at :math:`x=n^2=(P+3)/2`, `eq:Sigma` gives
+    :math:`\sigma^2=(P+3)(P+1)(P-1)/[4(P+5)]`, i.e.
+    :math:`\sigma_{\max}=P/2-1/2+O(P^{-1})`: the leading term is right, with a
+    constant offset ``-1/2`` (relative error ``1/P``).
+    """
+    return np.asarray(pressure, dtype=float) / 2.0
+
+
+def switch_pressure(n):
+    r"""Pressure at which :math:`n_*` switches from ``n`` to ``n + 1``.
+
+    Solves :math:`\sigma^2(n,P)=\sigma^2(n+1,P)` (linear in ``P``): with
+    :math:`a_n = n^2(n^2-1)/(n^2+1)`,
+
+    .. math:: P = \frac{a_{n+1}p_{n+1} - a_n p_n}{a_{n+1}-a_n}.
+    """
+    n = np.asarray(n, dtype=float)
+    a0 = n**2 * (n**2 - 1) / (n**2 + 1)
+    n1 = n + 1.0
+    a1 = n1**2 * (n1**2 - 1) / (n1**2 + 1)
+    return (a1 * (n1**2 - 1) - a0 * (n**2 - 1)) / (a1 - a0)
+
+
+def switch_pressures(n_max):
+    r"""Switch pressures for the transitions ``n -> n+1``, ``n = 2 .. n_max-1``.
+
+    Returns an array of length ``n_max - 2``: element ``k`` is where the
+    fastest mode changes from ``k + 2`` to ``k + 3`` (10.5, 22.29, 38.18, ...).
+    Below the first one, ``3 < P < 10.5``, the fastest mode is 2.
+    """
+    n_max = int(n_max)
+    if n_max < 3:
+        raise ValueError("n_max must be >= 3")
+    return switch_pressure(np.arange(2, n_max))
