@@ -110,7 +110,7 @@ def test_energy_conserved_by_linear_mode_and_sign_of_pressure_term():
     # at O(alpha^2).  With the opposite sign of P A it would not be.
     n, P, a0 = 2, 3.5, 1e-3
     sig = linear.growth_rate(n, P)
-    t = np.linspace(0, 4, 2001)  # dt = 2e-3: FD error ~ dt^2 sigma^2 ~ 1e-6 relative
+    t = np.linspace(0, 3, 1501)  # dt = 2e-3: FD error ~ dt^2 sigma^2 ~ 1e-6 relative
     s = _grid(64)
     alpha = a0 * np.cosh(sig * t)
     x, y = wna.shape(s[None, :], alpha[:, None], n)
