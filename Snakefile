@@ -1,0 +1,34 @@
+# ringbuckle: every figure and table of Kodio, Goriely & Vella, "Dynamic buckling
+# of an inextensible elastic ring: Linear and nonlinear analyses".
+#
+#   snakemake -j2                                              # paper resolution -> figures/, results/
+#   snakemake -j2 --configfile workflow/config/smoke.yaml      # reduced, -> smoke/
+#
+# Thin by design: load and validate the config, include the rules, define `all`.
+# Which runs a config implies, and all computing, lives in the package
+# (ringbuckle.pipeline, ringbuckle.analysis, ringbuckle.plotting).
+
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "workflow/config/paper.yaml"
+
+
+validate(config, schema="workflow/schemas/config.schema.yaml")
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/analyse.smk"
+include: "workflow/rules/plot.smk"
+
+
+rule all:
+    input:
+        ALL_TARGETS,
+    default_target: True

@@ -1,0 +1,85 @@
+# The paper's resolution: `snakemake -j2` rebuilds every figure (figures/) and
+# table (results/) of Kodio, Goriely & Vella from this file. Every key is
+# described (type, range, default) in workflow/schemas/config.schema.yaml.
+
+root: "."                 # write runs/, results/, figures/, logs/ below the repository itself
+
+solver:                   # options of every `ringbuckle simulate` call
+  start: consistent       # project the initial shape onto the discrete constraint (no force spike at t = 0)
+  continue_after_contact: false  # stop each run at the first self-contact (the model has no contact force)
+  contact_distance: null  # self-contact tolerance; null = the solver's default
+  quiet: true             # no progress bar in the logs
+
+resolution:               # grid and time step of every run unless a section says otherwise
+  nodes: 256              # N, as in the caption of Fig. 3
+  dt: 1.0e-3              # Delta t, as in the caption of Fig. 3
+
+noise:                    # the noisy initial circle, eq:Init_Conditions
+  eps: 5.0e-3             # epsilon, as in the caption of Fig. 3
+
+zoology:                  # Fig. 3: ring profiles coloured by time, one panel per pressure
+  pressures: [8, 16, 32, 64, 128, 256]  # mode 2 up to mode 11; includes the paper's P = 256 panel
+  seed: 0                 # noise seed of these runs
+  sigma_t_end: 12         # run for 12 linear growth times 1/sigma_max(P) (self-contact comes first)
+  snapshots: 200          # frames saved per run
+  profiles: 8             # profiles drawn per panel
+
+mode_selection:           # Fig. 4: observed lobe number against P
+  pressures: [3.5, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 80, 105, 128, 160, 200, 256, 300]  # 3 to 300, every switch of n* from 2 to 12
+  seeds: [0, 1, 2]        # three noise realisations per pressure
+  sigma_t_end: 12         # same stopping rule as Fig. 3, so seed-0 runs are shared with it
+  snapshots: 200          # frames saved per run (enough to find the first visible instant)
+  visible_threshold: 0.02 # rms radius deviation at which the instability counts as "first visible"
+
+experiment:               # Fig. 2: the paper's soap-film ring, simulated
+  youngs: 42000.0         # E = 42 kPa
+  density: 1000.0         # rho of the elastomer (gives t* = 0.31 s as in the paper)
+  radius: 0.024           # a = 24 mm
+  thickness: 1.0e-3       # h = 1 mm
+  section: square         # square cross-section (the paper's circular I = A^2/4pi would give P = 110)
+  tension: 0.0265         # gamma = 26.5 mN/m, giving P = 105
+  t_end: 0.1              # the paper's last frame, t/t* = 0.1
+  seed: 0                 # noise seed
+  snapshots: 100          # frames saved
+  frames: 6               # frames drawn
+
+seeded:                   # Figs 6-9: runs seeded with the weakly nonlinear shape eq:WNA_IC
+  alpha0: 0.01            # alpha(0), as in the paper
+  save_every: 10          # save every 10th step (Delta t_save = 0.01)
+  area_alpha_max: 0.2     # Fig. 8c: fit the slope of the area error for alpha <= 0.2
+  modes:                  # one entry per mode
+    - n: 2                # mode 2, p_2 = 3
+      shape_pressure: 3.5 # Fig. 6a
+      delta_pressures: [0.1, 0.25, 0.5, 0.75]  # Fig. 7a: P = 3.1, 3.25, 3.5, 3.75
+      t_end: 10.0         # beyond the first maximum of alpha for Delta P = 0.1 (t ~ 8)
+      shape_times: [0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0]  # Fig. 6a, delta t = 0.5
+    - n: 3                # mode 3, p_3 = 8
+      shape_pressure: 8.7 # Fig. 6b, Fig. 8, Fig. 9
+      delta_pressures: [0.1, 0.25, 0.5, 0.75]  # Fig. 7b: P = 8.1, 8.25, 8.5, 8.75
+      t_end: 6.0          # beyond the first maximum of alpha for Delta P = 0.1 (t ~ 3.5)
+      shape_times: [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]  # Fig. 6b, delta t = 0.25
+  lambda_mode: 3          # Fig. 9 is at P = 8.7, n = 3
+  lambda_times: [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]  # Fig. 9: 1/2 <= t <= 2 every 1/4
+
+growth:                   # growth_rates.csv: linear growth rate against eq:Sigma
+  alpha0: 1.0e-4          # small seed, so the run stays linear
+  sigma_t_end: 5          # run for 5 growth times (alpha grows about 74-fold, to ~0.007)
+  save_every: 5           # save every 5th step
+  cases:                  # (n, P) pairs of issue 2's check
+    - {n: 2, pressure: 3.5}  # sigma = 1.0954
+    - {n: 3, pressure: 8.7}  # sigma = 2.2450
+  resolutions:            # (N, dt) of the growth runs: the error should fall as N^-2
+    - {nodes: 128, dt: 1.0e-3}
+    - {nodes: 256, dt: 1.0e-3}
+
+length:                   # Fig. 10: relative length error, eq:elltj
+  pressures: [8, 32, 128] # panel (a), at N = 256, dt = 1e-3 (the Fig. 3 runs)
+  resolution_pressure: 128  # panel (b)
+  resolutions:            # panel (b): (N, dt) as in the paper
+    - {nodes: 128, dt: 5.0e-3}
+    - {nodes: 128, dt: 1.0e-3}
+    - {nodes: 256, dt: 1.0e-3}
+
+amplitude_equation:       # Fig. 5: the rescaled amplitude equation eq:ampEq2 (theory only)
+  mu_tilde: [1.0e-3, 1.0e-2, 1.0e-1]  # the paper's three values
+  points: 400             # samples per curve

@@ -1,0 +1,84 @@
+# Smoke build for CI: every figure and table of the paper at reduced resolution,
+# in a few minutes, written below smoke/ (never into results/ or figures/).
+#   snakemake -j2 --configfile workflow/config/smoke.yaml
+# Same keys as paper.yaml (a test checks it), so nothing is inherited silently.
+
+root: smoke               # everything goes below smoke/
+
+solver:                   # options of every `ringbuckle simulate` call
+  start: consistent       # consistent start, as in the paper build
+  continue_after_contact: false  # stop at the first self-contact
+  contact_distance: null  # the solver's default tolerance
+  quiet: true             # no progress bar in the logs
+
+resolution:               # coarse grid and step
+  nodes: 64               # N = 64
+  dt: 4.0e-3              # Delta t = 4e-3
+
+noise:                    # eq:Init_Conditions
+  eps: 5.0e-3             # as in the paper
+
+zoology:                  # Fig. 3
+  pressures: [8, 32, 128] # three panels (shared with Fig. 10a)
+  seed: 0                 # noise seed
+  sigma_t_end: 12         # 12 growth times, or first contact
+  snapshots: 100          # frames saved per run
+  profiles: 6             # profiles drawn per panel
+
+mode_selection:           # Fig. 4
+  pressures: [4, 8, 32, 128]  # a few pressures, n* = 2, 2, 4, 8
+  seeds: [0, 1]           # two seeds
+  sigma_t_end: 12         # same rule as Fig. 3, so seed-0 runs are shared
+  snapshots: 100          # frames saved per run
+  visible_threshold: 0.02 # rms radius deviation that counts as visible
+
+experiment:               # Fig. 2
+  youngs: 42000.0         # E = 42 kPa
+  density: 1000.0         # rho
+  radius: 0.024           # a = 24 mm
+  thickness: 1.0e-3       # h = 1 mm
+  section: square         # square section
+  tension: 0.0265         # gamma = 26.5 mN/m
+  t_end: 0.1              # t/t* = 0.1
+  seed: 0                 # noise seed
+  snapshots: 25           # frames saved
+  frames: 6               # frames drawn
+
+seeded:                   # Figs 6-9
+  alpha0: 0.01            # alpha(0)
+  save_every: 5           # save every 5th step
+  area_alpha_max: 0.2     # fit range of Fig. 8c
+  modes:                  # one entry per mode
+    - n: 2                # mode 2
+      shape_pressure: 3.5 # Fig. 6a
+      delta_pressures: [0.25, 0.75]  # Fig. 7a, two curves
+      t_end: 6.0          # shorter than the paper build
+      shape_times: [0.5, 1.5, 2.5, 3.5]  # Fig. 6a
+    - n: 3                # mode 3
+      shape_pressure: 8.7 # Fig. 6b, 8, 9
+      delta_pressures: [0.5]  # Fig. 7b, one curve
+      t_end: 2.5          # up to about the first maximum of alpha
+      shape_times: [0.5, 1.0, 1.5, 2.0]  # Fig. 6b
+  lambda_mode: 3          # Fig. 9 at P = 8.7
+  lambda_times: [0.5, 1.0, 1.5, 2.0]  # Fig. 9
+
+growth:                   # growth_rates.csv
+  alpha0: 1.0e-4          # small seed
+  sigma_t_end: 5          # five growth times
+  save_every: 2           # save every 2nd step
+  cases:                  # (n, P) pairs
+    - {n: 2, pressure: 3.5}  # sigma = 1.0954
+    - {n: 3, pressure: 8.7}  # sigma = 2.2450
+  resolutions:            # one coarse resolution
+    - {nodes: 64, dt: 4.0e-3}
+
+length:                   # Fig. 10
+  pressures: [8, 32, 128] # panel (a), the Fig. 3 runs
+  resolution_pressure: 128  # panel (b)
+  resolutions:            # panel (b)
+    - {nodes: 32, dt: 4.0e-3}
+    - {nodes: 64, dt: 4.0e-3}
+
+amplitude_equation:       # Fig. 5
+  mu_tilde: [1.0e-3, 1.0e-2, 1.0e-1]  # the paper's values
+  points: 200             # samples per curve

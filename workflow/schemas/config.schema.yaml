@@ -1,0 +1,323 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  Configuration of the ringbuckle pipeline (workflow/config/paper.yaml is the
+  paper's resolution; workflow/config/smoke.yaml the reduced one for CI).
+  Every key has a type, a range, a default and a description; unknown keys are
+  rejected. Non-finite numbers (.nan, .inf) are rejected by the Snakefile right
+  after this schema (JSON Schema cannot express "finite").
+type: object
+additionalProperties: false
+
+$defs:
+  pressure:
+    type: number
+    minimum: 0
+    maximum: 10000
+    description: dimensionless pressure P = p a^3 / B (eqn:Pdefn)
+  pressures:
+    type: array
+    items: {$ref: "#/$defs/pressure"}
+    minItems: 1
+    uniqueItems: true
+  nodes:
+    type: integer
+    minimum: 8
+    maximum: 65536
+    description: number of grid nodes N around the ring (Appendix A)
+  dt:
+    type: number
+    exclusiveMinimum: 0
+    maximum: 1
+    description: time step of BDF2 (Appendix A)
+  resolution:
+    type: object
+    additionalProperties: false
+    required: [nodes, dt]
+    properties:
+      nodes: {$ref: "#/$defs/nodes"}
+      dt: {$ref: "#/$defs/dt"}
+  mode:
+    type: integer
+    minimum: 2
+    maximum: 64
+    description: mode number n (number of lobes)
+  times:
+    type: array
+    items: {type: number, minimum: 0}
+    minItems: 1
+
+properties:
+  root:
+    type: string
+    minLength: 1
+    default: "."
+    description: >
+      directory below which runs/, results/, figures/ and logs/ are written
+      ("." for the paper build; the smoke build uses "smoke" and never touches
+      the committed results/ and figures/)
+
+  solver:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: options passed to every `ringbuckle simulate`
+    properties:
+      start:
+        type: string
+        enum: [consistent, paper]
+        default: consistent
+        description: >
+          consistent = project the initial shape onto the discrete constraint
+          (no force spike); paper = the paper's literal start (eq:Init_Conditions)
+      continue_after_contact:
+        type: boolean
+        default: false
+        description: run on through self-contact instead of stopping there
+      contact_distance:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
+        description: self-contact tolerance (null = the solver's default)
+      quiet:
+        type: boolean
+        default: true
+        description: suppress the solver's progress bar in the logs
+
+  resolution:
+    $ref: "#/$defs/resolution"
+    default: {nodes: 256, dt: 0.001}
+    description: default grid and time step of every run (paper - N = 256, dt = 1e-3)
+
+  noise:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      eps:
+        type: number
+        minimum: 0
+        maximum: 0.5
+        default: 0.005
+        description: amplitude of the uniform noise on the radius (eq:Init_Conditions)
+
+  zoology:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Fig. 3 - noise runs for several pressures up to first self-contact
+    properties:
+      pressures:
+        $ref: "#/$defs/pressures"
+        default: [8, 16, 32, 64, 128, 256]
+        description: pressures of the panels of Fig. 3
+      seed: {type: integer, minimum: 0, default: 0, description: noise seed}
+      sigma_t_end:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 100
+        default: 12
+        description: run to t_end = sigma_t_end / sigma_max(P) unless self-contact stops it first
+      snapshots:
+        type: integer
+        minimum: 2
+        maximum: 100000
+        default: 200
+        description: about this many saved frames per run
+      profiles:
+        type: integer
+        minimum: 2
+        maximum: 50
+        default: 8
+        description: profiles drawn per panel of Fig. 3
+
+  mode_selection:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Fig. 4 - observed mode number of noise runs vs P
+    properties:
+      pressures:
+        $ref: "#/$defs/pressures"
+        default: [3.5, 5, 8, 12, 16, 24, 32, 48, 64, 90, 128, 180, 256, 300]
+        description: pressures (the paper's range is 3 to about 300)
+      seeds:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [0, 1, 2]
+        description: noise seeds per pressure (their spread is shown)
+      sigma_t_end:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 100
+        default: 12
+        description: run to t_end = sigma_t_end / sigma_max(P) unless self-contact stops it first
+      snapshots:
+        type: integer
+        minimum: 2
+        maximum: 100000
+        default: 200
+        description: about this many saved frames per run
+      visible_threshold:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.02
+        description: >
+          the instability is "first visible" when the rms deviation of the radius
+          from its mean exceeds this (the lobes are counted at that instant)
+
+  experiment:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Fig. 2 - the paper's physical ring, simulated from noise
+    properties:
+      youngs: {type: number, exclusiveMinimum: 0, default: 42000.0, description: "Young's modulus E (Pa)"}
+      density: {type: number, exclusiveMinimum: 0, default: 1000.0, description: "density rho (kg/m^3)"}
+      radius: {type: number, exclusiveMinimum: 0, default: 0.024, description: "ring radius a (m)"}
+      thickness: {type: number, exclusiveMinimum: 0, default: 0.001, description: "cross-section side h (m)"}
+      section: {type: string, enum: [square, circle], default: square, description: cross-section shape}
+      tension: {type: number, exclusiveMinimum: 0, default: 0.0265, description: "soap-film tension gamma (N/m), the line load"}
+      t_end:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+        default: 0.1
+        description: end time in units of t* (the paper's last frame is t/t* = 0.1)
+      seed: {type: integer, minimum: 0, default: 0, description: noise seed}
+      snapshots: {type: integer, minimum: 2, maximum: 100000, default: 100, description: about this many saved frames}
+      frames:
+        type: integer
+        minimum: 2
+        maximum: 20
+        default: 6
+        description: frames of the time series drawn in Fig. 2
+
+  seeded:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Figs 6-9 - runs seeded with the weakly nonlinear shape (eq:WNA_IC)
+    properties:
+      alpha0:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+        default: 0.01
+        description: initial amplitude alpha(0) (the paper uses 0.01)
+      save_every:
+        type: integer
+        minimum: 1
+        default: 10
+        description: save every k-th step
+      area_alpha_max:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.2
+        description: fit the area error slope (Fig. 8c) for alpha up to this value
+      modes:
+        type: array
+        minItems: 1
+        description: one entry per mode number
+        default:
+          - {n: 2, shape_pressure: 3.5, delta_pressures: [0.1, 0.25, 0.5, 0.75], t_end: 10.0,
+             shape_times: [0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0]}
+          - {n: 3, shape_pressure: 8.7, delta_pressures: [0.1, 0.25, 0.5, 0.75], t_end: 6.0,
+             shape_times: [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]}
+        items:
+          type: object
+          additionalProperties: false
+          required: [n, shape_pressure, delta_pressures, t_end, shape_times]
+          properties:
+            n: {$ref: "#/$defs/mode"}
+            shape_pressure:
+              $ref: "#/$defs/pressure"
+              description: pressure of the shape comparison, Fig. 6 (3.5 for n = 2, 8.7 for n = 3)
+            delta_pressures:
+              type: array
+              items: {type: number, exclusiveMinimum: 0, maximum: 100}
+              minItems: 1
+              description: Delta P = P - p_n of the amplitude comparison, Fig. 7
+            t_end: {type: number, exclusiveMinimum: 0, maximum: 1000, description: end time of these runs}
+            shape_times:
+              $ref: "#/$defs/times"
+              description: instants of the shapes of Fig. 6
+      lambda_mode:
+        $ref: "#/$defs/mode"
+        default: 3
+        description: mode of Fig. 9 (its shape_pressure is used, 8.7)
+      lambda_times:
+        $ref: "#/$defs/times"
+        default: [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]
+        description: instants of lambda(s, t) in Fig. 9
+
+  growth:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: growth_rates.csv - small-amplitude seeded runs against eq:Sigma
+    properties:
+      alpha0: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.0001, description: "initial amplitude alpha(0)"}
+      sigma_t_end:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 50
+        default: 5
+        description: run to t_end = sigma_t_end / sigma (alpha grows by about cosh(5) = 74)
+      save_every: {type: integer, minimum: 1, default: 5, description: save every k-th step}
+      cases:
+        type: array
+        minItems: 1
+        default: [{n: 2, pressure: 3.5}, {n: 3, pressure: 8.7}]
+        description: (mode, pressure) pairs; the pressure must exceed p_n = n^2 - 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [n, pressure]
+          properties:
+            n: {$ref: "#/$defs/mode"}
+            pressure: {$ref: "#/$defs/pressure"}
+      resolutions:
+        type: array
+        minItems: 1
+        items: {$ref: "#/$defs/resolution"}
+        default: [{nodes: 256, dt: 0.001}]
+        description: (N, dt) of the growth runs
+
+  length:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Fig. 10 - length error |l - 2 pi| / 2 pi (eq:elltj); shares the Fig. 3 runs
+    properties:
+      pressures:
+        $ref: "#/$defs/pressures"
+        default: [8, 32, 128]
+        description: pressures of panel (a), at the default resolution
+      resolution_pressure:
+        $ref: "#/$defs/pressure"
+        default: 128
+        description: pressure of panel (b)
+      resolutions:
+        type: array
+        minItems: 1
+        items: {$ref: "#/$defs/resolution"}
+        default: [{nodes: 128, dt: 0.005}, {nodes: 128, dt: 0.001}, {nodes: 256, dt: 0.001}]
+        description: (N, dt) of panel (b)
+
+  amplitude_equation:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Fig. 5 - the rescaled amplitude equation eq:ampEq2
+    properties:
+      mu_tilde:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        minItems: 1
+        default: [0.001, 0.01, 0.1]
+        description: values of mu~ (eqn:tmuDefn)
+      points: {type: integer, minimum: 10, maximum: 100000, default: 400, description: samples per curve}

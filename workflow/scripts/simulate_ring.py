@@ -1,0 +1,14 @@
+"""simulate_ring: one `ringbuckle simulate` run (see ringbuckle.pipeline.simulate)."""
+
+import os
+import sys
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core per job; -j sets the parallelism
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from ringbuckle import pipeline  # noqa: E402
+
+with pipeline.logged(snakemake.log[0]) as log:  # noqa: F821 (snakemake is injected)
+    status = pipeline.simulate(snakemake.params.spec, snakemake.output.run,  # noqa: F821
+                               snakemake.params.solver, log=log)  # noqa: F821
+sys.exit(status)
