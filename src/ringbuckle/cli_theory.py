@@ -1,0 +1,105 @@
+"""``ringbuckle theory`` and ``ringbuckle units``: the analysis of section III on the command line."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from . import linear, units
+from .cli import UsageError, finite_float
+
+
+def _finite_or_none(x):
+    return x if (isinstance(x, (int, float)) and math.isfinite(x)) else None
+
+
+def theory_summary(pressure):
+    """Linear-theory predictions at dimensionless pressure ``P`` as a JSON-able dict."""
+    P = float(pressure)
+    n_star, sigma_max = linear.most_unstable_mode(P)
+    sw = linear.switch_pressures(max(int(math.sqrt(max(P, 0.0) / 2.0)) + 4, 3))
+    below = [float(p) for p in sw if p <= P]
+    above = [float(p) for p in sw if p > P]
+    return {
+        "P": P,
+        "n_star": int(n_star),
+        "sigma_max": float(sigma_max),
+        "growth_time": _finite_or_none(1.0 / sigma_max if sigma_max > 0 else math.inf),
+        "n_c": float(linear.continuous_mode(P)) if P > 0 else None,
+        "n_asymptotic": float(linear.asymptotic_mode(P)) if P > 0 else None,
+        "sigma_asymptotic": float(linear.asymptotic_sigma_max(P)),
+        "unstable_modes": linear.unstable_modes(P),
+        "critical_pressure_next": float(linear.critical_pressure(int(math.floor(math.sqrt(max(P, 0) + 1))) + 1)),
+        "switch_pressure_below": below[-1] if below else None,
+        "switch_pressure_above": above[0] if above else None,
+    }
+
+
+def _print_json(d):
+    print(json.dumps(d, indent=2, allow_nan=False))
+
+
+def _theory(args):
+    d = theory_summary(args.pressure)
+    if args.json:
+        _print_json(d)
+        return 0
+    P = d["P"]
+    print(f"P = {P:g}  (dimensionless pressure p a^3 / B)")
+    if d["n_star"] == 0:
+        print("stable: no mode n >= 2 grows (P <= p_2 = 3)")
+    else:
+        print(f"most unstable mode  n* = {d['n_star']}   sigma_max = {d['sigma_max']:.6g}"
+              f"   growth time 1/sigma = {d['growth_time']:.6g} t*")
+        print(f"unstable modes      {d['unstable_modes']}")
+        lo = d["switch_pressure_below"] if d["switch_pressure_below"] is not None else 3.0
+        print(f"n* = {d['n_star']} for {lo:.6g} < P < {d['switch_pressure_above']:.6g}")
+    if d["n_c"] is not None:
+        print(f"continuous mode     n_c = {d['n_c']:.6g}  (eq:ModeSelection);"
+              f"  (P/2)^(1/2) = {d['n_asymptotic']:.6g};  P/2 = {d['sigma_asymptotic']:.6g}")
+    return 0
+
+
+def _units(args):
+    try:
+        d = units.ring_parameters(args.youngs, args.density, args.radius, args.section, args.thickness,
+                                  tension=args.tension, pressure_load=args.pressure_load)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    d = {k: _finite_or_none(v) if isinstance(v, float) else v for k, v in d.items()}
+    d["section"] = args.section
+    if args.json:
+        _print_json(d)
+        return 0
+    print(f"B = E I = {d['bending_stiffness']:.6g} N m^2   (A = {d['area_cross']:.6g} m^2, I = {d['second_moment']:.6g} m^4)")
+    print(f"line load p = {d['line_load']:.6g} N/m   ->   P = p a^3 / B = {d['P']:.6g}")
+    print(f"t* = a^2 sqrt(rho A / B) = {d['t_star']:.6g} s")
+    if d["n_star"]:
+        print(f"most unstable mode n* = {d['n_star']}, growth rate {d['sigma_max_per_s']:.6g} 1/s,"
+              f" growth time {d['growth_time']:.6g} s;  n_c = {d['n_c']:.6g}")
+    else:
+        print("stable: P <= 3, no mode grows")
+    return 0
+
+
+def register(subparsers):
+    """Add the ``theory`` and ``units`` sub-commands."""
+    p = subparsers.add_parser("theory", help="linear-theory predictions at a dimensionless pressure P",
+                              description="Fastest mode n*, growth rate, n_c (eq:ModeSelection) at pressure P.")
+    p.add_argument("--pressure", "-P", type=finite_float, required=True, help="dimensionless pressure P = p a^3/B")
+    p.add_argument("--json", action="store_true", help="print a JSON object")
+    p.set_defaults(handler=_theory)
+
+    q = subparsers.add_parser("units", help="P, t* and the predicted mode of a real ring (SI units)",
+                              description="Convert a physical ring (SI units) to P and t* (eqn:Pdefn).")
+    q.add_argument("--youngs", type=finite_float, required=True, help="Young's modulus E (Pa)")
+    q.add_argument("--density", type=finite_float, required=True, help="density rho (kg/m^3)")
+    q.add_argument("--radius", type=finite_float, required=True, help="ring radius a (m)")
+    q.add_argument("--section", choices=units.SECTIONS, required=True, help="cross-section shape")
+    q.add_argument("--thickness", type=finite_float, required=True, help="side (square) or diameter (circle) h (m)")
+    load = q.add_mutually_exclusive_group(required=True)
+    load.add_argument("--tension", type=finite_float, help="soap-film tension gamma (N/m): line load p = gamma")
+    load.add_argument("--pressure-load", type=finite_float,
+                      help="pressure difference q (Pa) across the thickness: line load p = q h")
+    q.add_argument("--json", action="store_true", help="print a JSON object")
+    q.set_defaults(handler=_units)
