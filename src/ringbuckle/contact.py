@@ -1,0 +1,79 @@
+r"""Self-contact detection.
+
+The model (`eq:elasticaSystemNonDim`–`eq:elasticaSystemNonDim_END`) has no
+contact forces: Newton converges happily through a self-crossing ring. We
+therefore watch for it. **Definition**: the ring is in contact when two of its
+segments [r_i, r_{i+1}] and [r_j, r_{j+1}] whose arc-length separation is at
+least ``2 d`` (and at least two segments, so that neighbours sharing a node
+never count) are closer than the contact distance ``d``, or cross. Parts of a
+smooth curve that are ``≥ 2d`` apart in arc length are at least ``(4/π) d > d``
+apart in space while the curve turns by less than π between them, so only a
+ring that folds back on itself within ``d`` (contact, or a lobe tip of radius
+below ``d/2``) is flagged.
+
+Candidate pairs come from a k-d tree (:class:`scipy.spatial.cKDTree`) of the
+nodes (two segments within ``d`` have end points within ``d + Δs``), so a check
+costs O(N log N).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+DEFAULT_CONTACT_DISTANCE = 0.01
+
+
+def _segment_distance(p1, p2, q1, q2):
+    """Minimum distance between segments [p1,p2] and [q1,q2] (arrays of shape (M, 2))."""
+    d1 = p2 - p1
+    d2 = q2 - q1
+    r = p1 - q1
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = np.einsum("ij,ij->i", d1, r)
+    b = np.einsum("ij,ij->i", d1, d2)
+    denom = a * e - b * b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sc = np.where(denom > 1e-300, np.clip((b * f - c * e) / denom, 0.0, 1.0), 0.0)
+        tc = (b * sc + f) / e
+    # clamp t and recompute s where needed (Ericson, Real-Time Collision Detection, 5.1.9)
+    lo, hi = tc < 0.0, tc > 1.0
+    tc = np.clip(tc, 0.0, 1.0)
+    sc = np.where(lo, np.clip(-c / a, 0.0, 1.0), sc)
+    sc = np.where(hi, np.clip((b - c) / a, 0.0, 1.0), sc)
+    diff = (p1 + sc[:, None] * d1) - (q1 + tc[:, None] * d2)
+    return np.sqrt(np.einsum("ij,ij->i", diff, diff))
+
+
+def min_separation(x, y, distance=DEFAULT_CONTACT_DISTANCE):
+    """Smallest distance between non-neighbouring segments closer than ``distance + Δs``.
+
+    Returns ``(dmin, i, j)``; ``dmin = inf`` (and i = j = −1) if no candidate pair exists.
+    """
+    n = x.size
+    ds = 2.0 * np.pi / n
+    pts = np.column_stack([x, y])
+    pairs = cKDTree(pts).query_pairs(distance + ds, output_type="ndarray")
+    if pairs.size == 0:
+        return np.inf, -1, -1
+    # every segment starting at a node of a close pair, and the one ending there
+    a = pairs[:, 0][:, None] + np.array([[-1, -1, 0, 0]])
+    b = pairs[:, 1][:, None] + np.array([[-1, 0, -1, 0]])
+    a, b = a.ravel() % n, b.ravel() % n
+    sep = np.abs(a - b)
+    sep = np.minimum(sep, n - sep)
+    keep = sep >= max(2, int(np.ceil(2.0 * distance / ds)))
+    if not keep.any():
+        return np.inf, -1, -1
+    a, b = a[keep], b[keep]
+    d = _segment_distance(pts[a], pts[(a + 1) % n], pts[b], pts[(b + 1) % n])
+    k = int(np.argmin(d))
+    return float(d[k]), int(a[k]), int(b[k])
+
+
+def in_contact(x, y, distance=DEFAULT_CONTACT_DISTANCE) -> bool:
+    """True if two non-neighbouring parts of the ring are closer than ``distance`` or cross."""
+    dmin, _, _ = min_separation(x, y, distance)
+    return dmin < distance if distance > 0 else dmin == 0.0

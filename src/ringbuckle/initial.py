@@ -1,0 +1,183 @@
+r"""Initial conditions and the consistent start.
+
+Two shapes are provided, both at rest:
+
+* ``noise``: the circle with a uniformly distributed random number
+  :math:`\mathcal R_i\in[-\varepsilon,\varepsilon]` added to the radius at each
+  node (`eq:Init_Conditions`), drawn from ``numpy.random.default_rng(seed)``;
+* ``mode``: the weakly nonlinear seed of mode n with amplitude
+  :math:`\alpha(0)` (`eq:WNA_IC`, :func:`ringbuckle.wna.initial_shape`).
+
+A sampled shape does not satisfy the discrete constraints `eq:a`–`eq:c`
+(a sampled circle has chords :math:`2\sin(\Delta s/2)`, not :math:`\Delta s`;
+noise changes chord lengths at O(ε²/Δs²)), so the first Newton solve would
+snap it in one step, with spurious velocities and forces of order
+(chord defect)/Δt². Two starts are therefore offered:
+
+``consistent`` (default)
+    The displacements u, v of the target shape from the unit circle
+    (`eq:WNA_ShapeX`–`eq:WNA_ShapeY`) are first low-pass filtered to Fourier
+    modes |k| ≤ N/4: the upper half of the grid's spectrum cannot be carried
+    by the discrete constraint without tangent angles of O(ε/Δs) and
+    curvatures of O(ε/Δs²) (the midpoint average θ_{i+1/2} has the symbol
+    cos(kΔs/2), which vanishes at the Nyquist mode), and it is damped within
+    the first steps anyway. The smooth shape is then *projected* onto the
+    discrete constraint manifold: nodal
+    angles θ_i are found whose midpoint averages θ_{i+1/2} match the chord
+    directions of the target shape in the least-squares sense (solved in
+    Fourier space, the unresolvable alternating component set to zero), then
+    corrected by Gauss–Newton with minimal norm so that the polygon closes
+    (Σ cos θ_{i+1/2} = Σ sin θ_{i+1/2} = 0); positions follow from
+    `eq:a`–`eq:b` with chords of length Δs exactly, translated to the target's
+    centroid; κ from `eq:c`. The result satisfies `eq:a`–`eq:c` to rounding.
+``paper``
+    The sampled shape as printed, with θ = s, κ = 1 for the noise start
+    (`eq:Init_Conditions`) and θ, κ of Appendix B for the mode start.
+
+In both cases the force guess is the discrete equilibrium force of the
+regular polygon, :math:`\mathbf F_i = -P R\,\mathbf t_i` with
+:math:`R = \Delta s/(2\sin(\Delta s/2))` (which makes :math:`|\mathbf F| \approx P`);
+the t = 0 forces are only a Newton guess and are reported as such.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .physics import DiscreteRing, NVAR
+
+CLOSURE_TOL = 1e-14
+CLOSURE_MAXITER = 20
+
+
+def noise_shape(s: np.ndarray, eps: float, seed: int):
+    """`eq:Init_Conditions`: x = (1+R_i) sin s_i, y = −(1+R_i) cos s_i."""
+    rng = np.random.default_rng(seed)
+    radius = 1.0 + rng.uniform(-eps, eps, size=s.shape)
+    return radius * np.sin(s), -radius * np.cos(s)
+
+
+def lowpass_shape(x, y, kmax=None):
+    """Keep the Fourier modes |k| <= kmax (default N/4) of the displacements u, v."""
+    n = x.size
+    s = 2.0 * np.pi * np.arange(n) / n
+    kmax = n // 4 if kmax is None else kmax
+    u = 1.0 - (x * np.sin(s) - y * np.cos(s))
+    v = x * np.cos(s) + y * np.sin(s)
+    k = np.abs(np.fft.fftfreq(n, d=1.0 / n))
+    keep = k <= kmax
+    u = np.fft.ifft(np.fft.fft(u) * keep).real
+    v = np.fft.ifft(np.fft.fft(v) * keep).real
+    return (1.0 - u) * np.sin(s) + v * np.cos(s), (u - 1.0) * np.cos(s) + v * np.sin(s)
+
+
+def _average_factor(n):
+    """Fourier symbol of f -> (f_i + f_{i+1})/2 on n periodic nodes."""
+    k = np.fft.fftfreq(n, d=1.0 / n)
+    return 0.5 * (1.0 + np.exp(2j * np.pi * k / n))
+
+
+def _invert_average(g):
+    """Least-squares periodic f with (f_i + f_{i+1})/2 = g_i; alternating part set to 0."""
+    n = g.size
+    sym = _average_factor(n)
+    gh = np.fft.fft(g)
+    fh = np.zeros_like(gh)
+    ok = np.abs(sym) > 1e-12
+    fh[ok] = gh[ok] / sym[ok]
+    return np.fft.ifft(fh).real
+
+
+def project_shape(x_target, y_target):
+    """Project a closed curve sampled on N nodes onto the discrete constraints.
+
+    Returns ``(x, y, theta, kappa)`` satisfying `eq:a`–`eq:c` and closure.
+    """
+    x_target = np.asarray(x_target, float)
+    y_target = np.asarray(y_target, float)
+    n = x_target.size
+    ds = 2.0 * np.pi / n
+    s = ds * np.arange(n)
+    smid = s + 0.5 * ds
+    dx = np.roll(x_target, -1) - x_target
+    dy = np.roll(y_target, -1) - y_target
+    psi = np.arctan2(dy, dx)
+    g = np.angle(np.exp(1j * (psi - smid)))            # chord angle minus circle's
+    phi = _invert_average(g)                            # theta = s + phi
+    # closure by minimal-norm Gauss-Newton on C(phi) = sum exp(i m) = 0
+    for _ in range(CLOSURE_MAXITER):
+        m = smid + 0.5 * (phi + np.roll(phi, -1))
+        e = np.exp(1j * m)
+        C = e.sum() * ds
+        if abs(C) < CLOSURE_TOL:
+            break
+        # d C / d phi_j = (i ds / 2)(e_{j-1} + e_j)
+        dC = 0.5j * ds * (np.roll(e, 1) + e)
+        J = np.vstack([dC.real, dC.imag])               # (2, n)
+        rhs = -np.array([C.real, C.imag])
+        phi = phi + J.T @ np.linalg.solve(J @ J.T, rhs)
+    else:
+        raise ValueError("initial shape could not be closed: is it a simple closed curve?")
+    theta = s + phi
+    m = smid + 0.5 * (phi + np.roll(phi, -1))
+    x = np.concatenate([[0.0], np.cumsum(ds * np.cos(m))[:-1]])
+    y = np.concatenate([[0.0], np.cumsum(ds * np.sin(m))[:-1]])
+    x += x_target.mean() - x.mean()
+    y += y_target.mean() - y.mean()
+    # kappa_{i+1/2} = (theta_{i+1} - theta_i)/ds
+    dtheta = (np.roll(phi, -1) - phi) / ds + 1.0
+    kappa = 1.0 + _invert_average(dtheta - 1.0)
+    return x, y, theta, kappa
+
+
+def equilibrium_force(theta, pressure, n):
+    """Force of the pressurised regular polygon, −P R t_i (a Newton guess)."""
+    ds = 2.0 * np.pi / n
+    R = ds / (2.0 * np.sin(0.5 * ds))
+    return -pressure * R * np.cos(theta), -pressure * R * np.sin(theta)
+
+
+def _spectral_derivative(f, ds):
+    n = f.size
+    fh = np.fft.fft(f) * 2j * np.pi * np.fft.fftfreq(n, d=ds)
+    if n % 2 == 0:
+        fh[n // 2] = 0.0
+    return np.fft.ifft(fh).real
+
+
+def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3, seed: int = 0,
+                  mode: int = 2, alpha0: float = 0.01, start: str = "consistent") -> np.ndarray:
+    """The (6, N) initial state (x, y, theta, kappa, Fx, Fy) of a run.
+
+    Parameters
+    ----------
+    ring : DiscreteRing
+    init : ``"noise"`` (`eq:Init_Conditions`) or ``"mode"`` (`eq:WNA_IC`)
+    eps, seed : noise amplitude and integer seed (``init="noise"``)
+    mode, alpha0 : mode number n and amplitude α(0) (``init="mode"``)
+    start : ``"consistent"`` (projected, default) or ``"paper"`` (as printed)
+    """
+    s = ring.s
+    if init == "noise":
+        xt, yt = noise_shape(s, eps, seed)
+    elif init == "mode":
+        from . import wna
+        xt, yt = wna.initial_shape(s, mode, alpha0)
+    else:
+        raise ValueError(f"unknown init {init!r} (expected 'noise' or 'mode')")
+    if start == "consistent":
+        x, y, theta, kappa = project_shape(*lowpass_shape(xt, yt))
+    elif start == "paper":
+        x, y = xt, yt
+        if init == "noise":
+            theta, kappa = s.copy(), np.ones_like(s)
+        else:
+            from . import wna
+            theta = wna.theta(s, alpha0, mode)
+            kappa = 1.0 + _spectral_derivative(theta - s, ring.ds)
+    else:
+        raise ValueError(f"unknown start {start!r} (expected 'consistent' or 'paper')")
+    fx, fy = equilibrium_force(theta, ring.pressure, ring.n)
+    z = np.empty((NVAR, ring.n))
+    z[:] = x, y, theta, kappa, fx, fy
+    return z
