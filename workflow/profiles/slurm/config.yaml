@@ -1,35 +1,160 @@
 # Snakemake 9 profile for a SLURM cluster, through snakemake-executor-plugin-slurm
-# (pinned in environment.txt). Use from the repository root:
+# (pinned in environment.txt). From the repository root:
 #
-#   snakemake --profile workflow/profiles/slurm                 # paper resolution
-#   snakemake --profile workflow/profiles/slurm -n              # dry run
+#   snakemake --profile workflow/profiles/slurm -n       # dry run
+#   snakemake --profile workflow/profiles/slurm          # paper resolution
 #
-# Cluster-specific settings (account, partition) are commented out below: set
-# them here or on the command line, e.g.
-#   --default-resources slurm_account=myacct slurm_partition=short
-# See README.md in this directory.
+# Your cluster's account and partition: uncomment them under default-resources,
+# or give them on the command line (see README.md in this directory):
+#   --default-resources slurm_account=ACCOUNT slurm_partition=PARTITION
+# Resources are set per rule here, never in the pipeline config.
 
 executor: slurm
-# at most this many SLURM jobs queued or running at once
-jobs: 50
-# the cluster's shared filesystem may show a job's outputs late
-latency-wait: 60
-printshellcmds: true
-rerun-incomplete: true
-# a job killed by a node failure is resubmitted once
-retries: 1
+jobs: 100                 # SLURM jobs queued or running at once
+latency-wait: 60          # seconds to wait for outputs to appear on a shared filesystem
+printshellcmds: true      # show what runs
+rerun-incomplete: true    # redo jobs killed half-way (e.g. by a time limit)
+keep-going: true          # a failed job does not stop independent ones
+retries: 1                # resubmit a failed job once (node failure, preemption)
 
-# Resources of every rule not listed under set-resources.
-# runtime in minutes, mem_mb per job, cpus_per_task -> sbatch --cpus-per-task.
+# Every job: runtime in minutes (sbatch -t), mem_mb per job (sbatch --mem),
+# cpus_per_task (sbatch --cpus-per-task).
 default-resources:
-  runtime: 20
+  runtime: 10
   mem_mb: 1000
   cpus_per_task: 1
-  # slurm_account: "myaccount"
-  # slurm_partition: "mypartition"
+  # slurm_account: "ACCOUNT"      # sbatch -A
+  # slurm_partition: "PARTITION"  # sbatch -p
 
-# Per-rule resources (these belong here, not in the pipeline config).
+# Per rule (tests/test_slurm_profile.py checks that every rule of the workflow
+# is listed here and nothing else).
 set-resources:
-  simulate:
+  # one solver run each, single-threaded; a few seconds (smoke) to a few
+  # minutes (paper resolution, long runs after contact)
+  simulate_ring:
+    runtime: 30
+    mem_mb: 1000
+    cpus_per_task: 1
+  # run files -> tables: read many run files, little compute
+  tabulate_runs:
     runtime: 10
-    mem_mb: 500
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_modes:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_zoology:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_experiment:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_growth:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_amplitude:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_area:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_lambda:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_shapes:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_length:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_amplitude_equation:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  tabulate_claims:
+    runtime: 10
+    mem_mb: 2000
+    cpus_per_task: 1
+  write_provenance:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+  # tables -> one figure (.pdf and .png)
+  plot_fig01:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+  plot_fig02:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+  plot_fig03:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+  plot_fig04:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+  plot_fig05:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+  plot_fig06:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+  plot_fig07:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+  plot_fig08:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+  plot_fig09:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+  plot_fig10:
+    runtime: 5
+    mem_mb: 1000
+    cpus_per_task: 1
+
+# Each SLURM job costs a queue wait plus ~5 s of start-up, and the tables and
+# figures take seconds: run all of them in one SLURM job per connected piece of
+# the DAG (group "post"), and give each simulation its own job.
+# Snakemake sums a group's runtime over its sequential layers.
+groups:
+  tabulate_runs: post
+  tabulate_modes: post
+  tabulate_zoology: post
+  tabulate_experiment: post
+  tabulate_growth: post
+  tabulate_amplitude: post
+  tabulate_area: post
+  tabulate_lambda: post
+  tabulate_shapes: post
+  tabulate_length: post
+  tabulate_amplitude_equation: post
+  tabulate_claims: post
+  write_provenance: post
+  plot_fig01: post
+  plot_fig02: post
+  plot_fig03: post
+  plot_fig04: post
+  plot_fig05: post
+  plot_fig06: post
+  plot_fig07: post
+  plot_fig08: post
+  plot_fig09: post
+  plot_fig10: post
