@@ -22,6 +22,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 DEFAULT_CONTACT_DISTANCE = 0.01
+CROSSING_TOL = 1e-12   # crossing segments have distance 0 up to rounding
 
 
 def _segment_distance(p1, p2, q1, q2):
@@ -76,4 +77,4 @@ def min_separation(x, y, distance=DEFAULT_CONTACT_DISTANCE):
 def in_contact(x, y, distance=DEFAULT_CONTACT_DISTANCE) -> bool:
     """True if two non-neighbouring parts of the ring are closer than ``distance`` or cross."""
     dmin, _, _ = min_separation(x, y, distance)
-    return dmin < distance if distance > 0 else dmin == 0.0
+    return dmin < max(distance, CROSSING_TOL)
