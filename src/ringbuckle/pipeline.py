@@ -248,6 +248,11 @@ class Layout:
     def log(self, rule: str, name: str | None = None) -> str:
         return self._p("logs", rule, f"{name}.log") if name else self._p("logs", f"{rule}.log")
 
+    def benchmark(self, rule: str, name: str | None = None) -> str:
+        """Snakemake's per-job timing (wall time, memory), summarised per rule in the README."""
+        return (self._p("logs", "benchmarks", rule, f"{name}.tsv") if name
+                else self._p("logs", "benchmarks", f"{rule}.tsv"))
+
 
 FIGURES = ("fig01_schematic", "fig02_experiment", "fig03_zoology", "fig04_mode_selection",
            "fig05_amplitude_equation", "fig06_wna_shapes", "fig07_amplitude", "fig08_area",
@@ -365,7 +370,7 @@ def logged(path):
     with open(path, "w", buffering=1) as log:
         old = sys.stderr
         sys.stderr = log
-        logging.basicConfig(stream=log, level=logging.INFO, force=True,
+        logging.basicConfig(stream=log, level=logging.WARNING, force=True,
                             format="%(asctime)s %(name)s: %(message)s")
         logging.captureWarnings(True)
         try:
@@ -378,8 +383,36 @@ def logged(path):
             sys.stderr = old
 
 
+def timing(root=".") -> "pandas.DataFrame":
+    """Per-rule job count and wall time from the benchmark files of a build.
+
+    ``python -m ringbuckle.pipeline timing [ROOT]`` prints it (the README's table).
+    """
+    import pandas as pd
+
+    rows = []
+    for path in sorted(Path(root, "logs", "benchmarks").rglob("*.tsv")):
+        rel = path.relative_to(Path(root, "logs", "benchmarks"))
+        rule = rel.parts[0] if len(rel.parts) > 1 else rel.stem
+        bench = pd.read_csv(path, sep="\t")
+        rows.append({"rule": rule, "s": float(bench["s"].iloc[0])})
+    df = pd.DataFrame(rows, columns=["rule", "s"])
+    return (df.groupby("rule")["s"].agg(jobs="count", total_s="sum", max_s="max")
+            .sort_values("total_s", ascending=False).reset_index())
+
+
 # --------------------------------------------------------------------------- provenance
 def config_hash(cfg: dict) -> str:
     """SHA-256 (first 16 hex digits) of the validated config, key order independent."""
     blob = json.dumps(cfg, sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:16]
+
+
+if __name__ == "__main__":  # pragma: no cover
+    if len(sys.argv) >= 2 and sys.argv[1] == "timing":
+        table = timing(sys.argv[2] if len(sys.argv) > 2 else ".")
+        print(table.to_string(index=False, float_format=lambda v: f"{v:.1f}"))
+        print(f"total job time {table['total_s'].sum():.1f} s")
+    else:
+        print("usage: python -m ringbuckle.pipeline timing [ROOT]", file=sys.stderr)
+        sys.exit(2)

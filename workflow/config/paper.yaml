@@ -29,7 +29,7 @@ mode_selection:           # Fig. 4: observed lobe number against P
   seeds: [0, 1, 2]        # three noise realisations per pressure
   sigma_t_end: 12         # same stopping rule as Fig. 3, so seed-0 runs are shared with it
   snapshots: 200          # frames saved per run (enough to find the first visible instant)
-  visible_threshold: 0.02 # rms radius deviation at which the instability counts as "first visible"
+  visible_threshold: 0.02 # max radial deviation (2 % of a) at which the instability counts as "first visible"
 
 experiment:               # Fig. 2: the paper's soap-film ring, simulated
   youngs: 42000.0         # E = 42 kPa

@@ -30,7 +30,7 @@ mode_selection:           # Fig. 4
   seeds: [0, 1]           # two seeds
   sigma_t_end: 12         # same rule as Fig. 3, so seed-0 runs are shared
   snapshots: 100          # frames saved per run
-  visible_threshold: 0.02 # rms radius deviation that counts as visible
+  visible_threshold: 0.02 # max radial deviation that counts as visible
 
 experiment:               # Fig. 2
   youngs: 42000.0         # E = 42 kPa

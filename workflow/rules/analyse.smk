@@ -11,6 +11,8 @@ rule tabulate_runs:
         ENV
     log:
         LAYOUT.log("tabulate_runs"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_runs"),
     params:
         specs=[[rid, spec] for rid, spec in RUNS.items()],
     script:
@@ -26,6 +28,8 @@ rule tabulate_modes:
         ENV
     log:
         LAYOUT.log("tabulate_modes"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_modes"),
     params:
         specs=specs_of("mode_selection"),
     script:
@@ -41,6 +45,8 @@ rule tabulate_zoology:
         ENV
     log:
         LAYOUT.log("tabulate_zoology"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_zoology"),
     params:
         specs=specs_of("zoology"),
     script:
@@ -57,6 +63,8 @@ rule tabulate_experiment:
         ENV
     log:
         LAYOUT.log("tabulate_experiment"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_experiment"),
     params:
         specs=specs_of("experiment"),
     script:
@@ -72,6 +80,8 @@ rule tabulate_growth:
         ENV
     log:
         LAYOUT.log("tabulate_growth"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_growth"),
     params:
         specs=specs_of("growth"),
     script:
@@ -87,6 +97,8 @@ rule tabulate_amplitude:
         ENV
     log:
         LAYOUT.log("tabulate_amplitude"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_amplitude"),
     params:
         specs=specs_of("seeded"),
     script:
@@ -102,6 +114,8 @@ rule tabulate_area:
         ENV
     log:
         LAYOUT.log("tabulate_area"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_area"),
     params:
         specs=specs_of("seeded"),
     script:
@@ -117,6 +131,8 @@ rule tabulate_lambda:
         ENV
     log:
         LAYOUT.log("tabulate_lambda"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_lambda"),
     params:
         specs=specs_of("seeded"),
     script:
@@ -132,6 +148,8 @@ rule tabulate_shapes:
         ENV
     log:
         LAYOUT.log("tabulate_shapes"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_shapes"),
     params:
         specs=specs_of("seeded"),
     script:
@@ -147,6 +165,8 @@ rule tabulate_length:
         ENV
     log:
         LAYOUT.log("tabulate_length"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_length"),
     params:
         specs=specs_of("length"),
     script:
@@ -160,6 +180,8 @@ rule tabulate_amplitude_equation:
         ENV
     log:
         LAYOUT.log("tabulate_amplitude_equation"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_amplitude_equation"),
     params:
         specs=[],
     script:
@@ -176,6 +198,8 @@ rule tabulate_claims:
         ENV
     log:
         LAYOUT.log("tabulate_claims"),
+    benchmark:
+        LAYOUT.benchmark("tabulate_claims"),
     params:
         specs=[],
     script:
@@ -192,6 +216,8 @@ rule write_provenance:
         ENV
     log:
         LAYOUT.log("write_provenance"),
+    benchmark:
+        LAYOUT.benchmark("write_provenance"),
     params:
         specs=[[rid, spec] for rid, spec in RUNS.items()],
     script:

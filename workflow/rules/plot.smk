@@ -10,6 +10,8 @@ rule plot_fig01:
         ENV
     log:
         LAYOUT.log("plot_fig01"),
+    benchmark:
+        LAYOUT.benchmark("plot_fig01"),
     script:
         "../scripts/plot_figure.py"
 
@@ -24,6 +26,8 @@ rule plot_fig02:
         ENV
     log:
         LAYOUT.log("plot_fig02"),
+    benchmark:
+        LAYOUT.benchmark("plot_fig02"),
     script:
         "../scripts/plot_figure.py"
 
@@ -37,6 +41,8 @@ rule plot_fig03:
         ENV
     log:
         LAYOUT.log("plot_fig03"),
+    benchmark:
+        LAYOUT.benchmark("plot_fig03"),
     script:
         "../scripts/plot_figure.py"
 
@@ -50,6 +56,8 @@ rule plot_fig04:
         ENV
     log:
         LAYOUT.log("plot_fig04"),
+    benchmark:
+        LAYOUT.benchmark("plot_fig04"),
     script:
         "../scripts/plot_figure.py"
 
@@ -63,6 +71,8 @@ rule plot_fig05:
         ENV
     log:
         LAYOUT.log("plot_fig05"),
+    benchmark:
+        LAYOUT.benchmark("plot_fig05"),
     script:
         "../scripts/plot_figure.py"
 
@@ -76,6 +86,8 @@ rule plot_fig06:
         ENV
     log:
         LAYOUT.log("plot_fig06"),
+    benchmark:
+        LAYOUT.benchmark("plot_fig06"),
     script:
         "../scripts/plot_figure.py"
 
@@ -89,6 +101,8 @@ rule plot_fig07:
         ENV
     log:
         LAYOUT.log("plot_fig07"),
+    benchmark:
+        LAYOUT.benchmark("plot_fig07"),
     script:
         "../scripts/plot_figure.py"
 
@@ -102,6 +116,8 @@ rule plot_fig08:
         ENV
     log:
         LAYOUT.log("plot_fig08"),
+    benchmark:
+        LAYOUT.benchmark("plot_fig08"),
     script:
         "../scripts/plot_figure.py"
 
@@ -115,6 +131,8 @@ rule plot_fig09:
         ENV
     log:
         LAYOUT.log("plot_fig09"),
+    benchmark:
+        LAYOUT.benchmark("plot_fig09"),
     script:
         "../scripts/plot_figure.py"
 
@@ -128,5 +146,7 @@ rule plot_fig10:
         ENV
     log:
         LAYOUT.log("plot_fig10"),
+    benchmark:
+        LAYOUT.benchmark("plot_fig10"),
     script:
         "../scripts/plot_figure.py"

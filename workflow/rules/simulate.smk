@@ -8,6 +8,8 @@ rule simulate_ring:
         ENV
     log:
         LAYOUT.log("simulate_ring", "{run}"),
+    benchmark:
+        LAYOUT.benchmark("simulate_ring", "{run}"),
     params:
         spec=lambda wildcards: RUNS[wildcards.run],
         solver=config["solver"],

@@ -92,6 +92,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
+    description: the noisy initial circle of the noise runs (eq:Init_Conditions)
     properties:
       eps:
         type: number
@@ -165,8 +166,9 @@ properties:
         maximum: 1
         default: 0.02
         description: >
-          the instability is "first visible" when the rms deviation of the radius
-          from its mean exceeds this (the lobes are counted at that instant)
+          the instability is "first visible" when the largest radial deviation
+          from the mean radius (in units of a) reaches this; the lobes are
+          counted at that instant (ringbuckle.diagnostics.visible_time)
 
   experiment:
     type: object
