@@ -17,11 +17,14 @@ snap it in one step, with spurious velocities and forces of order
 ``consistent`` (default)
     The displacements u, v of the target shape from the unit circle
     (`eq:WNA_ShapeX`–`eq:WNA_ShapeY`) are first low-pass filtered to Fourier
-    modes |k| ≤ N/4: the upper half of the grid's spectrum cannot be carried
+    modes |k| ≤ min(N/4, 64) (``LOWPASS_KMAX``): the upper half of the grid's spectrum cannot be carried
     by the discrete constraint without tangent angles of O(ε/Δs) and
     curvatures of O(ε/Δs²) (the midpoint average θ_{i+1/2} has the symbol
     cos(kΔs/2), which vanishes at the Nyquist mode), and it is damped within
-    the first steps anyway. The smooth shape is then *projected* onto the
+    the first steps anyway; the fixed cap of 64 (= N/4 at the paper's N = 256,
+    far above the unstable modes n ≤ (P+1)^{1/2} ≈ 17 at P = 300) keeps the
+    first Newton solve within reach on fine grids, where modes up to N/4
+    carry bending forces of O(ε k⁴/√N). The smooth shape is then *projected* onto the
     discrete constraint manifold: nodal
     angles θ_i are found whose midpoint averages θ_{i+1/2} match the chord
     directions of the target shape in the least-squares sense (solved in
@@ -34,10 +37,10 @@ snap it in one step, with spurious velocities and forces of order
     The sampled shape as printed, with θ = s, κ = 1 for the noise start
     (`eq:Init_Conditions`) and θ, κ of Appendix B for the mode start.
 
-In both cases the force guess is the discrete equilibrium force of the
-regular polygon, :math:`\mathbf F_i = -P R\,\mathbf t_i` with
-:math:`R = \Delta s/(2\sin(\Delta s/2))` (which makes :math:`|\mathbf F| \approx P`);
-the t = 0 forces are only a Newton guess and are reported as such.
+In both cases the t = 0 force is that of the ring at rest
+(:func:`rest_force`: the tension from the tangential equation with zero
+velocity, then `eq:Force`); it is the first Newton guess, and for a circle it
+is −P t.
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ import numpy as np
 from .physics import DiscreteRing, NVAR
 
 CLOSURE_TOL = 1e-14
+LOWPASS_KMAX = 64
 CLOSURE_MAXITER = 20
 
 
@@ -58,10 +62,10 @@ def noise_shape(s: np.ndarray, eps: float, seed: int):
 
 
 def lowpass_shape(x, y, kmax=None):
-    """Keep the Fourier modes |k| <= kmax (default N/4) of the displacements u, v."""
+    """Keep the Fourier modes |k| <= kmax (default min(N/4, 64)) of the displacements u, v."""
     n = x.size
     s = 2.0 * np.pi * np.arange(n) / n
-    kmax = n // 4 if kmax is None else kmax
+    kmax = min(n // 4, LOWPASS_KMAX) if kmax is None else kmax
     u = 1.0 - (x * np.sin(s) - y * np.cos(s))
     v = x * np.cos(s) + y * np.sin(s)
     k = np.abs(np.fft.fftfreq(n, d=1.0 / n))
@@ -137,6 +141,37 @@ def equilibrium_force(theta, pressure, n):
     return -pressure * R * np.cos(theta), -pressure * R * np.sin(theta)
 
 
+def rest_force(theta, kappa, pressure):
+    r"""Internal force of a ring at rest under pressure, consistent with inextensibility.
+
+    At rest (:math:`\dot\phi = 0`) the tangential equation `eq:GOE-Polar-End`
+    determines the tension,
+
+    .. math:: \lambda'' - \kappa^2\lambda = \kappa^4 - 3\kappa'^2 - 4\kappa\kappa'' + P\kappa,
+
+    solved with periodic second differences; `eq:Force` then gives
+    :math:`\mathbf F = -\kappa'\mathbf n + (\kappa^2+\lambda)\mathbf t`.
+    For the circle λ = −P − 1 and F = −P t. Used as the t = 0 force and the
+    first Newton guess.
+    """
+    from scipy.sparse import diags
+    from scipy.sparse.linalg import spsolve
+
+    n = kappa.size
+    ds = 2.0 * np.pi / n
+    kp = (np.roll(kappa, -1) - np.roll(kappa, 1)) / (2 * ds)
+    kpp = (np.roll(kappa, -1) - 2 * kappa + np.roll(kappa, 1)) / ds**2
+    rhs = kappa**4 - 3 * kp**2 - 4 * kappa * kpp + pressure * kappa
+    off = np.full(n - 1, 1.0 / ds**2)
+    A = diags([off, -2.0 / ds**2 - kappa**2, off, [1.0 / ds**2], [1.0 / ds**2]],
+              [-1, 0, 1, n - 1, -(n - 1)], format="csc")
+    lam = spsolve(A, rhs)
+    c, sn = np.cos(theta), np.sin(theta)
+    fx = kp * sn + (kappa**2 + lam) * c
+    fy = -kp * c + (kappa**2 + lam) * sn
+    return fx, fy
+
+
 def _spectral_derivative(f, ds):
     n = f.size
     fh = np.fft.fft(f) * 2j * np.pi * np.fft.fftfreq(n, d=ds)
@@ -177,7 +212,7 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
             kappa = 1.0 + _spectral_derivative(theta - s, ring.ds)
     else:
         raise ValueError(f"unknown start {start!r} (expected 'consistent' or 'paper')")
-    fx, fy = equilibrium_force(theta, ring.pressure, ring.n)
+    fx, fy = rest_force(theta, kappa, ring.pressure)
     z = np.empty((NVAR, ring.n))
     z[:] = x, y, theta, kappa, fx, fy
     return z

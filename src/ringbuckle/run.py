@@ -200,7 +200,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
 
     base_meta = {"params": asdict(params), "config_hash": params_hash(asdict(params)),
                  **provenance(), "n_nodes": params.nodes, "ds": ring.ds,
-                 "t0_forces": "Newton guess (regular-polygon equilibrium), not a solution",
+                 "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force)",
                  "start_up": "first step backward Euler from rest, BDF2 after"}
     n_steps = params.n_steps
     status, message = "completed", ""
