@@ -1,0 +1,100 @@
+"""Tabulation and claims on synthetic runs whose answer is known."""
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from pathlib import Path
+
+from ringbuckle import analysis, diagnostics, io, pipeline, wna
+
+ROOT = Path(__file__).resolve().parents[1]
+CFG = yaml.safe_load((ROOT / "workflow/config/smoke.yaml").read_text())
+
+
+def wna_run(tmp_path, n=2, P=3.5, alpha0=0.01, t_end=4.0, N=128, status="completed"):
+    """A 'perfect numerics' run: the weakly nonlinear shape with alpha(t) of the amplitude equation."""
+    spec = pipeline.mode_spec(CFG, P, n, alpha0, t_end, 1, nodes=N, dt=0.01)
+    rid = pipeline.run_id(spec)
+    s = np.arange(N) * 2 * np.pi / N
+    t = np.arange(0, t_end + 1e-9, 0.01)
+    a = wna.amplitude(t, n, P, alpha0)
+    x, y = wna.shape(s[None, :], a[:, None], n)
+    lam = wna.fields(s[None, :], a[:, None], n, P)["lam"]
+    z = np.zeros_like(x)
+    path = tmp_path / f"{rid}.npz"
+    io.RunResult(t=t, s=s, x=x, y=y, theta=z, kappa=z, Fx=z, Fy=z, lam=lam,
+                 meta={"status": status, "contact_time": None, "params": {}}).save(path)
+    return [rid, spec], str(path)
+
+
+def test_circle_area_is_the_discrete_circle():
+    N = 64
+    s = np.arange(N) * 2 * np.pi / N
+    R = (2 * np.pi / N) / (2 * np.sin(np.pi / N))  # circumradius of the N-gon of perimeter 2 pi
+    assert diagnostics.area(R * np.sin(s), -R * np.cos(s)) == pytest.approx(analysis.circle_area(N), rel=1e-13)
+
+
+def test_amplitude_of_a_perfect_run_matches_the_amplitude_equation(tmp_path):
+    spec, path = wna_run(tmp_path)
+    runs = analysis._load([spec], [path])
+    df = analysis.tabulate_amplitude(runs, CFG)["amplitude"]
+    assert set(df["status"]) == {"completed"}
+    # alpha_num of the reconstructed shape is alpha to O(alpha^2) (the shape is exact to second order)
+    rel = (df["alpha_num"] - df["alpha_wna"]).abs() / df["alpha_wna"]
+    assert rel.max() < 0.05
+
+
+def test_status_is_carried_into_every_row(tmp_path):
+    spec, path = wna_run(tmp_path, status="contact")
+    runs = analysis._load([spec], [path])
+    for rule in (analysis.tabulate_amplitude, analysis.tabulate_area, analysis.tabulate_length):
+        (df,) = rule(runs, CFG).values()
+        assert set(df["status"]) == {"contact"}
+
+
+def test_area_table_follows_the_law_for_the_wna_shape(tmp_path):
+    spec, path = wna_run(tmp_path, N=256)
+    df = analysis.tabulate_area(analysis._load([spec], [path]), CFG)["area"]
+    # the synthetic shape is sampled, not chord-length exact: its circle is the inscribed N-gon,
+    # whose area differs from the reference (perimeter-2 pi N-gon) by pi^2/(3 N^2); remove that offset
+    offset = np.pi ** 2 / (3 * 256 ** 2)
+    early = df[(df["alpha"] < 0.05) & (df["alpha"] > 0.02)]
+    rel = (early["dA_over_A_num"] - offset - early["dA_over_A_wna"]).abs() / early["dA_over_A_wna"]
+    assert rel.max() < 0.02
+
+
+def test_peak_count_sees_split_crests():
+    s = np.linspace(0, 2 * np.pi, 256, endpoint=False)
+    assert analysis._n_peaks(np.sin(3 * s)) == 3
+    assert analysis._n_peaks(np.sin(3 * s) - 0.9 * np.cos(6 * s)) > 3
+
+
+def test_claims_table_has_the_columns_and_keeps_failures():
+    def broken(tables, config):
+        raise KeyError("missing table")
+
+    old = analysis.CLAIM_BUILDERS
+    analysis.CLAIM_BUILDERS = (broken,)
+    try:
+        out = analysis.tabulate_claims({}, CFG)
+    finally:
+        analysis.CLAIM_BUILDERS = old
+    df = out["claims"]
+    assert list(df.columns) == ["claim", "source", "expected", "measured", "tolerance", "holds", "note"]
+    assert not df["holds"].any() and "KeyError" in df["note"].iloc[0]
+    assert "0 of 1 claims hold" in out["claims_md"]
+
+
+def test_tables_are_bit_identical_when_rewritten(tmp_path):
+    df = pd.DataFrame({"t": np.linspace(0, 1, 7) / 3, "status": "completed"})
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    analysis.write_table(df, a)
+    analysis.write_table(df.copy(), b)
+    assert a.read_bytes() == b.read_bytes()
+
+
+def test_tolerances_are_not_config_keys():
+    """Tolerances live in the code with their source, so no config can loosen them."""
+    text = (ROOT / "workflow/schemas/config.schema.yaml").read_text()
+    assert "claim" not in text and "tol:" not in text and "tolerances" not in text

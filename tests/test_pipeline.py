@@ -1,0 +1,178 @@
+"""The workflow: dry runs, the run plan, the simulate status policy, and (slow) the smoke build."""
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from ringbuckle import io, pipeline
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+PAPER = yaml.safe_load((ROOT / "workflow/config/paper.yaml").read_text())
+SMOKE = yaml.safe_load((ROOT / "workflow/config/smoke.yaml").read_text())
+
+
+def snakemake(*args, timeout=300):
+    return subprocess.run([SNAKEMAKE, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+
+
+def _outputs(dry_run_text):
+    return {p.strip() for line in dry_run_text.splitlines() if line.strip().startswith("output:")
+            for p in line.split(":", 1)[1].split(",")}
+
+
+def test_dry_run_full_config():
+    """`snakemake -n` of the paper config plans every figure and table, and writes nothing."""
+    proc = snakemake("-n", "--forceall")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    outs = _outputs(proc.stdout)
+    for stem in pipeline.FIGURES:
+        for ext in ("pdf", "png"):
+            assert f"figures/{stem}.{ext}" in outs
+    for name in pipeline.TABLES + ("provenance.json",):
+        assert f"results/{name}" in outs
+    assert any(o.startswith("runs/simulate_ring/") for o in outs)
+
+
+def test_dry_run_smoke_stays_below_smoke():
+    proc = snakemake("-n", "--forceall", "--configfile", "workflow/config/smoke.yaml")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    outs = _outputs(proc.stdout)
+    assert outs and all(o.startswith("smoke/") for o in outs), sorted(o for o in outs if not o.startswith("smoke/"))
+
+
+def test_lint_is_clean():
+    proc = snakemake("--lint")
+    assert proc.returncode == 0, proc.stdout[-3000:]
+
+
+def test_rule_names_are_verb_noun_and_every_rule_logs():
+    text = "".join(p.read_text() for p in (ROOT / "workflow/rules").glob("*.smk"))
+    rules = re.findall(r"^rule (\w+):", text, flags=re.M)
+    assert len(rules) >= 20
+    for name in rules:
+        assert re.fullmatch(r"(simulate|tabulate|plot|write)_[a-z0-9_]+", name), name
+    assert text.count("    log:") == len(rules)
+
+
+def test_plan_shares_runs_and_ids_are_unique():
+    groups = pipeline.plan(PAPER)
+    runs = pipeline.all_runs(groups)
+    # the P = 8, 32, 128 runs of Fig. 10a are the Fig. 3 runs
+    zoo = {rid for rid, _ in groups["zoology"]}
+    assert {rid for rid, s in groups["length"] if s["nodes"] == 256} <= zoo
+    # seed-0 mode-selection runs at the Fig. 3 pressures are the Fig. 3 runs
+    assert zoo <= {rid for rid, _ in groups["mode_selection"]}
+    # the P = 3.5 shape run of Fig. 6a is the Delta P = 0.5 run of Fig. 7a
+    assert sum(1 for rid in runs if rid.startswith("mode_P3.5_") and "_a0.01_" in rid) == 1
+    # ids are injective over specs
+    assert len({json.dumps(s, sort_keys=True) for s in runs.values()}) == len(runs)
+
+
+def test_paper_plan_fits_the_time_budget():
+    """Upper bound on solver steps (runs that hit self-contact stop earlier): about 200 k
+    steps at N <= 256, i.e. under 4 minutes of solver time per core at 2 ms per step."""
+    runs = pipeline.all_runs(pipeline.plan(PAPER))
+    steps = sum(s["t_end"] / s["dt"] * s["nodes"] / 256 for s in runs.values())
+    assert steps < 2.2e5
+    frames = sum(s["t_end"] / s["dt"] / s["save_every"] for s in runs.values())
+    assert frames < 1e5  # keeps the run files to a few hundred MB at most
+
+
+def test_simulate_argv_round_trips_the_spec():
+    spec = pipeline.noise_spec(SMOKE, 32.0, 1, sigma_t_end=12, snapshots=100)
+    argv = pipeline.simulate_argv(spec, SMOKE["solver"])
+    assert argv[:3] == ["simulate", "--pressure", "32.0"]
+    assert "--eps" in argv and "--seed" in argv and "--mode" not in argv
+
+
+# ----------------------------------------------------------------- the status policy
+def _fake_run(path, status, t_last=1.0, params=None):
+    n = 8
+    s = np.arange(n) * 2 * np.pi / n
+    t = np.linspace(0, t_last, 3)
+    z = np.zeros((3, n))
+    io.RunResult(t=t, s=s, x=z + np.sin(s), y=z - np.cos(s), theta=z + s, kappa=z + 1, Fx=z, Fy=z,
+                 lam=z - 1, meta={"status": status, "params": params or {}, "message": status}).save(path)
+
+
+@pytest.fixture
+def tiny_spec():
+    return pipeline.mode_spec(SMOKE, 3.5, 2, 0.01, 1.0, 1, nodes=16, dt=0.01)
+
+
+def _patch_cli(monkeypatch, status, code, calls):
+    from ringbuckle import cli
+
+    def fake_main(argv):
+        calls.append(list(argv))
+        out = argv[argv.index("--out") + 1] if "--out" in argv else argv[argv.index("--resume") + 1]
+        _fake_run(out, status, params={"pressure": 3.5, "nodes": 16, "dt": 0.01, "t_end": 1.0})
+        return code
+
+    monkeypatch.setattr(cli, "main", fake_main)
+
+
+@pytest.mark.parametrize("status, code", [("completed", 0), ("contact", 0), ("failed", 1)])
+def test_simulate_keeps_completed_contact_and_failed_runs(tmp_path, monkeypatch, tiny_spec, status, code):
+    calls = []
+    _patch_cli(monkeypatch, status, code, calls)
+    out = tmp_path / "run.npz"
+    assert pipeline.simulate(tiny_spec, out, {}, log=sys.stderr) == 0
+    assert io.load_run(out).status == status
+    assert not pipeline.partial_path(out).exists()
+
+
+def test_interrupted_run_fails_the_rule_and_is_resumed_next_time(tmp_path, monkeypatch, tiny_spec):
+    calls = []
+    _patch_cli(monkeypatch, "interrupted", 130, calls)
+    out = tmp_path / "run.npz"
+    assert pipeline.simulate(tiny_spec, out, {}, log=sys.stderr) != 0
+    assert not out.exists() and pipeline.partial_path(out).exists()
+    _patch_cli(monkeypatch, "completed", 0, calls)
+    assert pipeline.simulate(tiny_spec, out, {}, log=sys.stderr) == 0
+    assert calls[-1][:2] == ["simulate", "--resume"]
+    assert io.load_run(out).status == "completed"
+
+
+def test_real_tiny_simulation(tmp_path, tiny_spec):
+    out = tmp_path / "run.npz"
+    assert pipeline.simulate(tiny_spec, out, {"quiet": True}, log=sys.stderr) == 0
+    run = io.load_run(out)
+    assert run.status == "completed" and run.t[-1] == pytest.approx(1.0)
+
+
+# ----------------------------------------------------------------- the smoke build (slow)
+@pytest.mark.slow
+def test_smoke_build_produces_every_figure_and_table(tmp_path):
+    root = tmp_path / "smoke"
+    proc = snakemake("-j2", "--configfile", "workflow/config/smoke.yaml", "--config", f"root={root}",
+                     timeout=900)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    for stem in pipeline.FIGURES:
+        for ext in ("pdf", "png"):
+            f = root / "figures" / f"{stem}.{ext}"
+            assert f.is_file() and f.stat().st_size > 1000, f
+    for name in pipeline.TABLES:
+        df = pd.read_csv(root / "results" / name)
+        assert len(df) > 0, name
+    claims = pd.read_csv(root / "results" / "claims.csv")
+    assert list(claims.columns) == ["claim", "source", "expected", "measured", "tolerance", "holds", "note"]
+    assert len(claims) >= 10
+    assert "not evaluated" not in set(claims["measured"])
+    prov = json.loads((root / "results" / "provenance.json").read_text())
+    assert set(prov["run_statuses"]) <= {"completed", "contact", "failed"}
+    assert prov["config_hash"] and prov["git_commit"]
+    # the committed results/ and figures/ were not touched (everything went below root)
+    assert not any(p.is_file() for p in (root.parent / "results").glob("*"))
+    # restyling a figure reruns no simulation
+    proc = snakemake("-n", "--configfile", "workflow/config/smoke.yaml", "--config", f"root={root}",
+                     "-R", "plot_fig03")
+    assert "simulate_ring" not in proc.stdout.split("Job stats")[-1]
