@@ -11,7 +11,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
+import os
 import sys
+
+# One BLAS thread: the banded solves are too small to gain from threads, and a
+# fixed thread count keeps results bit-identical across machines and job orders.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 from . import __version__
 
