@@ -140,12 +140,12 @@ def fig02(tables, config):
         ax.set_title(f"$t$ = {t:.1f} ms\n($t/t_*$ = {g['t'].iloc[0]:.3f})", fontsize=7)
     ax0 = np.atleast_1d(axes)[0]
     ax0.plot([-lim * 0.9, -lim * 0.9 + 10], [-lim * 0.95] * 2, color="k", lw=1.5)
-    ax0.text(-lim * 0.9 + 5, -lim * 0.88, "10 mm", ha="center", fontsize=6.5)
+    ax0.text(-lim * 0.9 + 5, -lim * 1.02, "10 mm", ha="center", va="top", fontsize=6.5)
     note = _status_note(summary["status"], summary["contact_time"])
     fig.suptitle(f"E = {summary['youngs'] / 1e3:g} kPa, h = {summary['thickness'] * 1e3:g} mm, "
                  f"a = {summary['radius'] * 1e3:g} mm, γ = {summary['tension'] * 1e3:g} mN/m: "
                  f"P = {summary['P']:.1f}, $t_*$ = {summary['t_star']:.3f} s, n* = {int(summary['n_star'])}"
-                 + (f"  [{note}]" if note else ""), fontsize=7, y=1.04)
+                 + (f"  [{note}]" if note else ""), fontsize=7, y=1.16)
     return fig
 
 
