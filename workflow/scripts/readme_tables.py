@@ -1,0 +1,61 @@
+"""Regenerate the README's generated sections from the committed tables.
+
+Replaces the text between ``<!-- BEGIN name -->`` and ``<!-- END name -->``
+markers in README.md with a Markdown rendering of
+
+* ``claims``: ``results/claims.csv`` (every quantitative claim of the paper),
+* ``timing``: ``results/timing.csv`` if present (per-rule wall time of the last
+  full rebuild).
+
+Run after the pipeline: ``python workflow/scripts/readme_tables.py``. The
+README is never edited by hand between the markers.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def md_table(df: pd.DataFrame) -> str:
+    cols = list(df.columns)
+    out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for _, row in df.iterrows():
+        cells = [str(row[c]).replace("|", "\\|").replace("\n", " ") for c in cols]
+        out.append("| " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def replace(text: str, name: str, body: str) -> str:
+    pat = re.compile(rf"(<!-- BEGIN {name} -->\n).*?(<!-- END {name} -->)", re.S)
+    if not pat.search(text):
+        raise SystemExit(f"README.md has no {name} markers")
+    return pat.sub(lambda m: m.group(1) + body + "\n" + m.group(2), text)
+
+
+def main() -> int:
+    readme = ROOT / "README.md"
+    text = readme.read_text()
+    claims = pd.read_csv(ROOT / "results" / "claims.csv")
+    claims["holds"] = claims["holds"].map({True: "yes", False: "**no**"}).fillna(claims["holds"])
+    n_ok = int((claims["holds"] == "yes").sum())
+    body = (f"{n_ok} of {len(claims)} claims hold at the paper's resolution "
+            f"(generated from `results/claims.csv`).\n\n" + md_table(claims))
+    text = replace(text, "claims", body)
+    timing = ROOT / "results" / "timing.csv"
+    if timing.exists() and "<!-- BEGIN timing -->" in text:
+        text = replace(text, "timing", md_table(pd.read_csv(timing)))
+    tmp = readme.with_suffix(".md.tmp")
+    tmp.write_text(text)
+    tmp.replace(readme)
+    print(f"README.md: {len(claims)} claims, {n_ok} hold")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
