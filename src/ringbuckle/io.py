@@ -50,6 +50,9 @@ def atomic_write(path, mode="wb"):
     """
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)            # mkstemp makes 0600; give the usual mode
     try:
         with os.fdopen(fd, mode) as fh:
             yield fh
