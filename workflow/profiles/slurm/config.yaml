@@ -15,6 +15,11 @@ latency-wait: 60          # seconds to wait for outputs to appear on a shared fi
 printshellcmds: true      # show what runs
 rerun-incomplete: true    # redo jobs killed half-way (e.g. by a time limit)
 keep-going: true          # a failed job does not stop independent ones
+# With a SLURM executor, --cores does not limit how many jobs run on the cluster:
+# it is the core budget of one group job. 1: the jobs of a group run one after
+# another in a single 1-CPU SLURM job (otherwise Snakemake sums the CPUs and
+# memory of all jobs of a group that could run in parallel).
+cores: 1
 retries: 1                # resubmit a failed job once (node failure, preemption)
 
 # Every job: runtime in minutes (sbatch -t), mem_mb per job (sbatch --mem),
@@ -35,105 +40,106 @@ set-resources:
     runtime: 30
     mem_mb: 1000
     cpus_per_task: 1
-  # run files -> tables: read many run files, little compute
+  # run files -> tables: read many run files, little compute (seconds)
   tabulate_runs:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_modes:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_zoology:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_experiment:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_growth:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_amplitude:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_area:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_lambda:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_shapes:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_length:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_amplitude_equation:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   tabulate_claims:
-    runtime: 10
+    runtime: 5
     mem_mb: 2000
     cpus_per_task: 1
   write_provenance:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
-  # tables -> one figure (.pdf and .png)
+  # tables -> one figure (.pdf and .png), seconds
   plot_fig01:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
   plot_fig02:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
   plot_fig03:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
   plot_fig04:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
   plot_fig05:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
   plot_fig06:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
   plot_fig07:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
   plot_fig08:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
   plot_fig09:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
   plot_fig10:
-    runtime: 5
+    runtime: 2
     mem_mb: 1000
     cpus_per_task: 1
 
 # Each SLURM job costs a queue wait plus ~5 s of start-up, and the tables and
 # figures take seconds: run all of them in one SLURM job per connected piece of
 # the DAG (group "post"), and give each simulation its own job.
-# Snakemake sums a group's runtime over its sequential layers.
+# A group job's runtime limit is the sum of its members' runtimes (with cores: 1
+# they run in series): 12 tables x 5 + 2 + 10 figures x 2 = 82 min at most.
 groups:
   tabulate_runs: post
   tabulate_modes: post
