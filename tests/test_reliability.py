@@ -48,7 +48,7 @@ def test_missing_output_directory_is_one_line_error(tmp_path):
 
 
 def test_sigterm_then_resume_equals_uninterrupted_run(tmp_path):
-    args = ["simulate", "--pressure", "20", "--nodes", "128", "--dt", "1e-3", "--t-end", "3",
+    args = ["simulate", "--pressure", "20", "--nodes", "128", "--dt", "1e-3", "--t-end", "12",
             "--seed", "2", "--save-every", "7", "--quiet", "--continue-after-contact"]
     part = tmp_path / "part.npz"
     proc = subprocess.Popen([PY, "-m", "ringbuckle", *args, "--out", str(part)],
@@ -61,7 +61,7 @@ def test_sigterm_then_resume_equals_uninterrupted_run(tmp_path):
     assert proc.returncode != 0
     cut = load_run(part)
     assert cut.status == "interrupted", err
-    assert 0 < cut.meta["t_reached"] < 3.0
+    assert 0 < cut.meta["t_reached"] < 12.0
     p = cli("simulate", "--resume", str(part), "--quiet")
     assert p.returncode == 0, p.stderr
     resumed = load_run(part)

@@ -1,4 +1,8 @@
-"""The nonlinear solver against independent references (issue 2)."""
+"""The nonlinear solver against independent references (issue 2).
+
+At the paper's resolution (N = 256, dt = 1e-3) each of these takes 0.2-2.5 s with the
+compiled kernels, so they run in the default suite.
+"""
 
 import numpy as np
 import pytest
@@ -35,7 +39,6 @@ def test_length_is_conserved_fast():
     assert np.max(dg.length_error(r.x, r.y)) <= 1e-12
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("P,t_end", [(8.0, 1.5), (32.0, 0.6), (128.0, 0.3)])
 def test_length_error_below_paper_bound(P, t_end):
     r = run(pressure=P, nodes=256, dt=1e-3, t_end=t_end, eps=5e-3, seed=0)
@@ -54,7 +57,6 @@ def test_growth_rate_converges_as_N_minus_2_fast():
     assert 3.5 < e32 / e64 < 4.5
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("P,n,tol", [(3.5, 2, 5e-3), (8.7, 3, 2e-2)])
 def test_growth_rate_matches_dispersion_relation(P, n, tol):
     th = linear.growth_rate(n, P)                        # 1.0954 and 2.2450
@@ -66,13 +68,11 @@ def test_growth_rate_matches_dispersion_relation(P, n, tol):
 
 # -- below threshold: Hoppe's frequencies ---------------------------------------------
 
-@pytest.mark.slow
 def test_hoppe_frequency_at_zero_pressure():
     w = oscillation_frequency(0.0, 256)
     assert abs(w / 2.6833 - 1) < 1e-3          # omega = n(n^2-1)/sqrt(n^2+1) (Hoppe 1871)
 
 
-@pytest.mark.slow
 def test_frequency_below_threshold_matches_sqrt_minus_sigma2():
     P = 2.0
     w = oscillation_frequency(P, 256)
@@ -128,7 +128,6 @@ def test_consistent_start_satisfies_discrete_constraints():
 
 # -- mode selection from noise ---------------------------------------------------------
 
-@pytest.mark.slow
 def test_noise_at_P32_selects_most_unstable_mode():
     # sigma(3), sigma(4), sigma(5) at P = 32 are 13.1, 15.5, 13.6: a single random start can
     # show 3 or 5 lobes (measured: seeds 0-5 give 3, 4, 5, 4, 4, 4), so the claim is tested

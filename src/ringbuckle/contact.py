@@ -11,15 +11,18 @@ apart in space while the curve turns by less than π between them, so only a
 ring that folds back on itself within ``d`` (contact, or a lobe tip of radius
 below ``d/2``) is flagged.
 
-Candidate pairs come from a k-d tree (:class:`scipy.spatial.cKDTree`) of the
-nodes (two segments within ``d`` have end points within ``d + Δs``), so a check
-costs O(N log N).
+Candidate pairs are node pairs within ``d + Δs`` (two segments within ``d``
+have end points within ``d + Δs``), found by a compiled sweep over the nodes
+sorted by x (:func:`ringbuckle._kernels.min_separation`, about 20 µs at
+N = 256) or, without numba, a k-d tree (:class:`scipy.spatial.cKDTree`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from scipy.spatial import cKDTree
+
+from . import _kernels
 
 DEFAULT_CONTACT_DISTANCE = 0.01
 CROSSING_TOL = 1e-12   # crossing segments have distance 0 up to rounding
@@ -55,6 +58,10 @@ def min_separation(x, y, distance=DEFAULT_CONTACT_DISTANCE):
     """
     n = x.size
     ds = 2.0 * np.pi / n
+    min_sep = max(2, int(np.ceil(2.0 * distance / ds)))
+    if _kernels.AVAILABLE:
+        return _kernels.min_separation(np.ascontiguousarray(x, dtype=float),
+                                       np.ascontiguousarray(y, dtype=float), distance + ds, min_sep)
     pts = np.column_stack([x, y])
     pairs = cKDTree(pts).query_pairs(distance + ds, output_type="ndarray")
     if pairs.size == 0:
@@ -65,7 +72,7 @@ def min_separation(x, y, distance=DEFAULT_CONTACT_DISTANCE):
     a, b = a.ravel() % n, b.ravel() % n
     sep = np.abs(a - b)
     sep = np.minimum(sep, n - sep)
-    keep = sep >= max(2, int(np.ceil(2.0 * distance / ds)))
+    keep = sep >= min_sep
     if not keep.any():
         return np.inf, -1, -1
     a, b = a[keep], b[keep]

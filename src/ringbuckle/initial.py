@@ -17,14 +17,16 @@ snap it in one step, with spurious velocities and forces of order
 ``consistent`` (default)
     The displacements u, v of the target shape from the unit circle
     (`eq:WNA_ShapeX`–`eq:WNA_ShapeY`) are first low-pass filtered to Fourier
-    modes |k| ≤ min(N/4, 64) (``LOWPASS_KMAX``): the upper half of the grid's spectrum cannot be carried
+    modes |k| ≤ min(N/4, 32) (``LOWPASS_KMAX``): the upper half of the grid's spectrum cannot be carried
     by the discrete constraint without tangent angles of O(ε/Δs) and
     curvatures of O(ε/Δs²) (the midpoint average θ_{i+1/2} has the symbol
     cos(kΔs/2), which vanishes at the Nyquist mode), and it is damped within
-    the first steps anyway; the fixed cap of 64 (= N/4 at the paper's N = 256,
-    far above the unstable modes n ≤ (P+1)^{1/2} ≈ 17 at P = 300) keeps the
-    first Newton solve within reach on fine grids, where modes up to N/4
-    carry bending forces of O(ε k⁴/√N). The smooth shape is then *projected* onto the
+    the first steps anyway; the fixed cap of 32 keeps the first Newton solve
+    within reach (modes up to N/4 carry bending forces of O(ε k⁴/√N); with a
+    cap of 64, 3 of 54 first steps at N = 128–512 failed). Modes above 32 have
+    Hoppe frequencies ω_k ≈ k² > 1/Δt at Δt = 1e-3, so the paper's own first
+    implicit step damps them by a factor 1/(1 + (ω_kΔt)²) or more; the
+    unstable band, n ≤ (P+1)^{1/2} ≈ 17 at P = 300, is far below. The smooth shape is then *projected* onto the
     discrete constraint manifold: nodal
     angles θ_i are found whose midpoint averages θ_{i+1/2} match the chord
     directions of the target shape in the least-squares sense (solved in
@@ -50,7 +52,7 @@ import numpy as np
 from .physics import DiscreteRing, NVAR
 
 CLOSURE_TOL = 1e-14
-LOWPASS_KMAX = 64
+LOWPASS_KMAX = 32
 CLOSURE_MAXITER = 20
 
 
@@ -181,7 +183,8 @@ def _spectral_derivative(f, ds):
 
 
 def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3, seed: int = 0,
-                  mode: int = 2, alpha0: float = 0.01, start: str = "consistent") -> np.ndarray:
+                  mode: int = 2, alpha0: float = 0.01, start: str = "consistent",
+                  force: str = "rest") -> np.ndarray:
     """The (6, N) initial state (x, y, theta, kappa, Fx, Fy) of a run.
 
     Parameters
@@ -191,6 +194,9 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
     eps, seed : noise amplitude and integer seed (``init="noise"``)
     mode, alpha0 : mode number n and amplitude α(0) (``init="mode"``)
     start : ``"consistent"`` (projected, default) or ``"paper"`` (as printed)
+    force : ``"rest"`` (:func:`rest_force`, the physical t = 0 force) or
+        ``"equilibrium"`` (the pressurised circle's −P R t: a safer first
+        Newton guess for noisy shapes, whose rest force is dominated by noise)
     """
     s = ring.s
     if init == "noise":
@@ -212,7 +218,10 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
             kappa = 1.0 + _spectral_derivative(theta - s, ring.ds)
     else:
         raise ValueError(f"unknown start {start!r} (expected 'consistent' or 'paper')")
-    fx, fy = rest_force(theta, kappa, ring.pressure)
+    if force == "rest":
+        fx, fy = rest_force(theta, kappa, ring.pressure)
+    else:
+        fx, fy = equilibrium_force(theta, ring.pressure, ring.n)
     z = np.empty((NVAR, ring.n))
     z[:] = x, y, theta, kappa, fx, fy
     return z

@@ -123,7 +123,8 @@ class DiscreteRing:
         self.ku = int(np.max(cols - rows))
         self.band_rows = 2 * self.kl + self.ku + 1
         # Fortran-ordered band storage: A[r, c] -> ab[kl + ku + r - c, c]
-        self._flat = (cols * self.band_rows + (self.kl + self.ku + rows - cols)).ravel()
+        self._flat_2d = cols * self.band_rows + (self.kl + self.ku + rows - cols)   # (32, N)
+        self._flat = self._flat_2d.ravel()
         self._rows, self._cols = rows, cols
         # permutations between (6, N) arrays and banded vectors
         self._col_index = NVAR * pos[None, :] + _VAR_POS[:, None]       # unknowns

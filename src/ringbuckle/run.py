@@ -180,9 +180,12 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     wall_before = 0.0
     contact_time = None
     if _resume is None:
-        z0 = initial_state(ring, params.init, eps=params.eps, seed=params.seed, mode=params.mode,
-                           alpha0=params.alpha0, start=params.start)
-        stepper = RingStepper(ring, z0, params.dt, max_iter=params.max_newton_iter)
+        kw = dict(eps=params.eps, seed=params.seed, mode=params.mode, alpha0=params.alpha0,
+                  start=params.start)
+        z0 = initial_state(ring, params.init, **kw)                    # reported at t = 0
+        guess = z0.copy()                                               # first Newton guess
+        guess[4:] = initial_state(ring, params.init, force="equilibrium", **kw)[4:]
+        stepper = RingStepper(ring, guess, params.dt, max_iter=params.max_newton_iter)
         rec.add(0.0, z0)
         j0 = 0
     else:
@@ -200,7 +203,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
 
     base_meta = {"params": asdict(params), "config_hash": params_hash(asdict(params)),
                  **provenance(), "n_nodes": params.nodes, "ds": ring.ds,
-                 "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force)",
+                 "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
                  "start_up": "first step backward Euler from rest, BDF2 after"}
     n_steps = params.n_steps
     status, message = "completed", ""

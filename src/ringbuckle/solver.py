@@ -32,9 +32,12 @@ half-steps, recursively, at most ``MAX_HALVINGS`` times.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 from scipy.linalg import lapack
 
+from . import _kernels
 from .physics import DiscreteRing, NVAR, X, Y, THETA, KAPPA
 
 NEWTON_MAXITER = 10      # iterations per attempt before the step is retried
@@ -87,8 +90,13 @@ class RingStepper:
     stats : NewtonStats
     """
 
-    def __init__(self, ring: DiscreteRing, z0: np.ndarray, dt: float, max_iter: int = NEWTON_MAXITER):
+    def __init__(self, ring: DiscreteRing, z0: np.ndarray, dt: float, max_iter: int = NEWTON_MAXITER,
+                 compiled: bool | None = None):
         self.ring = ring
+        # compiled kernels (numba) when available; RINGBUCKLE_NO_NUMBA=1 forces numpy + LAPACK
+        if compiled is None:
+            compiled = _kernels.AVAILABLE and os.environ.get("RINGBUCKLE_NO_NUMBA", "") in ("", "0")
+        self.compiled = bool(compiled)
         self.dt = float(dt)
         self.max_iter = int(max_iter)
         self.t = 0.0
@@ -105,6 +113,9 @@ class RingStepper:
         self._lu_c2 = None
         self._lu_z = None
         self._ab = np.zeros((ring.band_rows, ring.size), order="F")
+        self._ab_flat = self._ab.reshape(-1, order="F")    # a view (Fortran order)
+        self._ipiv = np.zeros(ring.size, dtype=np.int64)
+        self._r = np.empty((NVAR, ring.n))
 
     # -- history (for checkpoint / resume) ------------------------------------
     def get_state(self) -> dict:
@@ -135,11 +146,18 @@ class RingStepper:
 
     # -- Newton ---------------------------------------------------------------
     def _factor(self, z, c2, count=True):
-        ab = self.ring.jacobian_band(z, c2, out=self._ab)
-        lu, piv, info = lapack.dgbtrf(ab, self.ring.kl, self.ring.ku, overwrite_ab=False)
+        ring = self.ring
+        if self.compiled:
+            ab = self._ab
+            _kernels.jacobian_band(z, c2, ring.pressure, ring.ds, ring._flat_2d, self._ab_flat)
+            info = _kernels.band_lu(ab, ring.kl, ring.ku, self._ipiv)
+            lu, piv = ab, self._ipiv
+        else:
+            ab = ring.jacobian_band(z, c2, out=self._ab)
+            lu, piv, info = lapack.dgbtrf(ab, ring.kl, ring.ku, overwrite_ab=False)
         if info != 0:
             self._lu = None
-            raise np.linalg.LinAlgError(f"singular Jacobian (dgbtrf info={info})")
+            raise np.linalg.LinAlgError(f"singular Jacobian (band LU info={info})")
         self._lu, self._piv, self._lu_c2, self._lu_z = lu, piv, c2, z.copy()
         if count:
             self.stats.factorizations += 1
@@ -147,8 +165,23 @@ class RingStepper:
     def _solve(self, rhs_fields):
         ring = self.ring
         b = ring.residual_to_vector(rhs_fields)
+        if self.compiled:
+            _kernels.band_solve(self._lu, ring.kl, ring.ku, self._piv, b)
+            return ring.unknowns_from_vector(b)
         sol, info = lapack.dgbtrs(self._lu, ring.kl, ring.ku, b, self._piv, overwrite_b=True)
         return ring.unknowns_from_vector(sol)
+
+    def _residual(self, z, c2, hx, hy):
+        if self.compiled:
+            ring = self.ring
+            _kernels.residual(z, c2, hx, hy, ring.pressure, ring.ds, self._r)
+            return self._r
+        return self.ring.residual(z, c2, hx, hy)
+
+    def _error(self, R, scales):
+        if self.compiled:
+            return _kernels.scaled_max(R, scales.ravel())
+        return np.max(np.abs(R) / scales)
 
     def _scales(self, z):
         ds = self.ring.ds
@@ -174,9 +207,9 @@ class RingStepper:
         scales = self._scales(z)
         r_prev = np.inf
         for k in range(self.max_iter):
-            R = ring.residual(z, c2, hx, hy)
+            R = self._residual(z, c2, hx, hy)
             self.stats.iterations += 1
-            err = np.max(np.abs(R) / scales)
+            err = self._error(R, scales)
             if not np.isfinite(err):
                 return False, z, k + 1, "non-finite residual"
             if err <= NEWTON_RTOL:

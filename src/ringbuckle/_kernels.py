@@ -1,0 +1,231 @@
+"""Compiled kernels (numba) for the hot loop: residual, band Jacobian, band LU and solve.
+
+At N = 256 each numpy call costs about a microsecond here and LAPACK's
+unblocked band LU (``dgbtf2``) makes four BLAS calls per column, so the
+per-step cost is dominated by call overhead, not arithmetic. These kernels do
+the same arithmetic in one compiled loop each. They implement exactly the
+equations of :mod:`ringbuckle.physics` (the numpy versions there remain the
+reference, and the tests compare the two) and LAPACK's ``dgbtf2``/``dgbtrs``
+algorithm (partial pivoting within the band) on the same band storage.
+
+If numba is not importable, ``AVAILABLE`` is False and the solver falls back to
+numpy + LAPACK.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+try:  # pragma: no cover - exercised by whichever branch is installed
+    from numba import njit
+
+    AVAILABLE = True
+except ImportError:  # pragma: no cover
+    AVAILABLE = False
+
+    def njit(*args, **kwargs):
+        def wrap(f):
+            return f
+        return wrap if not (args and callable(args[0])) else args[0]
+
+
+@njit(cache=True, fastmath=False)
+def residual(z, c2, hx, hy, pressure, ds, out):
+    """Scaled residual of `eq:a`–`eq:z` into ``out`` (6, N); see ``DiscreteRing.residual``."""
+    n = z.shape[1]
+    inv_ds = 1.0 / ds
+    inv = 1.0 / c2
+    two_pi = 2.0 * np.pi
+    for i in range(n):
+        j = i + 1 if i + 1 < n else 0
+        wrap = two_pi if j == 0 else 0.0
+        x0, x1 = z[0, i], z[0, j]
+        y0, y1 = z[1, i], z[1, j]
+        t0, t1 = z[2, i], z[2, j] + wrap
+        k0, k1 = z[3, i], z[3, j]
+        fx0, fx1 = z[4, i], z[4, j]
+        fy0, fy1 = z[5, i], z[5, j]
+        m = 0.5 * (t0 + t1)
+        cm = np.cos(m)
+        sm = np.sin(m)
+        out[0, i] = (x1 - x0) * inv_ds - cm
+        out[1, i] = (y1 - y0) * inv_ds - sm
+        out[2, i] = (t1 - t0) * inv_ds - 0.5 * (k0 + k1)
+        out[3, i] = (k1 - k0) * inv_ds - 0.5 * ((fx0 + fx1) * sm - (fy0 + fy1) * cm)
+        out[4, i] = ((fx1 - fx0) * inv_ds - pressure * sm) * inv - 0.5 * (x0 + x1) - 0.5 * inv * (hx[i] + hx[j])
+        out[5, i] = ((fy1 - fy0) * inv_ds + pressure * cm) * inv - 0.5 * (y0 + y1) - 0.5 * inv * (hy[i] + hy[j])
+
+
+@njit(cache=True)
+def scaled_max(r, scales):
+    """max_e,i |r[e, i]| / scales[e]."""
+    best = 0.0
+    for e in range(r.shape[0]):
+        s = 1.0 / scales[e]
+        for i in range(r.shape[1]):
+            v = abs(r[e, i]) * s
+            if not v <= best:          # also propagates NaN
+                best = v
+    return best
+
+
+@njit(cache=True)
+def jacobian_band(z, c2, pressure, ds, flat, ab_flat):
+    """Zero ``ab_flat`` and scatter the 32 analytic entries per interval (order of ``_PATTERN``)."""
+    ab_flat[:] = 0.0
+    n = z.shape[1]
+    inv_ds = 1.0 / ds
+    inv = 1.0 / c2
+    two_pi = 2.0 * np.pi
+    for i in range(n):
+        j = i + 1 if i + 1 < n else 0
+        wrap = two_pi if j == 0 else 0.0
+        m = 0.5 * (z[2, i] + z[2, j] + wrap)
+        cm = np.cos(m)
+        sm = np.sin(m)
+        fxm = 0.5 * (z[4, i] + z[4, j])
+        fym = 0.5 * (z[5, i] + z[5, j])
+        d3 = -0.5 * (fxm * cm + fym * sm)
+        pc = -0.5 * pressure * inv * cm
+        ps = -0.5 * pressure * inv * sm
+        fds = inv * inv_ds
+        vals = (-inv_ds, inv_ds, 0.5 * sm, 0.5 * sm,
+                -inv_ds, inv_ds, -0.5 * cm, -0.5 * cm,
+                -inv_ds, inv_ds, -0.5, -0.5,
+                -inv_ds, inv_ds, -0.5 * sm, -0.5 * sm, 0.5 * cm, 0.5 * cm, d3, d3,
+                -fds, fds, pc, pc, -0.5, -0.5,
+                -fds, fds, ps, ps, -0.5, -0.5)
+        for k in range(32):
+            ab_flat[flat[k, i]] = vals[k]
+
+
+@njit(cache=True)
+def band_lu(ab, kl, ku, ipiv):
+    """In-place LU with partial pivoting of a band matrix in LAPACK ``dgbtrf`` storage.
+
+    ``A[i, j]`` is ``ab[kl + ku + i - j, j]``; rows 0..kl-1 of ``ab`` hold fill-in.
+    Same algorithm as LAPACK ``dgbtf2``. Returns 0, or j+1 if U[j, j] = 0.
+    """
+    n = ab.shape[1]
+    kv = kl + ku
+    ju = 0
+    info = 0
+    for j in range(n):
+        km = min(kl, n - 1 - j)
+        p = j
+        best = abs(ab[kv, j])
+        for i in range(j + 1, j + km + 1):
+            v = abs(ab[kv + i - j, j])
+            if v > best:
+                best = v
+                p = i
+        ipiv[j] = p
+        if ab[kv + p - j, j] == 0.0:
+            if info == 0:
+                info = j + 1
+            continue
+        ju = max(ju, min(j + ku + p - j, n - 1))
+        if p != j:
+            for c in range(j, ju + 1):
+                a = ab[kv + j - c, c]
+                ab[kv + j - c, c] = ab[kv + p - c, c]
+                ab[kv + p - c, c] = a
+        piv = 1.0 / ab[kv, j]
+        for i in range(j + 1, j + km + 1):
+            ab[kv + i - j, j] *= piv
+        for c in range(j + 1, ju + 1):
+            a = ab[kv + j - c, c]
+            if a != 0.0:
+                for i in range(j + 1, j + km + 1):
+                    ab[kv + i - c, c] -= ab[kv + i - j, j] * a
+    return info
+
+
+@njit(cache=True)
+def band_solve(ab, kl, ku, ipiv, b):
+    """Solve A x = b in place with the factors of :func:`band_lu` (LAPACK ``dgbtrs``, 'N')."""
+    n = ab.shape[1]
+    kv = kl + ku
+    for j in range(n - 1):
+        km = min(kl, n - 1 - j)
+        p = ipiv[j]
+        if p != j:
+            a = b[p]
+            b[p] = b[j]
+            b[j] = a
+        bj = b[j]
+        if bj != 0.0:
+            for i in range(j + 1, j + km + 1):
+                b[i] -= ab[kv + i - j, j] * bj
+    for j in range(n - 1, -1, -1):
+        b[j] /= ab[kv, j]
+        bj = b[j]
+        if bj != 0.0:
+            for i in range(max(0, j - kv), j):
+                b[i] -= ab[kv + i - j, j] * bj
+
+
+@njit(cache=True)
+def _segment_distance(p1x, p1y, p2x, p2y, q1x, q1y, q2x, q2y):
+    """Minimum distance between segments [p1, p2] and [q1, q2] (Ericson, RTCD 5.1.9)."""
+    d1x, d1y = p2x - p1x, p2y - p1y
+    d2x, d2y = q2x - q1x, q2y - q1y
+    rx, ry = p1x - q1x, p1y - q1y
+    a = d1x * d1x + d1y * d1y
+    e = d2x * d2x + d2y * d2y
+    f = d2x * rx + d2y * ry
+    c = d1x * rx + d1y * ry
+    b = d1x * d2x + d1y * d2y
+    denom = a * e - b * b
+    s = 0.0
+    if denom > 1e-300:
+        s = min(max((b * f - c * e) / denom, 0.0), 1.0)
+    t = (b * s + f) / e
+    if t < 0.0:
+        t = 0.0
+        s = min(max(-c / a, 0.0), 1.0)
+    elif t > 1.0:
+        t = 1.0
+        s = min(max((b - c) / a, 0.0), 1.0)
+    dx = p1x + s * d1x - (q1x + t * d2x)
+    dy = p1y + s * d1y - (q1y + t * d2y)
+    return np.sqrt(dx * dx + dy * dy)
+
+
+@njit(cache=True)
+def min_separation(x, y, radius, min_sep):
+    """Smallest distance between segments whose index separation is >= ``min_sep``.
+
+    Candidates are node pairs closer than ``radius`` in both coordinates, found
+    by a sweep over the nodes sorted by x; for each, the four segments that
+    start or end at the two nodes are compared. Returns (dmin, i, j), with
+    dmin = inf if there is no candidate.
+    """
+    n = x.size
+    order = np.argsort(x)
+    best = np.inf
+    bi = -1
+    bj = -1
+    for a in range(n):
+        i = order[a]
+        for b in range(a + 1, n):
+            j = order[b]
+            if x[j] - x[i] > radius:
+                break
+            if abs(y[j] - y[i]) > radius:
+                continue
+            for si in (i - 1, i):
+                sa = si % n
+                for sj in (j - 1, j):
+                    sb = sj % n
+                    sep = abs(sa - sb)
+                    sep = min(sep, n - sep)
+                    if sep < min_sep:
+                        continue
+                    na, nb = (sa + 1) % n, (sb + 1) % n
+                    d = _segment_distance(x[sa], y[sa], x[na], y[na], x[sb], y[sb], x[nb], y[nb])
+                    if d < best:
+                        best = d
+                        bi = sa
+                        bj = sb
+    return best, bi, bj
