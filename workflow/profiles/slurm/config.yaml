@@ -34,112 +34,116 @@ default-resources:
 # Per rule (tests/test_slurm_profile.py checks that every rule of the workflow
 # is listed here and nothing else).
 set-resources:
-  # one solver run each, single-threaded; a few seconds (smoke) to a few
-  # minutes (paper resolution, long runs after contact)
+  # Sized from the paper-resolution benchmarks (logs/benchmarks/, 2-core
+  # machine): simulate_ring <= 45 s and 100 MB per run; tables <= 3 s and
+  # 364 MB; figures <= 5 s and 180 MB. The limits leave >10x headroom for
+  # slower nodes and cold shared filesystems; raise them for finer sweeps.
+  # one solver run each, single-threaded
   simulate_ring:
-    runtime: 30
-    mem_mb: 1000
+    runtime: 10
+    mem_mb: 500
     cpus_per_task: 1
   # run files -> tables: read many run files, little compute (seconds)
   tabulate_runs:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_modes:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_zoology:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_experiment:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_growth:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_amplitude:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_area:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_lambda:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_shapes:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_length:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_amplitude_equation:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   tabulate_claims:
-    runtime: 5
-    mem_mb: 2000
+    runtime: 2
+    mem_mb: 1000
     cpus_per_task: 1
   write_provenance:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
   # tables -> one figure (.pdf and .png), seconds
   plot_fig01:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
   plot_fig02:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
   plot_fig03:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
   plot_fig04:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
   plot_fig05:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
   plot_fig06:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
   plot_fig07:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
   plot_fig08:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
   plot_fig09:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
   plot_fig10:
     runtime: 2
-    mem_mb: 1000
+    mem_mb: 500
     cpus_per_task: 1
 
 # Each SLURM job costs a queue wait plus ~5 s of start-up, and the tables and
 # figures take seconds: run all of them in one SLURM job per connected piece of
 # the DAG (group "post"), and give each simulation its own job.
 # A group job's runtime limit is the sum of its members' runtimes (with cores: 1
-# they run in series): 12 tables x 5 + 2 + 10 figures x 2 = 82 min at most.
+# they run in series): 12 tables x 2 + 2 + 10 figures x 2 = 46 min at most
+# (about 1 min of work at paper resolution).
 groups:
   tabulate_runs: post
   tabulate_modes: post
