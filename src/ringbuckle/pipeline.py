@@ -25,6 +25,7 @@ import json
 import logging
 import math
 import os
+import socket
 import sys
 import traceback
 from dataclasses import dataclass
@@ -368,6 +369,8 @@ def logged(path):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", buffering=1) as log:
+        # where the job ran (a SLURM job records its id; .ci/slurm checks it)
+        print(f"host={socket.gethostname()} SLURM_JOB_ID={os.environ.get('SLURM_JOB_ID', '-')}", file=log)
         old = sys.stderr
         sys.stderr = log
         logging.basicConfig(stream=log, level=logging.WARNING, force=True,

@@ -4,8 +4,8 @@ Replaces the text between ``<!-- BEGIN name -->`` and ``<!-- END name -->``
 markers in README.md with a Markdown rendering of
 
 * ``claims``: ``results/claims.csv`` (every quantitative claim of the paper),
-* ``timing``: ``results/timing.csv`` if present (per-rule wall time of the last
-  full rebuild).
+* ``timing``: per-rule job time of the last full rebuild, from the benchmark
+  files in ``logs/benchmarks/`` (:func:`ringbuckle.pipeline.timing`), if present.
 
 Run after the pipeline: ``python workflow/scripts/readme_tables.py``. The
 README is never edited by hand between the markers.
@@ -47,9 +47,13 @@ def main() -> int:
     body = (f"{n_ok} of {len(claims)} claims hold at the paper's resolution "
             f"(generated from `results/claims.csv`).\n\n" + md_table(claims))
     text = replace(text, "claims", body)
-    timing = ROOT / "results" / "timing.csv"
-    if timing.exists() and "<!-- BEGIN timing -->" in text:
-        text = replace(text, "timing", md_table(pd.read_csv(timing)))
+    if (ROOT / "logs" / "benchmarks").is_dir() and "<!-- BEGIN timing -->" in text:
+        from ringbuckle.pipeline import timing
+
+        df = timing(str(ROOT))
+        df["total_s"] = df["total_s"].round(1)
+        df["max_s"] = df["max_s"].round(1)
+        text = replace(text, "timing", md_table(df))
     tmp = readme.with_suffix(".md.tmp")
     tmp.write_text(text)
     tmp.replace(readme)
