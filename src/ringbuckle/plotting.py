@@ -171,13 +171,14 @@ def fig03(tables, config):
                 ax.plot(xs, ys, color=cmap(norm(t)), lw=0.9)
         r0 = g.iloc[0]
         nobs = int(r0["n_observed"]) if r0["n_observed"] > 0 else "–"
-        ax.set_title(f"P = {P:g}   (n* = {int(r0['n_star'])}, observed {nobs})")
+        ax.set_title(f"P = {P:g}\n(n* = {int(r0['n_star'])}, observed {nobs})", fontsize=8)
         note = _status_note(r0["status"], r0["contact_time"])
         if note:
             ax.text(0.5, 0.02, note, transform=ax.transAxes, ha="center", fontsize=6.5,
                     color="#b03030" if r0["status"] == "failed" else "0.3")
-        ax.set_xlim(-1.12, 1.12)
-        ax.set_ylim(-1.12, 1.12)
+        lim = max(1.12, 1.04 * float(np.max(np.abs(g[["x", "y"]].to_numpy()))))
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
         _ring_axes(ax)
     for ax in list(axes.flat)[len(pressures):]:
         ax.axis("off")
@@ -311,7 +312,8 @@ def fig07(tables, config):
         ax.set_title(f"({letter}) n = {n}, $p_{n}$ = {n * n - 1}")
         ax.set_xlim(left=0)
         ax.set_ylim(bottom=0)
-        ax.legend(loc="upper left", title="solid: numerics, dashed: eq. (ampEq)", title_fontsize=6)
+        ax.legend(loc="upper right", title="solid: numerics\ndashed: eq. (ampEq)", title_fontsize=6,
+                  fontsize=6.5, framealpha=0.9)
     return fig
 
 
