@@ -40,9 +40,10 @@ def test_amplitude_of_a_perfect_run_matches_the_amplitude_equation(tmp_path):
     runs = analysis._load([spec], [path])
     df = analysis.tabulate_amplitude(runs, CFG)["amplitude"]
     assert set(df["status"]) == {"completed"}
-    # alpha_num of the reconstructed shape is alpha to O(alpha^2) (the shape is exact to second order)
+    # the mode-n Fourier coefficient of u of the reconstructed shape (eq:WNA_ShapeX/Y) is alpha
+    # exactly (u2 is uniform, v1, v2 do not enter u): agreement to rounding
     rel = (df["alpha_num"] - df["alpha_wna"]).abs() / df["alpha_wna"]
-    assert rel.max() < 0.05
+    assert rel.max() < 1e-10
 
 
 def test_status_is_carried_into_every_row(tmp_path):
@@ -98,3 +99,26 @@ def test_tolerances_are_not_config_keys():
     """Tolerances live in the code with their source, so no config can loosen them."""
     text = (ROOT / "workflow/schemas/config.schema.yaml").read_text()
     assert "claim" not in text and "tol:" not in text and "tolerances" not in text
+
+
+# ------------------------------------------------------------ claim builders on known answers
+def test_majority_needs_more_than_half():
+    assert analysis.majority([4, 4, 3]) == (4, 2)
+    assert analysis.majority([3, 4, 5])[0] is None          # a three-way tie is no majority
+    assert analysis.majority([4, 4, 3, 3])[0] is None       # neither is more than half
+    assert analysis.majority([])[0] is None
+
+
+@pytest.mark.parametrize("c2", [0.0, -1e-3, 2e-3])
+def test_area_error_fit_recovers_the_quartic_law(c2):
+    # synthetic error c2 a^2 + c4 a^4 + c6 a^6 with a sign change inside the window when c2 < 0:
+    # the fit must return c2 and a slope of 4 for what is left (the raw slope is biased)
+    a = np.linspace(0.02, 0.2, 200)
+    law = 1.5 * a**2
+    e = c2 * a**2 + 0.8 * a**4 + 3.0 * a**6
+    g = pd.DataFrame({"alpha": a, "dA_over_A_num": law + e, "dA_over_A_wna": law})
+    c2_fit, slope, raw, m = analysis.area_error_fit(g, 0.02, 0.2)
+    assert c2_fit == pytest.approx(c2, abs=1e-12)
+    # exact fit up to rounding; the alpha^6 term tilts a log-log line over this window by < 0.2
+    assert 4.0 <= slope < 4.2
+    assert m == 200

@@ -50,7 +50,9 @@ def test_band_solve_equals_dense_solve(n_nodes, rng):
     x_dense = np.linalg.solve(J, b.ravel())
     # both are backward stable: agreement to cond(J) * eps (cond ~ 1e5 here)
     assert np.max(np.abs(x_band - x_dense)) <= 1e-9 * np.max(np.abs(x_dense))
-    assert (ring.kl, ring.ku) == (7, 10)  # O(N) factorisation: bandwidth independent of N
+    # O(N) factorisation: the bandwidth does not grow with N
+    assert (ring.kl, ring.ku) == (DiscreteRing(4 * n_nodes, 8.0).kl, DiscreteRing(4 * n_nodes, 8.0).ku)
+    assert ring.kl + ring.ku < 6 * 4     # within two 6-blocks of the diagonal
 
 
 def test_regular_polygon_is_discrete_equilibrium():

@@ -71,7 +71,7 @@ def test_plan_shares_runs_and_ids_are_unique():
     # seed-0 mode-selection runs at the Fig. 3 pressures are the Fig. 3 runs
     assert zoo <= {rid for rid, _ in groups["mode_selection"]}
     # the P = 3.5 shape run of Fig. 6a is the Delta P = 0.5 run of Fig. 7a
-    assert sum(1 for rid in runs if rid.startswith("mode_P3.5_") and "_a0.01_" in rid) == 1
+    assert sum(1 for rid in runs if rid.startswith("mode_P3.5_N256_") and "_a0.01_" in rid) == 1
     # ids are injective over specs
     assert len({json.dumps(s, sort_keys=True) for s in runs.values()}) == len(runs)
 

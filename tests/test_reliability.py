@@ -48,12 +48,15 @@ def test_missing_output_directory_is_one_line_error(tmp_path):
 
 
 def test_sigterm_then_resume_equals_uninterrupted_run(tmp_path):
-    args = ["simulate", "--pressure", "20", "--nodes", "128", "--dt", "1e-3", "--t-end", "12",
+    args = ["simulate", "--pressure", "20", "--nodes", "64", "--dt", "1e-3", "--t-end", "30",
             "--seed", "2", "--save-every", "7", "--quiet", "--continue-after-contact"]
     part = tmp_path / "part.npz"
-    proc = subprocess.Popen([PY, "-m", "ringbuckle", *args, "--out", str(part)],
-                            stderr=subprocess.PIPE, text=True)
-    time.sleep(2.5)                      # start-up (~1 s) plus some steps
+    proc = subprocess.Popen([PY, "-m", "ringbuckle", *args, "--checkpoint-seconds", "0.2",
+                             "--out", str(part)], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not part.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)                 # the first checkpoint shows the run is under way
+    assert proc.poll() is None, "the run ended before it could be interrupted"
     proc.send_signal(signal.SIGTERM)
     t0 = time.monotonic()
     _, err = proc.communicate(timeout=30)
@@ -61,13 +64,13 @@ def test_sigterm_then_resume_equals_uninterrupted_run(tmp_path):
     assert proc.returncode != 0
     cut = load_run(part)
     assert cut.status == "interrupted", err
-    assert 0 < cut.meta["t_reached"] < 12.0
+    assert 0 < cut.meta["t_reached"] < 30.0
     p = cli("simulate", "--resume", str(part), "--quiet")
     assert p.returncode == 0, p.stderr
     resumed = load_run(part)
     assert resumed.status == "completed" and resumed.state == {}
     full = tmp_path / "full.npz"
-    assert cli(*args, "--out", str(full)).returncode == 0
+    assert cli(*args, "--checkpoint-seconds", "0.2", "--out", str(full)).returncode == 0
     ref = load_run(full)
     assert np.array_equal(resumed.t, ref.t)
     for k in FIELDS:

@@ -70,12 +70,15 @@ def test_growth_rate_matches_dispersion_relation(P, n, tol):
 
 def test_hoppe_frequency_at_zero_pressure():
     w = oscillation_frequency(0.0, 256)
-    assert abs(w / 2.6833 - 1) < 1e-3          # omega = n(n^2-1)/sqrt(n^2+1) (Hoppe 1871)
+    # omega = n(n^2-1)/sqrt(n^2+1) (Hoppe 1871); 0.1 % is issue 2's bound; the O(N^-2) spatial
+    # error at N = 256 is ~3e-4 and the BDF2 phase error (omega dt)^2 ~ 7e-6
+    assert abs(w / 2.6833 - 1) < 1e-3
 
 
 def test_frequency_below_threshold_matches_sqrt_minus_sigma2():
     P = 2.0
     w = oscillation_frequency(P, 256)
+    # same bound as at P = 0 (issue 2); the spatial error grows with the tension P + 1 (~7e-4 here)
     assert abs(w / np.sqrt(-linear.sigma2(2, P)) - 1) < 1e-3
 
 
@@ -129,18 +132,20 @@ def test_consistent_start_satisfies_discrete_constraints():
 # -- mode selection from noise ---------------------------------------------------------
 
 def test_noise_at_P32_selects_most_unstable_mode():
-    # sigma(3), sigma(4), sigma(5) at P = 32 are 13.1, 15.5, 13.6: a single random start can
-    # show 3 or 5 lobes (measured: seeds 0-5 give 3, 4, 5, 4, 4, 4), so the claim is tested
-    # on the most frequent lobe count over five seeds.
+    # sigma(3), sigma(4), sigma(5) at P = 32 are 13.1, 15.5, 13.6 (eq:Sigma): close, so a single
+    # random start can show 3 or 5 lobes. The claim is tested as in results/claims.csv: a strict
+    # majority of seeds shows n* = 4; ten seeds (0-9), the visible-instant lobe count.
     n_star, _ = linear.most_unstable_mode(32.0)
     assert n_star == 4
     counts = []
-    for seed in range(5):
+    for seed in range(10):
         r = run(pressure=32.0, nodes=256, dt=1e-3, t_end=0.6, eps=5e-3, seed=seed, save_every=5)
         t_vis, n_obs = dg.visible_time(r.t, r.x, r.y)
         assert np.isfinite(t_vis)
         counts.append(n_obs)
-    assert max(set(counts), key=counts.count) == 4, counts
+    from ringbuckle.analysis import majority
+
+    assert majority(counts)[0] == 4, counts
 
 
 # -- contact --------------------------------------------------------------------------

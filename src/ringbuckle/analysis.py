@@ -158,8 +158,12 @@ def tabulate_modes(runs, config):
 def _shape_rows(run, times, extra):
     rows = []
     r = run.result
+    used = set()
     for t in times:
         j = run.frame(t, tol=np.inf)
+        if j in used:          # a run stopped early (contact, failure): no repeated frames
+            continue
+        used.add(j)
         for i, s in enumerate(r.s):
             rows.append({**extra, "t": float(r.t[j]), "s": float(s), "x": float(r.x[j, i]),
                          "y": float(r.y[j, i]), **run.base()})
@@ -250,8 +254,9 @@ def tabulate_area(runs, config):
         above = np.nonzero(dA >= 0.01)[0]
         t1 = float(r.t[above[0]]) if above.size else float("nan")
         base = run.base()
-        for t, a, d, w in zip(r.t, alpha, dA, law):
-            rows.append({"n": n, "P": P, "t": float(t), "alpha": float(a), "dA_over_A_num": float(d),
+        for t, a, d, w in zip(r.t, alpha, dA, law):  # noqa: B007
+            rows.append({"n": n, "P": P, "N": int(run.spec["nodes"]), "t": float(t), "alpha": float(a),
+                         "dA_over_A_num": float(d),
                          "dA_over_A_wna": float(w), "abs_error": float(abs(d - w)),
                          "t_minus_t1pct": float(t) - t1,
                          "sigma_theory": float(linear.growth_rate(n, P)), **base})
@@ -348,7 +353,9 @@ TOL = {
     "area_alpha_early": 0.05,  # what "early" means in the two area claims
     "area_slope": 0.5,        # Fig. 8c: "most likely alpha^4": slope 4 +- 0.5
     "area_growth": 0.05,      # Fig. 8b: growth rate 2 sigma within 5 %
-    "lambda": 0.10,           # Fig. 9: "agree well ... particularly at early times" (t <= 1)
+    "lambda": 0.10,           # Fig. 9: "agree well ... particularly at early times"
+    "lambda_t_early": 1.0,    # "early": t <= 1, i.e. sigma t <= 2.2 at P = 8.7 (all instants in the note)
+    "area_c2_ratio": (0.625, 1.5),  # c2(N_coarse)/c2(N) within these factors of (N/N_coarse)^2 (2.5-6 for 2x)
     "closed_form": 1e-8,      # issue 3: closed form = numerical solution of eq:ampEq2 to 1e-8
 }
 
@@ -391,16 +398,31 @@ def _claims_growth(tables, config):
     return out
 
 
+def majority(values):
+    """(value, count) of a strict majority (more than half) of ``values``, else (None, count)."""
+    from collections import Counter
+
+    if not len(values):
+        return None, 0
+    value, count = Counter(values).most_common(1)[0]
+    return (value if 2 * count > len(values) else None), count
+
+
 def _claims_modes(tables, config):
     df = tables["mode_selection"]
     seen = df.dropna(subset=["n_observed"])
     unseen = len(df) - len(seen)
     err = (seen["n_observed"].astype(float) - seen["n_star"]).abs()
-    out = [_claim("the observed mode is the most unstable integer mode n* of eq:Sigma, within 1",
+    off = seen[err > TOL["mode_error"]]
+    offs = "; ".join(f"P={r.P:g} seed {int(r.seed)}: {int(r.n_observed)} vs {int(r.n_star)}"
+                     for r in off.itertuples())
+    out = [_claim("the observed mode is the most unstable integer mode n* of eq:Sigma, within 1, "
+                  "in every noise run (every P, every seed)",
                   "Fig. 4, §III.A", "|n_obs - n*| <= 1 for every run",
                   f"max |n_obs - n*| = {err.max():.0f}; exact in {int((err == 0).sum())}/{len(seen)}",
                   TOL["mode_error"], len(seen) > 0 and err.max() <= TOL["mode_error"] and unseen == 0,
-                  f"{len(df)} runs ({_statuses(df)}); {unseen} never became visible")]
+                  f"{len(df)} runs ({_statuses(df)}); {unseen} never became visible"
+                  + (f"; off by more than 1: {offs}" if offs else ""))]
     med = seen.groupby("P").agg(n=("n_observed", "median"), tv=("t_visible", "median"))
     drops = int((np.diff(med["n"].to_numpy(float)) < 0).sum())
     out.append(_claim("the observed mode number increases with P", "Fig. 3 caption (i)",
@@ -413,10 +435,14 @@ def _claims_modes(tables, config):
                       f"visible = max radial deviation >= {config['mode_selection']['visible_threshold']}"))
     at32 = seen[np.isclose(seen["P"], 32.0)]
     if len(at32):
-        mode = int(at32["n_observed"].astype(int).mode().iloc[0])
-        out.append(_claim("from noise at P = 32 the ring forms mode 4 (= n*)", "Fig. 3, Fig. 4; issue 2",
-                          "n = 4", f"n = {mode} (seeds: {list(at32['n_observed'].astype(int))})", 0,
-                          mode == 4, _statuses(df[np.isclose(df['P'], 32.0)])))
+        vals = [int(v) for v in at32["n_observed"]]
+        top, count = majority(vals)
+        measured = (f"n = {top} in {count} of {len(vals)} seeds" if top is not None
+                    else f"no majority: {'/'.join(str(v) for v in sorted(vals))}")
+        out.append(_claim("from noise at P = 32 the ring forms mode 4 (= n*), in a strict majority of seeds",
+                          "Fig. 3, Fig. 4; issue 2", "n = 4", measured, 0, top == 4,
+                          f"seeds {list(at32['seed'].astype(int))} give {vals}; "
+                          + _statuses(df[np.isclose(df['P'], 32.0)])))
     P = float(df["P"].max())
     ratio = float(linear.continuous_mode(P) / linear.asymptotic_mode(P)) - 1.0
     out.append(_claim("for P >> 1, n_c of eq:ModeSelection tends to (P/2)^(1/2)",
@@ -439,6 +465,14 @@ def _claims_experiment(tables, config):
     note = (f"{e['status']}; lobes counted at first visibility t = {e['t_visible']:.3g}"
             if n_vis > 0 else f"{e['status']}; not visible by t/t* = {e['t_end']:g}: lobes at the last frame")
     n_obs = n_vis if n_vis > 0 else int(e["n_final"])
+    ms = tables.get("mode_selection")
+    if ms is not None and len(ms):
+        near = ms[np.isclose(ms["P"], round(float(e["P"])), atol=0.5)]
+        if len(near):
+            note += (f"; the same noise seed is Fig. 4's P = {near['P'].iloc[0]:g} seed 0; "
+                     "Fig. 4's seeds there give " + ", ".join(
+                         f"{int(r.seed)}: {int(r.n_observed) if r.n_observed == r.n_observed else '-'}"
+                         for r in near.itertuples()))
     out.append(_claim("the simulated P ≈ 105 ring buckles into n*(105) = 7 lobes (±1)",
                       "Fig. 2, Fig. 4", f"n = {n_star}", f"n = {n_obs}", TOL["mode_error"],
                       abs(n_obs - n_star) <= TOL["mode_error"] and e["status"] != "failed", note))
@@ -478,9 +512,11 @@ def _claims_amplitude(tables, config):
                           worst <= TOL["amplitude_n2"], "; ".join(notes[2])))
     if 2 in errs and 3 in errs:
         e2, e3 = max(errs[2]), max(errs[3])
+        per = ", ".join(f"{a:.3f} vs {b:.3f}" for a, b in zip(errs[3], errs[2]))
         out.append(_claim("the amplitude equation is only qualitative for mode 3 (worse than mode 2)",
-                          "Fig. 7b, §III.C", "error(n=3) > error(n=2)", f"{e3:.3f} vs {e2:.3f}", 0,
-                          e3 > e2, "; ".join(notes[3])))
+                          "Fig. 7b, §III.C", "error(n=3) > error(n=2), worst case over dP",
+                          f"{e3:.3f} vs {e2:.3f}", 0, e3 > e2,
+                          "; ".join(notes[3]) + f"; per dP (n=3 vs n=2): {per}"))
     return out
 
 
@@ -488,8 +524,32 @@ def _area_cases(config):
     return [(c["n"], c["shape_pressure"]) for c in config["seeded"]["modes"]]
 
 
+def area_error_fit(g, lo, hi):
+    """Fit the signed area-law error e(alpha) = dA/A_num - (n^2-1) alpha^2 / 2 on lo <= alpha <= hi.
+
+    Returns ``(c2, slope, raw_slope, samples)``: c2 of the least-squares fit
+    e = c2 alpha^2 + c4 alpha^4 + c6 alpha^6 (the continuum law is exact at
+    O(alpha^2), so c2 is discretisation error), the log-log slope of
+    |e - c2 alpha^2|, and the raw log-log slope of |e|.
+    """
+    f = g[(g["alpha"] >= lo) & (g["alpha"] <= hi)]
+    a = f["alpha"].to_numpy(float)
+    e = (f["dA_over_A_num"] - f["dA_over_A_wna"]).to_numpy(float)
+    if a.size < 4:
+        return float("nan"), float("nan"), float("nan"), int(a.size)
+    coef = np.linalg.lstsq(np.column_stack([a**2, a**4, a**6]), e, rcond=None)[0]
+    r = np.abs(e - coef[0] * a**2)
+    keep = r > 0
+    slope = float(np.polyfit(np.log(a[keep]), np.log(r[keep]), 1)[0])
+    nz = np.abs(e) > 0
+    raw = float(np.polyfit(np.log(a[nz]), np.log(np.abs(e[nz])), 1)[0])
+    return float(coef[0]), slope, raw, int(a.size)
+
+
 def _claims_area(tables, config):
-    df = tables["area"]
+    all_n = tables["area"]
+    n_main = int(config["resolution"]["nodes"])
+    df = all_n[all_n["N"] == n_main] if "N" in all_n else all_n
     out = []
     early = TOL["area_alpha_early"]
     amax = config["seeded"]["area_alpha_max"]
@@ -506,16 +566,30 @@ def _claims_area(tables, config):
                           "eqn:DeltaAPredMSA, Fig. 8a", f"relative deviation <= {TOL['area_law']} for alpha <= {early}",
                           f"{rel:.3g}", TOL["area_law"], rel <= TOL["area_law"],
                           f"{status}; A(0) = area of the regular N-gon"))
-        f = g[(g["alpha"] >= 2 * config["seeded"]["alpha0"]) & (g["alpha"] <= amax) & (g["abs_error"] > 0)]
-        if len(f) >= 3:
-            slope = float(np.polyfit(np.log(f["alpha"]), np.log(f["abs_error"]), 1)[0])
-        else:
-            slope = float("nan")
+        lo = 2 * config["seeded"]["alpha0"]
+        c2, slope, raw, m = area_error_fit(g, lo, amax)
+        checks = []
+        coarse = all_n[(all_n["n"] == n) & np.isclose(all_n["P"], P)] if "N" in all_n else all_n.iloc[:0]
+        coarse = coarse[coarse["N"] != n_main] if len(coarse) else coarse
+        for N in sorted(set(coarse["N"])) if len(coarse) else []:
+            h = coarse[coarse["N"] == N].sort_values("t")
+            h = h.iloc[: int(np.argmax(h["alpha"].to_numpy())) + 1]
+            c2_N = area_error_fit(h, lo, amax)[0]
+            expected = (n_main / N) ** 2
+            ratio = c2_N / c2 if c2 != 0 else float("inf")
+            lo_r, hi_r = TOL["area_c2_ratio"]
+            checks.append((N, c2_N, ratio, expected, lo_r * expected <= ratio <= hi_r * expected))
+        disc_ok = bool(checks) and all(c[-1] for c in checks)
+        ok = abs(slope - 4) <= TOL["area_slope"] and disc_ok
+        note = (f"{status}; fit over {lo:g} <= alpha <= {amax:g}, {m} samples; signed error fitted as "
+                f"c2 alpha^2 + c4 alpha^4 + c6 alpha^6 with c2 = {c2:.3g} at N = {n_main} "
+                f"({c2 / ((n * n - 1) / 2):.2e} of the law's coefficient); slope of |error - c2 alpha^2|; "
+                f"raw slope of |error| {raw:.2f} (biased by the sign change of c2 alpha^2 + c4 alpha^4)")
+        note += "".join(f"; c2 at N = {N}: {c:.3g}, ratio {r:.2f} (N^-2 predicts {x:.2f}: {'ok' if k else 'NOT'})"
+                        for N, c, r, x, k in checks) if checks else "; no coarser run to show c2 -> 0 as N^-2"
         out.append(_claim(f"the error of the area law is O(alpha^4) (n = {n}, P = {P:g})",
-                          "Fig. 8c", "slope of log error vs log alpha = 4", f"{slope:.2f}",
-                          TOL["area_slope"], abs(slope - 4) <= TOL["area_slope"],
-                          f"{status}; fit over {2 * config['seeded']['alpha0']:g} <= alpha <= {amax:g}, "
-                          f"{len(f)} samples"))
+                          "Fig. 8c", "slope 4 of the alpha-dependent error; its alpha^2 part falls as N^-2",
+                          f"{slope:.2f}", TOL["area_slope"], ok, note))
         sig = float(g["sigma_theory"].iloc[0])
         w = g[(g["alpha"] <= early) & (g["dA_over_A_num"] > 0)]
         try:
@@ -547,14 +621,16 @@ def _claims_lambda(tables, config):
     n = int(df["n"].iloc[0])
     P = float(df["P"].iloc[0])
     status = df["status"].iloc[0]
-    errs = []
-    for t, g in df[df["t"] <= 1.0 + 1e-9].groupby("t"):
-        lam0 = -P - 1
-        errs.append(float(np.linalg.norm(g["lam_num"] - g["lam_wna"]) / np.linalg.norm(g["lam_wna"] - lam0)))
+    lam0 = -P - 1
+    every = {float(t): float(np.linalg.norm(g["lam_num"] - g["lam_wna"]) / np.linalg.norm(g["lam_wna"] - lam0))
+             for t, g in df.groupby("t")}
+    errs = [v for t, v in every.items() if t <= TOL["lambda_t_early"] + 1e-9]
     worst = max(errs) if errs else float("nan")
     out = [_claim(f"lambda(s,t) agrees with the weakly nonlinear prediction at early times (P = {P:g})",
-                  "Fig. 9", "relative L2 error of lambda - lambda_0 <= 0.1 for t <= 1", f"{worst:.3f}",
-                  TOL["lambda"], worst <= TOL["lambda"], f"{status}; {len(errs)} instants")]
+                  "Fig. 9", f"relative L2 error of lambda - lambda_0 <= 0.1 for t <= {TOL['lambda_t_early']:g}",
+                  f"{worst:.3f}", TOL["lambda"], worst <= TOL["lambda"],
+                  f"{status}; {len(errs)} instants; error at every instant: "
+                  + ", ".join(f"t={t:g}: {v:.3f}" for t, v in every.items()))]
     counts = {float(t): _n_peaks(g.sort_values("s")["lam_num"]) for t, g in df.groupby("t")}
     counts_w = {float(t): _n_peaks(g.sort_values("s")["lam_wna"]) for t, g in df.groupby("t")}
     most = max(counts.values())
@@ -635,9 +711,14 @@ def write_provenance(runs, config, tables):
 
 
 # --------------------------------------------------------------------------- driver
-def write_table(df: pd.DataFrame, path) -> None:
+#: tables written with every digit (claims are measured from them at that precision)
+EXACT_TABLES = ("amplitude_equation",)
+
+
+def write_table(df: pd.DataFrame, path, exact: bool = False) -> None:
     """Write a tidy table atomically (fixed float format, so reruns are bit-identical)."""
-    io.write_text_atomic(path, df.to_csv(index=False, float_format=FLOAT_FORMAT, lineterminator="\n"))
+    io.write_text_atomic(path, df.to_csv(index=False, float_format="%.17g" if exact else FLOAT_FORMAT,
+                                         lineterminator="\n"))
     os.chmod(path, 0o644)  # atomic_write's temporary file is 0600
 
 
@@ -665,5 +746,5 @@ def run_rule(rule, inputs, outputs, specs, config):
             io.write_text_atomic(path, value)
             os.chmod(path, 0o644)
         else:
-            write_table(value, path)
+            write_table(value, path, exact=key in EXACT_TABLES)
         print(f"analysis: wrote {path}", file=sys.stderr)

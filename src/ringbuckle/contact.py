@@ -58,7 +58,9 @@ def min_separation(x, y, distance=DEFAULT_CONTACT_DISTANCE):
     """
     n = x.size
     ds = 2.0 * np.pi / n
-    min_sep = max(2, int(np.ceil(2.0 * distance / ds)))
+    # segments a and b, sep indices apart, have nearest end points (sep - 1) ds apart
+    # along the ring: require that arc gap to be at least 2d (and never count neighbours)
+    min_sep = max(2, 1 + int(np.ceil(2.0 * distance / ds)))
     if _kernels.AVAILABLE:
         return _kernels.min_separation(np.ascontiguousarray(x, dtype=float),
                                        np.ascontiguousarray(y, dtype=float), distance + ds, min_sep)

@@ -64,7 +64,7 @@ def noise_shape(s: np.ndarray, eps: float, seed: int):
 
 
 def lowpass_shape(x, y, kmax=None):
-    """Keep the Fourier modes |k| <= kmax (default min(N/4, 64)) of the displacements u, v."""
+    """Keep the Fourier modes |k| <= kmax (default min(N/4, LOWPASS_KMAX)) of the displacements u, v."""
     n = x.size
     s = 2.0 * np.pi * np.arange(n) / n
     kmax = min(n // 4, LOWPASS_KMAX) if kmax is None else kmax

@@ -159,7 +159,8 @@ def plan(cfg) -> dict:
 
     Returns a dict ``group -> list of (run_id, spec)``; the same run may appear
     in several groups. Groups: ``zoology`` (Fig. 3), ``mode_selection``
-    (Fig. 4), ``experiment`` (Fig. 2), ``seeded`` (Figs 6–9), ``growth``
+    (Fig. 4), ``experiment`` (Fig. 2), ``seeded`` (Figs 6–9), ``area_check``
+    (Fig. 8c's N-dependence), ``growth``
     (growth_rates.csv), ``length`` (Fig. 10).
     """
     groups = {}
@@ -182,6 +183,11 @@ def plan(cfg) -> dict:
         for p in sorted(set(round(p, 10) for p in pressures)):
             seeded.append(mode_spec(cfg, p, n, w["alpha0"], case["t_end"], w["save_every"]))
     groups["seeded"] = seeded
+    # the shape-pressure cases again on coarser grids: shows that the alpha^2 part of the
+    # area-law error (Fig. 8c) is discretisation error, falling as N^-2
+    groups["area_check"] = [mode_spec(cfg, case["shape_pressure"], case["n"], w["alpha0"], case["t_end"],
+                                      w["save_every"], nodes=N)
+                            for case in w["modes"] for N in w["area_check_nodes"]]
     g = cfg["growth"]
     growth = []
     for case in g["cases"]:

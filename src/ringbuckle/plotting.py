@@ -321,6 +321,8 @@ def fig07(tables, config):
 def fig08(tables, config):
     """Area change: (a) vs α², (b) vs t − t_1% with exp(2σt), (c) error vs α with slope 4."""
     df = tables["area"]
+    if "N" in df:                    # coarser area-check runs are for claims.csv only
+        df = df[df["N"] == config["resolution"]["nodes"]]
     cases = [(c["n"], c["shape_pressure"]) for c in config["seeded"]["modes"]]
     colours = [GOLD, BLUE, "#7f3fbf", "#2e8b57"]
     fig, axes = plt.subplots(1, 3, figsize=(PAGE, PAGE * 0.3))

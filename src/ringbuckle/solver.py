@@ -156,7 +156,7 @@ class RingStepper:
             ab = ring.jacobian_band(z, c2, out=self._ab)
             lu, piv, info = lapack.dgbtrf(ab, ring.kl, ring.ku, overwrite_ab=False)
         if info != 0:
-            self._lu = None
+            self._lu = self._lu_z = self._lu_c2 = None
             raise np.linalg.LinAlgError(f"singular Jacobian (band LU info={info})")
         self._lu, self._piv, self._lu_c2, self._lu_z = lu, piv, c2, z.copy()
         if count:

@@ -20,7 +20,7 @@ noise:                    # the noisy initial circle, eq:Init_Conditions
 zoology:                  # Fig. 3: ring profiles coloured by time, one panel per pressure
   pressures: [8, 16, 32, 64, 128, 256]  # mode 2 up to mode 11; includes the paper's P = 256 panel
   seed: 0                 # noise seed of these runs
-  sigma_t_end: 12         # run for 12 linear growth times 1/sigma_max(P) (self-contact comes first)
+  sigma_t_end: 12         # run for 12 linear growth times 1/sigma_max(P), or until the first self-contact if sooner
   snapshots: 200          # frames saved per run
   profiles: 8             # profiles drawn per panel
 
@@ -47,6 +47,7 @@ seeded:                   # Figs 6-9: runs seeded with the weakly nonlinear shap
   alpha0: 0.01            # alpha(0), as in the paper
   save_every: 10          # save every 10th step (Delta t_save = 0.01)
   area_alpha_max: 0.2     # Fig. 8c: fit the slope of the area error for alpha <= 0.2
+  area_check_nodes: [128] # Fig. 8 runs repeated at N = 128: the alpha^2 part of the area error must fall as N^-2
   modes:                  # one entry per mode
     - n: 2                # mode 2, p_2 = 3
       shape_pressure: 3.5 # Fig. 6a

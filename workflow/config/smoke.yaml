@@ -48,6 +48,7 @@ seeded:                   # Figs 6-9
   alpha0: 0.01            # alpha(0)
   save_every: 5           # save every 5th step
   area_alpha_max: 0.2     # fit range of Fig. 8c
+  area_check_nodes: [32]  # coarser grid for the N^-2 check of the area error
   modes:                  # one entry per mode
     - n: 2                # mode 2
       shape_pressure: 3.5 # Fig. 6a

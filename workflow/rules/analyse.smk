@@ -107,7 +107,7 @@ rule tabulate_amplitude:
 
 rule tabulate_area:
     input:
-        runs=runs_of("seeded"),
+        runs=runs_of("seeded") + runs_of("area_check"),
     output:
         area=LAYOUT.result("area.csv"),
     conda:
@@ -117,7 +117,7 @@ rule tabulate_area:
     benchmark:
         LAYOUT.benchmark("tabulate_area"),
     params:
-        specs=specs_of("seeded"),
+        specs=specs_of("seeded") + specs_of("area_check"),
     script:
         "../scripts/tabulate.py"
 

@@ -220,6 +220,14 @@ properties:
         maximum: 1
         default: 0.2
         description: fit the area error slope (Fig. 8c) for alpha up to this value
+      area_check_nodes:
+        type: array
+        items:
+          type: integer
+          minimum: 8
+        minItems: 1
+        default: [128]
+        description: coarser grids on which the Fig. 8 runs are repeated, to show that the alpha^2 part of the area error falls as N^-2
       modes:
         type: array
         minItems: 1

@@ -4,6 +4,8 @@ Replaces the text between ``<!-- BEGIN name -->`` and ``<!-- END name -->``
 markers in README.md with a Markdown rendering of
 
 * ``claims``: ``results/claims.csv`` (every quantitative claim of the paper),
+* ``verification``: ``results/verification.csv`` (``benchmarks/verification.py``),
+* ``speed``: ``results/benchmarks/solver.csv`` (``benchmarks/solver.py``),
 * ``timing``: per-rule job time of the last full rebuild, from the benchmark
   files in ``logs/benchmarks/`` (:func:`ringbuckle.pipeline.timing`), if present.
 
@@ -47,6 +49,24 @@ def main() -> int:
     body = (f"{n_ok} of {len(claims)} claims hold at the paper's resolution "
             f"(generated from `results/claims.csv`).\n\n" + md_table(claims))
     text = replace(text, "claims", body)
+    ver = ROOT / "results" / "verification.csv"
+    if ver.exists():
+        text = replace(text, "verification", md_table(pd.read_csv(ver, comment="#")))
+    bench = ROOT / "results" / "benchmarks" / "solver.csv"
+    if bench.exists():
+        b = pd.read_csv(bench, comment="#")
+        ours = b[b["method"] == "banded-newton"]
+        wide = ours.pivot(index="P", columns="N", values="median_ms")
+        lines = ["| P \\ N | " + " | ".join(str(int(n)) for n in wide.columns) + " |",
+                 "|---|" + "---|" * len(wide.columns)]
+        for P, row in wide.iterrows():
+            lines.append(f"| P = {P:g}, ms/step | " + " | ".join(f"{v:.3g}" for v in row) + " |")
+        fs = b[b["method"] != "banded-newton"]
+        lines.append("")
+        lines.append("fsolve (finite-difference Jacobian) for one step: " + "; ".join(
+            f"N = {int(r.N)}: {r.median_ms:.0f} ms, {r.speedup_vs_ours:.0f}x slower than ours, "
+            f"max |difference| {r.max_diff_vs_ours:.1e}" for r in fs.itertuples()) + ".")
+        text = replace(text, "speed", "\n".join(lines))
     if (ROOT / "logs" / "benchmarks").is_dir() and "<!-- BEGIN timing -->" in text:
         from ringbuckle.pipeline import timing
 
