@@ -24,3 +24,11 @@ def _close_figures():
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+def near_circle_state(ring, rng, amp=0.05):
+    """A perturbed pressurised circle (x, y, theta, kappa, Fx, Fy) for Jacobian/kernel checks."""
+    s = ring.s
+    P = ring.pressure
+    z = np.array([np.sin(s), -np.cos(s), s, np.ones_like(s), -P * np.cos(s), -P * np.sin(s)])
+    return z + amp * rng.standard_normal(z.shape)

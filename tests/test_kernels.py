@@ -1,6 +1,7 @@
 """The compiled kernels against the numpy/LAPACK reference implementation."""
 
 import numpy as np
+from conftest import near_circle_state
 import pytest
 from scipy.linalg import lapack
 
@@ -12,11 +13,7 @@ from ringbuckle.solver import RingStepper
 pytestmark = pytest.mark.skipif(not _kernels.AVAILABLE, reason="numba not installed")
 
 
-def _state(ring, rng):
-    s = ring.s
-    z = np.array([np.sin(s), -np.cos(s), s, np.ones_like(s), -ring.pressure * np.cos(s),
-                  -ring.pressure * np.sin(s)])
-    return z + 0.05 * rng.standard_normal(z.shape)
+_state = near_circle_state
 
 
 @pytest.mark.parametrize("n_nodes", [8, 13, 64])

@@ -1,16 +1,13 @@
 """The discrete system of Appendix A: Jacobian, band layout, equilibrium."""
 
 import numpy as np
+from conftest import near_circle_state
 import pytest
 
 from ringbuckle.physics import DiscreteRing
 
 
-def _state(ring, rng, amp=0.05):
-    s = ring.s
-    P = ring.pressure
-    z = np.array([np.sin(s), -np.cos(s), s, np.ones_like(s), -P * np.cos(s), -P * np.sin(s)])
-    return z + amp * rng.standard_normal(z.shape)
+_state = near_circle_state
 
 
 @pytest.mark.parametrize("n_nodes", [8, 9, 16])

@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 
 from . import contact as contact_mod
-from .initial import initial_state
+from .initial import equilibrium_force, initial_state
 from .io import RunResult, load_run, params_hash, provenance
 from .physics import DiscreteRing
 from .solver import NEWTON_MAXITER, ConvergenceError, RingStepper
@@ -147,11 +147,6 @@ class _Progress:
             print(file=sys.stderr)
 
 
-def _lam(z):
-    x, y, th, ka, fx, fy = z
-    return fx * np.cos(th) + fy * np.sin(th) - ka * ka
-
-
 class _Recorder:
     def __init__(self):
         self.t, self.z = [], []
@@ -162,7 +157,7 @@ class _Recorder:
 
     def result(self, ring, meta, state=None):
         Z = np.array(self.z)                  # (T, 6, N)
-        lam = _lam(np.moveaxis(Z, 1, 0))
+        lam = DiscreteRing.tension(np.moveaxis(Z, 1, 0))
         return RunResult(t=np.array(self.t), s=ring.s.copy(), x=Z[:, 0], y=Z[:, 1], theta=Z[:, 2],
                          kappa=Z[:, 3], Fx=Z[:, 4], Fy=Z[:, 5], lam=lam, meta=meta, state=state or {})
 
@@ -175,7 +170,6 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     """
     params.validate()
     ring = DiscreteRing(params.nodes, params.pressure)
-    stepper = RingStepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter)
     rec = _Recorder()
     wall_before = 0.0
     contact_time = None
@@ -183,13 +177,14 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         kw = dict(eps=params.eps, seed=params.seed, mode=params.mode, alpha0=params.alpha0,
                   start=params.start)
         z0 = initial_state(ring, params.init, **kw)                    # reported at t = 0
-        guess = z0.copy()                                               # first Newton guess
-        guess[4:] = initial_state(ring, params.init, force="equilibrium", **kw)[4:]
+        guess = z0.copy()                                               # first Newton guess:
+        guess[4:] = equilibrium_force(z0[2], ring.pressure, ring.n)    # the circle's -P R t
         stepper = RingStepper(ring, guess, params.dt, max_iter=params.max_newton_iter)
         rec.add(0.0, z0)
         j0 = 0
     else:
         prev = _resume
+        stepper = RingStepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter)
         for k in range(prev.t.size):
             rec.add(prev.t[k], np.array([prev.x[k], prev.y[k], prev.theta[k], prev.kappa[k],
                                          prev.Fx[k], prev.Fy[k]]))
