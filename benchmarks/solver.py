@@ -22,15 +22,15 @@ import numpy as np
 from scipy.optimize import fsolve
 
 from ringbuckle import __version__
-from ringbuckle.initial import initial_state
+from ringbuckle.model.initial import initial_state
 from ringbuckle.io import atomic_write, git_commit
-from ringbuckle.physics import DiscreteRing
-from ringbuckle.solver import RingStepper
+from ringbuckle.model.physics import DiscreteRing
+from ringbuckle.integrate.bdf2 import BDF2Stepper
 
 
 def time_stepper(P, N, dt=1e-3, warmup=20, steps=200):
     ring = DiscreteRing(N, P)
-    st = RingStepper(ring, initial_state(ring, "noise", eps=5e-3, seed=0), dt)
+    st = BDF2Stepper(ring, initial_state(ring, "noise", eps=5e-3, seed=0), dt)
     for _ in range(warmup):
         st.step()
     it0, f0 = st.stats.iterations, st.stats.factorizations

@@ -18,11 +18,11 @@ import numpy as np
 import pandas as pd
 
 from ringbuckle import __version__
-from ringbuckle import diagnostics as dg
-from ringbuckle import linear
-from ringbuckle.analysis import majority
+from ringbuckle.analysis import diagnostics as dg
+from ringbuckle.theory import linear
+from ringbuckle.analysis.claims import majority
 from ringbuckle.io import atomic_write, git_commit
-from ringbuckle.run import RunParams, simulate
+from ringbuckle.integrate.run import RunParams, simulate
 
 
 def run(**kw):

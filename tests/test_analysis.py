@@ -6,7 +6,11 @@ import pytest
 import yaml
 from pathlib import Path
 
-from ringbuckle import analysis, diagnostics, io, pipeline, wna
+from ringbuckle import io, pipeline
+from ringbuckle.analysis import claims, rules, tables
+from ringbuckle.analysis import runs as runfiles
+from ringbuckle.analysis import diagnostics
+from ringbuckle.theory import wna
 
 ROOT = Path(__file__).resolve().parents[1]
 CFG = yaml.safe_load((ROOT / "workflow/config/smoke.yaml").read_text())
@@ -32,13 +36,13 @@ def test_circle_area_is_the_discrete_circle():
     N = 64
     s = np.arange(N) * 2 * np.pi / N
     R = (2 * np.pi / N) / (2 * np.sin(np.pi / N))  # circumradius of the N-gon of perimeter 2 pi
-    assert diagnostics.area(R * np.sin(s), -R * np.cos(s)) == pytest.approx(analysis.circle_area(N), rel=1e-13)
+    assert diagnostics.area(R * np.sin(s), -R * np.cos(s)) == pytest.approx(runfiles.circle_area(N), rel=1e-13)
 
 
 def test_amplitude_of_a_perfect_run_matches_the_amplitude_equation(tmp_path):
     spec, path = wna_run(tmp_path)
-    runs = analysis._load([spec], [path])
-    df = analysis.tabulate_amplitude(runs, CFG)["amplitude"]
+    runs = runfiles.load_runs([spec], [path])
+    df = tables.tabulate_amplitude(runs, CFG)["amplitude"]
     assert set(df["status"]) == {"completed"}
     # the mode-n Fourier coefficient of u of the reconstructed shape (eq:WNA_ShapeX/Y) is alpha
     # exactly (u2 is uniform, v1, v2 do not enter u): agreement to rounding
@@ -48,15 +52,15 @@ def test_amplitude_of_a_perfect_run_matches_the_amplitude_equation(tmp_path):
 
 def test_status_is_carried_into_every_row(tmp_path):
     spec, path = wna_run(tmp_path, status="contact")
-    runs = analysis._load([spec], [path])
-    for rule in (analysis.tabulate_amplitude, analysis.tabulate_area, analysis.tabulate_length):
+    runs = runfiles.load_runs([spec], [path])
+    for rule in (tables.tabulate_amplitude, tables.tabulate_area, tables.tabulate_length):
         (df,) = rule(runs, CFG).values()
         assert set(df["status"]) == {"contact"}
 
 
 def test_area_table_follows_the_law_for_the_wna_shape(tmp_path):
     spec, path = wna_run(tmp_path, N=256)
-    df = analysis.tabulate_area(analysis._load([spec], [path]), CFG)["area"]
+    df = tables.tabulate_area(runfiles.load_runs([spec], [path]), CFG)["area"]
     # the synthetic shape is sampled, not chord-length exact: its circle is the inscribed N-gon,
     # whose area differs from the reference (perimeter-2 pi N-gon) by pi^2/(3 N^2); remove that offset
     offset = np.pi ** 2 / (3 * 256 ** 2)
@@ -67,31 +71,25 @@ def test_area_table_follows_the_law_for_the_wna_shape(tmp_path):
 
 def test_peak_count_sees_split_crests():
     s = np.linspace(0, 2 * np.pi, 256, endpoint=False)
-    assert analysis._n_peaks(np.sin(3 * s)) == 3
-    assert analysis._n_peaks(np.sin(3 * s) - 0.9 * np.cos(6 * s)) > 3
+    assert claims._n_peaks(np.sin(3 * s)) == 3
+    assert claims._n_peaks(np.sin(3 * s) - 0.9 * np.cos(6 * s)) > 3
 
 
-def test_claims_table_has_the_columns_and_keeps_failures():
+def test_a_claim_builder_that_raises_fails_the_build(monkeypatch):
+    # a claim that cannot be evaluated is a defect to fix, not a claim that does not hold
     def broken(tables, config):
         raise KeyError("missing table")
 
-    old = analysis.CLAIM_BUILDERS
-    analysis.CLAIM_BUILDERS = (broken,)
-    try:
-        out = analysis.tabulate_claims({}, CFG)
-    finally:
-        analysis.CLAIM_BUILDERS = old
-    df = out["claims"]
-    assert list(df.columns) == ["claim", "source", "expected", "measured", "tolerance", "holds", "note"]
-    assert not df["holds"].any() and "KeyError" in df["note"].iloc[0]
-    assert "0 of 1 claims hold" in out["claims_md"]
+    monkeypatch.setattr(claims, "CLAIM_BUILDERS", (broken,))
+    with pytest.raises(KeyError):
+        claims.tabulate_claims({}, CFG)
 
 
 def test_tables_are_bit_identical_when_rewritten(tmp_path):
     df = pd.DataFrame({"t": np.linspace(0, 1, 7) / 3, "status": "completed"})
     a, b = tmp_path / "a.csv", tmp_path / "b.csv"
-    analysis.write_table(df, a)
-    analysis.write_table(df.copy(), b)
+    rules.write_table(df, a)
+    rules.write_table(df.copy(), b)
     assert a.read_bytes() == b.read_bytes()
 
 
@@ -103,10 +101,10 @@ def test_tolerances_are_not_config_keys():
 
 # ------------------------------------------------------------ claim builders on known answers
 def test_majority_needs_more_than_half():
-    assert analysis.majority([4, 4, 3]) == (4, 2)
-    assert analysis.majority([3, 4, 5])[0] is None          # a three-way tie is no majority
-    assert analysis.majority([4, 4, 3, 3])[0] is None       # neither is more than half
-    assert analysis.majority([])[0] is None
+    assert claims.majority([4, 4, 3]) == (4, 2)
+    assert claims.majority([3, 4, 5])[0] is None          # a three-way tie is no majority
+    assert claims.majority([4, 4, 3, 3])[0] is None       # neither is more than half
+    assert claims.majority([])[0] is None
 
 
 @pytest.mark.parametrize("c2", [0.0, -1e-3, 2e-3])
@@ -117,7 +115,7 @@ def test_area_error_fit_recovers_the_quartic_law(c2):
     law = 1.5 * a**2
     e = c2 * a**2 + 0.8 * a**4 + 3.0 * a**6
     g = pd.DataFrame({"alpha": a, "dA_over_A_num": law + e, "dA_over_A_wna": law})
-    c2_fit, slope, raw, m = analysis.area_error_fit(g, 0.02, 0.2)
+    c2_fit, slope, raw, m = claims.area_error_fit(g, 0.02, 0.2)
     assert c2_fit == pytest.approx(c2, abs=1e-12)
     # exact fit up to rounding; the alpha^6 term tilts a log-log line over this window by < 0.2
     assert 4.0 <= slope < 4.2

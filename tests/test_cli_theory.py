@@ -6,7 +6,8 @@ import sys
 
 import pytest
 
-from ringbuckle import linear, units
+from ringbuckle.theory import linear
+from ringbuckle.theory import units
 
 PY = sys.executable  # /work/venv/bin/python under the project's pytest
 

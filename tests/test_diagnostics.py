@@ -1,10 +1,11 @@
-"""Tests of ringbuckle.diagnostics on synthetic shapes with known answers."""
+"""Tests of ringbuckle.analysis.diagnostics on synthetic shapes with known answers."""
 
 import numpy as np
 import pytest
 
-from ringbuckle import diagnostics as dg
-from ringbuckle import linear, wna
+from ringbuckle.analysis import diagnostics as dg
+from ringbuckle.theory import linear
+from ringbuckle.theory import wna
 
 
 def _grid(N):

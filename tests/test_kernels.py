@@ -5,12 +5,13 @@ from conftest import near_circle_state
 import pytest
 from scipy.linalg import lapack
 
-from ringbuckle import _kernels
-from ringbuckle.initial import initial_state
-from ringbuckle.physics import DiscreteRing
-from ringbuckle.solver import RingStepper
+from ringbuckle.integrate import _kernels as integrate_kernels
+from ringbuckle.model import _kernels as model_kernels
+from ringbuckle.model.initial import initial_state
+from ringbuckle.model.physics import DiscreteRing
+from ringbuckle.integrate.bdf2 import BDF2Stepper
 
-pytestmark = pytest.mark.skipif(not _kernels.AVAILABLE, reason="numba not installed")
+pytestmark = pytest.mark.skipif(not model_kernels.AVAILABLE, reason="numba not installed")
 
 
 _state = near_circle_state
@@ -20,13 +21,13 @@ _state = near_circle_state
 def test_residual_kernel_equals_numpy(n_nodes, rng):
     ring = DiscreteRing(n_nodes, 6.0)
     z = _state(ring, rng)
-    c2 = 9 / (4 * 1e-3**2)
-    hx, hy = c2 * rng.standard_normal((2, n_nodes))
+    a_coef = 9 / (4 * 1e-3**2)
+    hx, hy = a_coef * rng.standard_normal((2, n_nodes))
     out = np.empty((6, n_nodes))
-    _kernels.residual(z, c2, hx, hy, ring.pressure, ring.ds, out)
-    ref = ring.residual(z, c2, hx, hy)
+    model_kernels.residual(z, a_coef, hx, hy, ring.pressure, ring.ds, out)
+    ref = ring.residual(z, a_coef, hx, hy)
     # same operations in a different association order: agreement to a few ulps of the
-    # largest term (|hx|/c2 ~ 1 and 1/ds ~ 10)
+    # largest term (|hx|/a_coef ~ 1 and 1/ds ~ 10)
     assert np.max(np.abs(out - ref)) < 1e-12
 
 
@@ -34,19 +35,19 @@ def test_residual_kernel_equals_numpy(n_nodes, rng):
 def test_band_lu_and_solve_equal_lapack(n_nodes, rng):
     ring = DiscreteRing(n_nodes, 6.0)
     z = _state(ring, rng)
-    c2 = 9 / (4 * 1e-2**2)
+    a_coef = 9 / (4 * 1e-2**2)
     ab = np.zeros((ring.band_rows, ring.size), order="F")
-    _kernels.jacobian_band(z, c2, ring.pressure, ring.ds, ring._flat_2d, ab.reshape(-1, order="F"))
-    # same entries up to the rounding of 1/(c2 ds) computed as (1/c2)(1/ds)
-    np.testing.assert_allclose(ab, ring.jacobian_band(z, c2), rtol=4e-16, atol=0)
+    model_kernels.jacobian_band(z, a_coef, ring.pressure, ring.ds, ring._flat_2d, ab.reshape(-1, order="F"))
+    # same entries up to the rounding of 1/(a_coef ds) computed as (1/a_coef)(1/ds)
+    np.testing.assert_allclose(ab, ring.jacobian_band(z, a_coef), rtol=4e-16, atol=0)
     lu_ref, piv_ref, info = lapack.dgbtrf(ab.copy(order="F"), ring.kl, ring.ku)
     ipiv = np.zeros(ring.size, dtype=np.int64)
-    assert _kernels.band_lu(ab, ring.kl, ring.ku, ipiv) == 0 and info == 0
+    assert integrate_kernels.band_lu(ab, ring.kl, ring.ku, ipiv) == 0 and info == 0
     assert np.array_equal(ipiv, piv_ref)                           # same pivots as dgbtf2
     np.testing.assert_allclose(ab, lu_ref, rtol=1e-12, atol=1e-14)
     b = rng.standard_normal(ring.size)
     x = b.copy()
-    _kernels.band_solve(ab, ring.kl, ring.ku, ipiv, x)
+    integrate_kernels.band_solve(ab, ring.kl, ring.ku, ipiv, x)
     x_ref, _ = lapack.dgbtrs(lu_ref, ring.kl, ring.ku, b, piv_ref)
     np.testing.assert_allclose(x, x_ref, rtol=1e-10, atol=1e-12 * np.max(np.abs(x_ref)))
 
@@ -54,8 +55,8 @@ def test_band_lu_and_solve_equal_lapack(n_nodes, rng):
 def test_compiled_and_lapack_paths_agree_over_a_run():
     ring = DiscreteRing(64, 20.0)
     z0 = initial_state(ring, "noise", eps=5e-3, seed=4)
-    a = RingStepper(ring, z0, 2e-3, compiled=True)
-    b = RingStepper(ring, z0, 2e-3, compiled=False)
+    a = BDF2Stepper(ring, z0, 2e-3, compiled=True)
+    b = BDF2Stepper(ring, z0, 2e-3, compiled=False)
     for _ in range(100):
         a.step()
         b.step()
@@ -65,15 +66,15 @@ def test_compiled_and_lapack_paths_agree_over_a_run():
 
 
 def test_contact_sweep_equals_kdtree(rng):
-    from ringbuckle import contact
+    from ringbuckle.model import contact
 
     s = np.linspace(0, 2 * np.pi, 300, endpoint=False)
     r = 1 - 0.99 * np.cos(s) ** 2 + 0.002 * rng.standard_normal(300)
     x, y = r * np.cos(s), 0.8 * r * np.sin(s)
     fast = contact.min_separation(x, y, 0.02)
     try:
-        _kernels.AVAILABLE = False
+        contact._kernels.AVAILABLE = False
         slow = contact.min_separation(x, y, 0.02)
     finally:
-        _kernels.AVAILABLE = True
+        contact._kernels.AVAILABLE = True
     assert fast[0] == pytest.approx(slow[0], rel=1e-12)

@@ -1,10 +1,10 @@
-"""Tests of ringbuckle.linear (eq:Sigma, eq:ModeSelection) against independent oracles."""
+"""Tests of ringbuckle.theory.linear (eq:Sigma, eq:ModeSelection) against independent oracles."""
 
 import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from ringbuckle import linear
+from ringbuckle.theory import linear
 
 
 def test_hand_values():

@@ -4,7 +4,7 @@ import numpy as np
 from conftest import near_circle_state
 import pytest
 
-from ringbuckle.physics import DiscreteRing
+from ringbuckle.model.physics import DiscreteRing
 
 
 _state = near_circle_state
@@ -14,9 +14,9 @@ _state = near_circle_state
 def test_jacobian_matches_finite_differences(n_nodes, rng):
     ring = DiscreteRing(n_nodes, 5.0)
     z = _state(ring, rng)
-    c2 = 9.0 / (4.0 * 1e-2**2)
-    hx, hy = c2 * rng.standard_normal((2, n_nodes))
-    J = ring.jacobian_dense(z, c2)
+    a_coef = 9.0 / (4.0 * 1e-2**2)
+    hx, hy = a_coef * rng.standard_normal((2, n_nodes))
+    J = ring.jacobian_dense(z, a_coef)
     h = 1e-6
     Jfd = np.empty_like(J)
     flat = z.ravel()
@@ -24,8 +24,8 @@ def test_jacobian_matches_finite_differences(n_nodes, rng):
         zp, zm = flat.copy(), flat.copy()
         zp[k] += h
         zm[k] -= h
-        Jfd[:, k] = (ring.residual(zp.reshape(z.shape), c2, hx, hy)
-                     - ring.residual(zm.reshape(z.shape), c2, hx, hy)).ravel() / (2 * h)
+        Jfd[:, k] = (ring.residual(zp.reshape(z.shape), a_coef, hx, hy)
+                     - ring.residual(zm.reshape(z.shape), a_coef, hx, hy)).ravel() / (2 * h)
     # central differences: truncation O(h^2 |R'''|) ~ 1e-12, rounding ~ eps |R| / h ~ 1e-9
     # relative to the largest entry (1/ds); 1e-7 leaves two orders of margin.
     assert np.max(np.abs(J - Jfd)) <= 1e-7 * np.max(np.abs(J))
@@ -37,10 +37,10 @@ def test_band_solve_equals_dense_solve(n_nodes, rng):
 
     ring = DiscreteRing(n_nodes, 8.0)
     z = _state(ring, rng)
-    c2 = 9.0 / (4.0 * 0.01**2)
-    J = ring.jacobian_dense(z, c2)
+    a_coef = 9.0 / (4.0 * 0.01**2)
+    J = ring.jacobian_dense(z, a_coef)
     b = rng.standard_normal((6, n_nodes))
-    lu, piv, info = lapack.dgbtrf(ring.jacobian_band(z, c2), ring.kl, ring.ku)
+    lu, piv, info = lapack.dgbtrf(ring.jacobian_band(z, a_coef), ring.kl, ring.ku)
     assert info == 0
     sol, _ = lapack.dgbtrs(lu, ring.kl, ring.ku, ring.residual_to_vector(b), piv)
     x_band = ring.unknowns_from_vector(sol).ravel()
@@ -54,7 +54,7 @@ def test_band_solve_equals_dense_solve(n_nodes, rng):
 
 def test_regular_polygon_is_discrete_equilibrium():
     """The pressurised polygon with chords ds and F = -P R t (R = ds / 2 sin(ds/2)) solves
-    eq:a-eq:z at rest exactly: the derivation is in ringbuckle.initial.equilibrium_force."""
+    eq:a-eq:z at rest exactly: the derivation is in ringbuckle.model.initial.equilibrium_force."""
     n, P = 32, 7.0
     ring = DiscreteRing(n, P)
     ds = ring.ds
@@ -64,7 +64,7 @@ def test_regular_polygon_is_discrete_equilibrium():
     x = np.concatenate([[0.0], np.cumsum(ds * np.cos(mid))[:-1]])
     y = np.concatenate([[0.0], np.cumsum(ds * np.sin(mid))[:-1]])
     z = np.array([x, y, th, np.ones(n), -P * R * np.cos(th), -P * R * np.sin(th)])
-    c2 = 9.0 / (4.0 * 1e-3**2)
-    hx, hy = -c2 * x, -c2 * y          # acceleration zero at rest
-    res = ring.residual(z, c2, hx, hy)
+    a_coef = 9.0 / (4.0 * 1e-3**2)
+    hx, hy = -a_coef * x, -a_coef * y          # acceleration zero at rest
+    res = ring.residual(z, a_coef, hx, hy)
     assert np.max(np.abs(res)) < 1e-12

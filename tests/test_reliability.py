@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from ringbuckle.io import RunFileError, RunResult, load_run
-from ringbuckle.run import RunParams, resume, simulate
+from ringbuckle.integrate.run import RunParams, resume, simulate
 
 PY = sys.executable
 FIELDS = ("x", "y", "theta", "kappa", "Fx", "Fy", "lam")
@@ -131,6 +131,6 @@ def test_meta_records_provenance(tmp_path):
     out = tmp_path / "r.npz"
     simulate(RunParams(pressure=5, nodes=16, dt=0.01, t_end=0.05), out=out, progress=False)
     m = load_run(out).meta
-    for key in ("params", "status", "config_hash", "package_version", "git_commit", "newton", "wall_time"):
+    for key in ("params", "status", "params_hash", "package_version", "git_commit", "newton", "wall_time"):
         assert key in m
     assert m["params"]["pressure"] == 5

@@ -7,9 +7,9 @@ compiled kernels, so they run in the default suite.
 import numpy as np
 import pytest
 
-from ringbuckle import diagnostics as dg
-from ringbuckle import linear
-from ringbuckle.run import RunParams, simulate
+from ringbuckle.analysis import diagnostics as dg
+from ringbuckle.theory import linear
+from ringbuckle.integrate.run import RunParams, simulate
 
 
 def run(**kw):
@@ -119,8 +119,8 @@ def test_consistent_start_has_no_force_spike():
 
 
 def test_consistent_start_satisfies_discrete_constraints():
-    from ringbuckle.physics import DiscreteRing
-    from ringbuckle.initial import initial_state
+    from ringbuckle.model.physics import DiscreteRing
+    from ringbuckle.model.initial import initial_state
 
     ring = DiscreteRing(128, 10.0)
     z = initial_state(ring, "noise", eps=5e-3, seed=3)
@@ -143,7 +143,7 @@ def test_noise_at_P32_selects_most_unstable_mode():
         t_vis, n_obs = dg.visible_time(r.t, r.x, r.y)
         assert np.isfinite(t_vis)
         counts.append(n_obs)
-    from ringbuckle.analysis import majority
+    from ringbuckle.analysis.claims import majority
 
     assert majority(counts)[0] == 4, counts
 
@@ -158,7 +158,7 @@ def test_self_contact_stops_the_run_at_high_pressure():
 
 
 def test_contact_detector_finds_crossing_and_ignores_circle():
-    from ringbuckle.contact import in_contact
+    from ringbuckle.model.contact import in_contact
 
     s = np.linspace(0, 2 * np.pi, 200, endpoint=False)
     assert not in_contact(np.sin(s), -np.cos(s))

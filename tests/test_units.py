@@ -1,10 +1,10 @@
-"""Tests of ringbuckle.units against the paper's experiment and hand calculations."""
+"""Tests of ringbuckle.theory.units against the paper's experiment and hand calculations."""
 
 import math
 
 import pytest
 
-from ringbuckle import units
+from ringbuckle.theory import units
 
 # Fig. fig:ExptTimeSeries: E = 42 kPa, h = 1 mm (square), a = 24 mm, gamma = 26.5 mN/m, rho = 1000
 EXPT = dict(youngs=42e3, density=1000.0, radius=24e-3, thickness=1e-3, tension=26.5e-3)

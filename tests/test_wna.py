@@ -1,9 +1,9 @@
-"""Tests of ringbuckle.wna against independent references."""
+"""Tests of ringbuckle.theory.wna against independent references."""
 
 import numpy as np
 import pytest
 
-from ringbuckle import wna
+from ringbuckle.theory import linear, wna
 
 
 def _grid(N):
@@ -57,10 +57,6 @@ def test_hand_values():
     # eq:ampEqVars: mu(2) = 3/8 * 3^4 / 5 = 6.075 exactly.
     assert wna.mu(2) == pytest.approx(6.075, rel=1e-15)
     assert wna.mu(3) == pytest.approx(3 / 8 * 8**4 / 10, rel=1e-15)
-    # sigma^2 identical to eq:Sigma of the linear module
-    from ringbuckle import linear
-
-    assert wna.sigma2(3, 8.7) == pytest.approx(linear.sigma2(3, 8.7), rel=1e-15)
     # eq:tmuDefn by hand: mu(2) a0^2 / (2 sigma^2(2, 3.5)) with sigma^2 = 1.2
     assert wna.mu_tilde(2, 3.5, 0.01) == pytest.approx(6.075e-4 / 2.4, rel=1e-14)
     with pytest.raises(ValueError):
@@ -176,7 +172,7 @@ def _wna_state(n, eps, a1, a1_tau, a1_tautau, lam2=None):
 
 def _amp_state(n, tau):
     """alpha_1(tau), alpha_1', alpha_1'' on a trajectory of eq:ampEq (eps-free form)."""
-    s2 = wna.sigma2(n, n * n - 1 + 1.0)  # sigma^2 / eps^2
+    s2 = linear.sigma2(n, n * n - 1 + 1.0)  # sigma^2 / eps^2
     m = wna.mu(n)
     a1 = float(wna.amplitude(tau, n, n * n - 1 + 1.0, 0.5, method="numeric"))
     # a1' from the energy integral of eq:ampEq from rest at a1(0) = 0.5
@@ -257,7 +253,7 @@ def test_fredholm_condition_reproduces_amplitude_equation(n):
         rows.append((a1, -np.dot(slope, v[0]) / np.dot(slope, slope)))
     A = np.array([[a, -a**3] for a, _ in rows])
     coef = np.linalg.lstsq(A, np.array([b for _, b in rows]), rcond=None)[0]
-    assert coef[0] == pytest.approx(wna.sigma2(n, n * n - 1 + 1.0), rel=1e-4)
+    assert coef[0] == pytest.approx(linear.sigma2(n, n * n - 1 + 1.0), rel=1e-4)
     assert coef[1] == pytest.approx(wna.mu(n), rel=1e-4)
 
 

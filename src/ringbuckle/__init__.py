@@ -3,18 +3,18 @@
 A verified replication of Kodio, Goriely & Vella, *Dynamic buckling of an
 inextensible elastic ring: Linear and nonlinear analyses*.
 
-Modules
--------
-physics      the discrete system of Appendix A (residual and analytic Jacobian)
-solver       BDF2 time stepping with Newton on a banded LU (run control)
-initial      initial conditions (`eq:Init_Conditions`, `eq:WNA_IC`) and the
-             consistent start
-contact      self-contact detection
-io           the run file (`RUN.npz`): atomic save, load, provenance
-linear       linear stability (`eq:Sigma`, `eq:ModeSelection`)
-wna          weakly nonlinear theory (`eq:ampEq`, `eq:U1`, `eq:U2`, App. B)
-diagnostics  measurements on a run (alpha_num, area, length error, lobes, ...)
-units        from a real ring to P and t*
+Subpackages, bottom layer first (each imports only the layers before it):
+
+theory      the paper's analysis as formulas: linear stability, weakly nonlinear theory, units
+model       the discrete ring of Appendix A: physics, compiled kernels, loads, initial states, contact
+integrate   time schemes (BDF2), Newton on the banded LU, run control (snapshots, resume)
+analysis    diagnostics on run files, table builders, claims, provenance
+plotting    the figures
+cli         the ``ringbuckle`` command, one module per sub-command
+pipeline    config -> runs, file layout, running a job of the Snakemake workflow
+
+``io`` (the run file, atomic writes, the project's one hash) and ``_numba``
+(the numba shim) are utilities every layer may use.
 """
 
 __version__ = "0.1.0"

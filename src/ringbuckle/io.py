@@ -86,9 +86,13 @@ def git_commit(cwd=None) -> str:
         return "unknown"
 
 
-def params_hash(params: dict) -> str:
-    """A short, order-independent hash of a parameter dictionary."""
-    blob = json.dumps(params, sort_keys=True, default=str).encode()
+def stable_hash(obj) -> str:
+    """A short (16 hex digits), key-order independent SHA-256 of a JSON-able object.
+
+    The one hash of the project: a run's parameters (``meta['params_hash']``)
+    and a pipeline config (``provenance.json``'s ``config_hash``).
+    """
+    blob = json.dumps(obj, sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:16]
 
 

@@ -1,8 +1,9 @@
-"""tabulate_* and write_provenance: run files and tables -> tables (ringbuckle.analysis)."""
+"""tabulate_* and write_provenance: run files and tables -> tables (ringbuckle.analysis.rules)."""
 
-from ringbuckle import analysis, pipeline
+from ringbuckle import pipeline
+from ringbuckle.analysis import rules
 
 with pipeline.logged(snakemake.log[0]) as log:  # noqa: F821 (snakemake is injected)
-    analysis.run_rule(snakemake.rule, inputs=dict(snakemake.input.items()),  # noqa: F821
-                      outputs=dict(snakemake.output.items()),  # noqa: F821
-                      specs=snakemake.params.specs, config=snakemake.config)  # noqa: F821
+    rules.run_rule(snakemake.rule, inputs=dict(snakemake.input.items()),  # noqa: F821
+                   outputs=dict(snakemake.output.items()),  # noqa: F821
+                   specs=snakemake.params.specs, config=snakemake.config)  # noqa: F821

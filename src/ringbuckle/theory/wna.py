@@ -21,8 +21,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.special import ellipj, ellipk
 
+from .linear import sigma2  # eq:ampEqVars gives the same sigma^2 as eq:Sigma
+
 __all__ = [
-    "sigma2",
     "mu",
     "mu_tilde",
     "amplitude_rescaled",
@@ -43,16 +44,6 @@ def _mode(n):
     if np.any(n < 2) or np.any(n != np.round(n)):
         raise ValueError(f"mode number n must be an integer >= 2, got {n}")
     return n
-
-
-def sigma2(n, pressure):
-    r"""Squared linear growth rate of `eq:ampEqVars` (identical to `eq:Sigma`).
-
-    .. math:: \sigma^2 = \frac{n^2(n^2-1)}{n^2+1}\,(P - p_n),\qquad p_n = n^2-1.
-    """
-    n = np.asarray(n, dtype=float)
-    pressure = np.asarray(pressure, dtype=float)
-    return n**2 * (n**2 - 1.0) / (n**2 + 1.0) * (pressure - (n**2 - 1.0))
 
 
 def mu(n):
@@ -77,8 +68,8 @@ def mu_tilde(n, pressure, alpha0):
     return mu(n) * np.asarray(alpha0, dtype=float) ** 2 / (2.0 * s2)
 
 
-def _c2(n):
-    """Second-order coefficient (n^2-1)^2 shared by eq:U2 and eq:yst."""
+def _pn_squared(n):
+    """p_n^2 = (n^2-1)^2, the second-order coefficient shared by eq:U2 and eq:yst."""
     return (n**2 - 1.0) ** 2
 
 
@@ -108,7 +99,7 @@ def shape(s, alpha, n):
     n = _mode(n)
     s = np.asarray(s, dtype=float)
     alpha = np.asarray(alpha, dtype=float)
-    c = _c2(n)
+    c = _pn_squared(n)
     u = alpha * np.sin(n * s) + alpha**2 * c / (4.0 * n**2)
     v = -alpha / n * np.cos(n * s) - alpha**2 * c / (8.0 * n**3) * np.sin(2 * n * s)
     x = (1.0 - u) * np.sin(s) + v * np.cos(s)
@@ -148,7 +139,7 @@ def initial_shape(s, n, alpha0):
     n = _mode(n)
     s = np.asarray(s, dtype=float)
     a = float(alpha0)
-    c = _c2(n)
+    c = _pn_squared(n)
     x = (
         np.sin(s)
         - a * (np.sin(s) * np.sin(n * s) + np.cos(s) * np.cos(n * s) / n)
@@ -387,7 +378,7 @@ def fields(s, alpha, n, pressure):
     s = np.asarray(s, dtype=float)
     a = np.asarray(alpha, dtype=float)
     P = float(pressure)
-    c = _c2(n)
+    c = _pn_squared(n)
     sn, cn = np.sin(n * s), np.cos(n * s)
     s2n, c2n = np.sin(2 * n * s), np.cos(2 * n * s)
     return {
@@ -412,7 +403,7 @@ def theta(s, alpha, n):
     n = _mode(n)
     s = np.asarray(s, dtype=float)
     a = np.asarray(alpha, dtype=float)
-    return s + a * (n**2 - 1) / n * np.cos(n * s) - a**2 * _c2(n) / (8 * n**3) * np.sin(2 * n * s)
+    return s + a * (n**2 - 1) / n * np.cos(n * s) - a**2 * _pn_squared(n) / (8 * n**3) * np.sin(2 * n * s)
 
 
 def forces(s, alpha, n, pressure):
@@ -432,7 +423,7 @@ def forces(s, alpha, n, pressure):
     n = _mode(n)
     s = np.asarray(s, dtype=float)
     a = np.asarray(alpha, dtype=float)
-    c = _c2(n)
+    c = _pn_squared(n)
     th = theta(s, a, n)
     th1 = 1.0 - a * (n**2 - 1) * np.sin(n * s) - a**2 * c / (4 * n**2) * np.cos(2 * n * s)
     th2 = -a * n * (n**2 - 1) * np.cos(n * s) + a**2 * c / (2 * n) * np.sin(2 * n * s)

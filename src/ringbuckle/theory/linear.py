@@ -17,6 +17,7 @@ __all__ = [
     "frequency",
     "critical_pressure",
     "most_unstable_mode",
+    "sigma_max",
     "unstable_modes",
     "continuous_mode",
     "asymptotic_mode",
@@ -109,6 +110,11 @@ def most_unstable_mode(pressure):
     n_star = np.array([o[0] for o in out], dtype=int).reshape(P.shape)
     sig = np.array([o[1] for o in out], dtype=float).reshape(P.shape)
     return n_star, sig
+
+
+def sigma_max(pressure) -> float:
+    """Largest growth rate over the integer modes n >= 2 (0 for a stable ring), `eq:Sigma`."""
+    return float(_most_unstable_scalar(_scalar_pressure(pressure))[1])
 
 
 def mode_selection_rhs(n):

@@ -18,11 +18,12 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
-from . import contact as contact_mod
-from .initial import equilibrium_force, initial_state
-from .io import RunResult, load_run, params_hash, provenance
-from .physics import DiscreteRing
-from .solver import NEWTON_MAXITER, ConvergenceError, RingStepper
+from ..io import RunResult, load_run, provenance, stable_hash
+from ..model import contact as contact_mod
+from ..model.initial import equilibrium_force, initial_state
+from ..model.physics import DiscreteRing
+from .bdf2 import BDF2Stepper
+from .newton import NEWTON_MAXITER, ConvergenceError
 
 MIN_NODES = 8   # below this the interleaved band has fewer than two blocks per side
 
@@ -178,13 +179,13 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
                   start=params.start)
         z0 = initial_state(ring, params.init, **kw)                    # reported at t = 0
         guess = z0.copy()                                               # first Newton guess:
-        guess[4:] = equilibrium_force(z0[2], ring.pressure, ring.n)    # the circle's -P R t
-        stepper = RingStepper(ring, guess, params.dt, max_iter=params.max_newton_iter)
+        guess[4:] = equilibrium_force(z0[2], ring.pressure, ring.nodes)    # the circle's -P R t
+        stepper = BDF2Stepper(ring, guess, params.dt, max_iter=params.max_newton_iter)
         rec.add(0.0, z0)
         j0 = 0
     else:
         prev = _resume
-        stepper = RingStepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter)
+        stepper = BDF2Stepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter)
         for k in range(prev.t.size):
             rec.add(prev.t[k], np.array([prev.x[k], prev.y[k], prev.theta[k], prev.kappa[k],
                                          prev.Fx[k], prev.Fy[k]]))
@@ -196,8 +197,8 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         wall_before = float(prev.meta.get("wall_time", 0.0))
         contact_time = prev.meta.get("contact_time")
 
-    base_meta = {"params": asdict(params), "config_hash": params_hash(asdict(params)),
-                 **provenance(), "n_nodes": params.nodes, "ds": ring.ds,
+    base_meta = {"params": asdict(params), "params_hash": stable_hash(asdict(params)),
+                 **provenance(), "ds": ring.ds,
                  "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
                  "start_up": "first step backward Euler from rest, BDF2 after"}
     n_steps = params.n_steps
@@ -223,7 +224,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
                 stepper.step(t_target=(j + 1) * params.dt)
                 j += 1
                 hit = False
-                if contact_time is None and params.contact_distance >= 0:
+                if contact_time is None:
                     x, y = stepper.z[0], stepper.z[1]
                     if contact_mod.in_contact(x, y, params.contact_distance):
                         contact_time = stepper.t

@@ -1,65 +1,20 @@
-"""Figures: the shared journal style and one draw function per figure of the paper.
+"""The figures of the paper: one draw function per figure.
 
-Each ``fig_NN(tables, config)`` reads only tidy tables (``results/*.csv``, as
-DataFrames) and returns a Matplotlib figure; :func:`run_rule` saves it as .pdf
-and .png atomically. Restyling a figure never needs a run file.
+Each ``figNN(tables, config)`` reads only tidy tables (``results/*.csv``, as
+DataFrames) and returns a Matplotlib figure; :func:`ringbuckle.plotting.run_rule`
+saves it as .pdf and .png atomically. Restyling a figure never needs a run file.
 
 Runs that stopped at self-contact or failed are drawn and labelled as such.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib import colors as mcolors
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from matplotlib import colors as mcolors  # noqa: E402
-
-from . import linear  # noqa: E402
-
-COLUMN = 3.4   # inches, one journal column
-PAGE = 7.0     # inches, two columns
-GOLD, BLUE = "#d9a21b", "#2c5fa8"
-STATUS_MARK = {"completed": "", "contact": " (contact)", "failed": " (FAILED)", "interrupted": " (interrupted)"}
-
-STYLE = {
-    "font.size": 8, "axes.labelsize": 8, "axes.titlesize": 8, "legend.fontsize": 6.5,
-    "xtick.labelsize": 7, "ytick.labelsize": 7, "lines.linewidth": 1.0, "lines.markersize": 3,
-    "axes.linewidth": 0.6, "xtick.major.width": 0.6, "ytick.major.width": 0.6,
-    "xtick.direction": "in", "ytick.direction": "in", "xtick.top": True, "ytick.right": True,
-    "legend.frameon": False, "figure.dpi": 150, "savefig.dpi": 300, "savefig.bbox": "tight",
-    "savefig.pad_inches": 0.02, "mathtext.fontset": "cm", "font.family": "serif",
-    "pdf.fonttype": 42, "svg.hashsalt": "ringbuckle", "path.simplify": False,
-}
-
-
-def style():
-    """Apply the shared style (journal-like, readable at column width)."""
-    plt.rcParams.update(STYLE)
-
-
-def _label(ax, letter):
-    ax.text(0.02, 0.98, f"({letter})", transform=ax.transAxes, va="top", ha="left", fontsize=8)
-
-
-def _status_note(status, contact_time=None):
-    if status == "contact" and contact_time is not None and np.isfinite(contact_time):
-        return f"contact at t = {contact_time:.3g}"
-    return {"completed": "", "failed": "run FAILED", "interrupted": "interrupted"}.get(status, status)
-
-
-def _ring_axes(ax):
-    ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
-    for sp in ax.spines.values():
-        sp.set_visible(False)
+from ..theory import linear
+from .style import BLUE, COLUMN, GOLD, PAGE, STATUS_MARK, label, ring_axes, status_note
 
 
 # --------------------------------------------------------------------------- Fig. 1
@@ -116,7 +71,7 @@ def fig01(tables, config):
     ax.annotate("", xy=(-1.55, -1.0), xytext=(-1.55, -1.3), arrowprops=dict(arrowstyle="-|>", lw=0.7))
     ax.text(-1.22, -1.3, r"$x$", va="center", fontsize=8)
     ax.text(-1.55, -0.97, r"$y$", ha="center", va="bottom", fontsize=8)
-    _ring_axes(ax)
+    ring_axes(ax)
     ax.set_xlim(-1.6, 1.45)
     ax.set_ylim(-1.45, 1.45)
     return fig
@@ -136,12 +91,12 @@ def fig02(tables, config):
         ax.plot(xs, ys, color="k", lw=1.2)
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
-        _ring_axes(ax)
+        ring_axes(ax)
         ax.set_title(f"$t$ = {t:.1f} ms\n($t/t_*$ = {g['t'].iloc[0]:.3f})", fontsize=7)
     ax0 = np.atleast_1d(axes)[0]
     ax0.plot([-lim * 0.9, -lim * 0.9 + 10], [-lim * 0.95] * 2, color="k", lw=1.5)
     ax0.text(-lim * 0.9 + 5, -lim * 1.02, "10 mm", ha="center", va="top", fontsize=6.5)
-    note = _status_note(summary["status"], summary["contact_time"])
+    note = status_note(summary["status"], summary["contact_time"])
     fig.suptitle(f"E = {summary['youngs'] / 1e3:g} kPa, h = {summary['thickness'] * 1e3:g} mm, "
                  f"a = {summary['radius'] * 1e3:g} mm, γ = {summary['tension'] * 1e3:g} mN/m: "
                  f"P = {summary['P']:.1f}, $t_*$ = {summary['t_star']:.3f} s, n* = {int(summary['n_star'])}"
@@ -172,19 +127,19 @@ def fig03(tables, config):
         r0 = g.iloc[0]
         nobs = int(r0["n_observed"]) if r0["n_observed"] > 0 else "–"
         ax.set_title(f"P = {P:g}\n(n* = {int(r0['n_star'])}, observed {nobs})", fontsize=8)
-        note = _status_note(r0["status"], r0["contact_time"])
+        note = status_note(r0["status"], r0["contact_time"])
         if note:
             ax.text(0.5, 0.02, note, transform=ax.transAxes, ha="center", fontsize=6.5,
                     color="#b03030" if r0["status"] == "failed" else "0.3")
         lim = max(1.12, 1.04 * float(np.max(np.abs(g[["x", "y"]].to_numpy()))))
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
-        _ring_axes(ax)
+        ring_axes(ax)
     for ax in list(axes.flat)[len(pressures):]:
         ax.axis("off")
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     cb = fig.colorbar(sm, ax=axes, shrink=0.8, pad=0.02, fraction=0.03)
-    cb.set_label(r"$t$")
+    cb.setlabel(r"$t$")
     return fig
 
 
@@ -279,10 +234,10 @@ def fig06(tables, config):
                         color=c, ls=ls, lw=lw, label=f"t = {t:g}" if source == "numerics" else None)
         r0 = g.iloc[0]
         ax.set_title(f"({letter}) P = {P:g}, n = {int(n)}")
-        note = _status_note(r0["status"], r0["contact_time"])
+        note = status_note(r0["status"], r0["contact_time"])
         if note:
             ax.text(0.5, -0.02, note, transform=ax.transAxes, ha="center", va="top", fontsize=6.5)
-        _ring_axes(ax)
+        ring_axes(ax)
         ax.legend(loc="center", fontsize=5.5, handlelength=1.2)
     fig.text(0.5, 0.0, "solid: numerics     dotted: weakly nonlinear (eq:U1, eq:U2, eq:yst)",
              ha="center", va="top", fontsize=6.5)
@@ -357,7 +312,7 @@ def fig08(tables, config):
     axes[2].set_xlabel(r"$\alpha(t)$")
     axes[2].set_ylabel(r"$|\Delta A/A(0) - (n^2-1)\alpha^2/2|$")
     for ax, letter in zip(axes, "abc"):
-        _label(ax, letter)
+        label(ax, letter)
         ax.legend(loc="lower right", fontsize=5.5)
     axes[0].set_xlim(left=0)
     axes[0].set_ylim(bottom=0)
@@ -385,11 +340,11 @@ def fig09(tables, config):
     ax.set_xticklabels(["0", r"$\pi/2$", r"$\pi$", r"$3\pi/2$", r"$2\pi$"])
     ax.set_xlabel(r"$s$")
     ax.set_ylabel(r"$\lambda(s,t)$")
-    note = _status_note(r0["status"], r0["contact_time"])
+    note = status_note(r0["status"], r0["contact_time"])
     ax.set_title(f"P = {r0['P']:g}, n = {int(r0['n'])}" + (f"  [{note}]" if note else ""))
     ax.legend(loc="lower left")
     cb = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, pad=0.02)
-    cb.set_label(r"$t$")
+    cb.setlabel(r"$t$")
     return fig
 
 
@@ -432,36 +387,6 @@ def fig10(tables, config):
     return fig
 
 
-# --------------------------------------------------------------------------- driver
 FIGURES = {"plot_fig01": fig01, "plot_fig02": fig02, "plot_fig03": fig03, "plot_fig04": fig04,
            "plot_fig05": fig05, "plot_fig06": fig06, "plot_fig07": fig07, "plot_fig08": fig08,
            "plot_fig09": fig09, "plot_fig10": fig10}
-
-
-def save(fig, path) -> None:
-    """Save a figure atomically (temporary file in the same directory, then rename)."""
-    path = os.fspath(path)
-    directory = os.path.dirname(path) or "."
-    os.makedirs(directory, exist_ok=True)
-    ext = os.path.splitext(path)[1].lstrip(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".tmp", dir=directory)
-    os.close(fd)
-    try:
-        metadata = {"CreationDate": None} if ext == "pdf" else {"Software": None} if ext == "png" else None
-        fig.savefig(tmp, format=ext, metadata=metadata)
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600; figures are for everyone to read
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def run_rule(rule, inputs, outputs, config):
-    """Entry point of ``workflow/scripts/plot_figure.py``: draw a figure, save .pdf and .png."""
-    style()
-    tables = {k: pd.read_csv(v) for k, v in inputs.items()}
-    fig = FIGURES[rule](tables, config)
-    for key in ("pdf", "png"):
-        save(fig, outputs[key])
-    plt.close(fig)

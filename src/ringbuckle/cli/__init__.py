@@ -1,6 +1,6 @@
 """The ``ringbuckle`` command line.
 
-Sub-commands are registered by small modules (``cli_simulate``, ``cli_theory``),
+Sub-commands are registered by the modules of this package (``simulate``, ``theory``),
 each exposing ``register(subparsers)``; the handler returns an exit status.
 Bad input raises :class:`UsageError` (or argparse fails): one line on stderr,
 exit status 2, never a traceback.
@@ -19,7 +19,7 @@ import sys
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-from . import __version__
+from .. import __version__
 
 
 class UsageError(Exception):
@@ -42,7 +42,7 @@ def finite_float(text: str) -> float:
     return value
 
 
-SUBCOMMAND_MODULES = ("cli_simulate", "cli_theory")
+SUBCOMMAND_MODULES = ("simulate", "theory")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -50,13 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"ringbuckle {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in SUBCOMMAND_MODULES:
-        try:
-            module = importlib.import_module(f"ringbuckle.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"ringbuckle.{name}":
-                continue
-            raise
-        module.register(sub)
+        importlib.import_module(f"ringbuckle.cli.{name}").register(sub)
     return parser
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 import math
 
-from . import linear, units
-from .cli import UsageError, finite_float
+from ..theory import linear, units
+from . import UsageError, finite_float
 
 
 def _finite_or_none(x):

@@ -1,40 +1,28 @@
-"""Compiled kernels (numba) for the hot loop: residual, band Jacobian, band LU and solve.
+"""Compiled kernels (numba) of the model: residual, band Jacobian, contact sweep.
 
-At N = 256 each numpy call costs about a microsecond here and LAPACK's
-unblocked band LU (``dgbtf2``) makes four BLAS calls per column, so the
-per-step cost is dominated by call overhead, not arithmetic. These kernels do
-the same arithmetic in one compiled loop each. They implement exactly the
-equations of :mod:`ringbuckle.physics` (the numpy versions there remain the
-reference, and the tests compare the two) and LAPACK's ``dgbtf2``/``dgbtrs``
-algorithm (partial pivoting within the band) on the same band storage.
+At N = 256 each numpy call costs about a microsecond and the per-step cost is
+dominated by call overhead, not arithmetic; these kernels do the same
+arithmetic in one compiled loop each. They implement exactly the equations of
+:mod:`ringbuckle.model.physics` (the numpy versions there remain the reference,
+and the tests compare the two) and the segment-distance test of
+:mod:`ringbuckle.model.contact`.
 
-If numba is not importable, ``AVAILABLE`` is False and the solver falls back to
-numpy + LAPACK.
+If numba is not importable (``AVAILABLE`` False) the callers use numpy.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-try:  # pragma: no cover - exercised by whichever branch is installed
-    from numba import njit
-
-    AVAILABLE = True
-except ImportError:  # pragma: no cover
-    AVAILABLE = False
-
-    def njit(*args, **kwargs):
-        def wrap(f):
-            return f
-        return wrap if not (args and callable(args[0])) else args[0]
+from .._numba import AVAILABLE, njit  # noqa: F401  (AVAILABLE is re-exported)
 
 
 @njit(cache=True, fastmath=False)
-def residual(z, c2, hx, hy, pressure, ds, out):
+def residual(z, a_coef, hx, hy, pressure, ds, out):
     """Scaled residual of `eq:a`–`eq:z` into ``out`` (6, N); see ``DiscreteRing.residual``."""
     n = z.shape[1]
     inv_ds = 1.0 / ds
-    inv = 1.0 / c2
+    inv = 1.0 / a_coef
     two_pi = 2.0 * np.pi
     for i in range(n):
         j = i + 1 if i + 1 < n else 0
@@ -57,25 +45,12 @@ def residual(z, c2, hx, hy, pressure, ds, out):
 
 
 @njit(cache=True)
-def scaled_max(r, scales):
-    """max_e,i |r[e, i]| / scales[e]."""
-    best = 0.0
-    for e in range(r.shape[0]):
-        s = 1.0 / scales[e]
-        for i in range(r.shape[1]):
-            v = abs(r[e, i]) * s
-            if not v <= best:          # also propagates NaN
-                best = v
-    return best
-
-
-@njit(cache=True)
-def jacobian_band(z, c2, pressure, ds, flat, ab_flat):
+def jacobian_band(z, a_coef, pressure, ds, flat, ab_flat):
     """Zero ``ab_flat`` and scatter the 32 analytic entries per interval (order of ``_PATTERN``)."""
     ab_flat[:] = 0.0
     n = z.shape[1]
     inv_ds = 1.0 / ds
-    inv = 1.0 / c2
+    inv = 1.0 / a_coef
     two_pi = 2.0 * np.pi
     for i in range(n):
         j = i + 1 if i + 1 < n else 0
@@ -97,72 +72,6 @@ def jacobian_band(z, c2, pressure, ds, flat, ab_flat):
                 -fds, fds, ps, ps, -0.5, -0.5)
         for k in range(32):
             ab_flat[flat[k, i]] = vals[k]
-
-
-@njit(cache=True)
-def band_lu(ab, kl, ku, ipiv):
-    """In-place LU with partial pivoting of a band matrix in LAPACK ``dgbtrf`` storage.
-
-    ``A[i, j]`` is ``ab[kl + ku + i - j, j]``; rows 0..kl-1 of ``ab`` hold fill-in.
-    Same algorithm as LAPACK ``dgbtf2``. Returns 0, or j+1 if U[j, j] = 0.
-    """
-    n = ab.shape[1]
-    kv = kl + ku
-    ju = 0
-    info = 0
-    for j in range(n):
-        km = min(kl, n - 1 - j)
-        p = j
-        best = abs(ab[kv, j])
-        for i in range(j + 1, j + km + 1):
-            v = abs(ab[kv + i - j, j])
-            if v > best:
-                best = v
-                p = i
-        ipiv[j] = p
-        if ab[kv + p - j, j] == 0.0:
-            if info == 0:
-                info = j + 1
-            continue
-        ju = max(ju, min(j + ku + p - j, n - 1))
-        if p != j:
-            for c in range(j, ju + 1):
-                a = ab[kv + j - c, c]
-                ab[kv + j - c, c] = ab[kv + p - c, c]
-                ab[kv + p - c, c] = a
-        piv = 1.0 / ab[kv, j]
-        for i in range(j + 1, j + km + 1):
-            ab[kv + i - j, j] *= piv
-        for c in range(j + 1, ju + 1):
-            a = ab[kv + j - c, c]
-            if a != 0.0:
-                for i in range(j + 1, j + km + 1):
-                    ab[kv + i - c, c] -= ab[kv + i - j, j] * a
-    return info
-
-
-@njit(cache=True)
-def band_solve(ab, kl, ku, ipiv, b):
-    """Solve A x = b in place with the factors of :func:`band_lu` (LAPACK ``dgbtrs``, 'N')."""
-    n = ab.shape[1]
-    kv = kl + ku
-    for j in range(n - 1):
-        km = min(kl, n - 1 - j)
-        p = ipiv[j]
-        if p != j:
-            a = b[p]
-            b[p] = b[j]
-            b[j] = a
-        bj = b[j]
-        if bj != 0.0:
-            for i in range(j + 1, j + km + 1):
-                b[i] -= ab[kv + i - j, j] * bj
-    for j in range(n - 1, -1, -1):
-        b[j] /= ab[kv, j]
-        bj = b[j]
-        if bj != 0.0:
-            for i in range(max(0, j - kv), j):
-                b[i] -= ab[kv + i - j, j] * bj
 
 
 @njit(cache=True)

@@ -41,8 +41,10 @@ snap it in one step, with spurious velocities and forces of order
 
 In both cases the t = 0 force is that of the ring at rest
 (:func:`rest_force`: the tension from the tangential equation with zero
-velocity, then `eq:Force`); it is the first Newton guess, and for a circle it
-is −P t.
+velocity, then `eq:Force`; for a circle it is −P t). It is the state reported
+at t = 0; the first Newton guess of the first step is the pressurised
+circle's force (:func:`equilibrium_force`), which the noise does not disturb
+(:mod:`ringbuckle.integrate.run`).
 """
 
 from __future__ import annotations
@@ -183,8 +185,7 @@ def _spectral_derivative(f, ds):
 
 
 def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3, seed: int = 0,
-                  mode: int = 2, alpha0: float = 0.01, start: str = "consistent",
-                  force: str = "rest") -> np.ndarray:
+                  mode: int = 2, alpha0: float = 0.01, start: str = "consistent") -> np.ndarray:
     """The (6, N) initial state (x, y, theta, kappa, Fx, Fy) of a run.
 
     Parameters
@@ -194,15 +195,16 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
     eps, seed : noise amplitude and integer seed (``init="noise"``)
     mode, alpha0 : mode number n and amplitude α(0) (``init="mode"``)
     start : ``"consistent"`` (projected, default) or ``"paper"`` (as printed)
-    force : ``"rest"`` (:func:`rest_force`, the physical t = 0 force) or
-        ``"equilibrium"`` (the pressurised circle's −P R t: a safer first
-        Newton guess for noisy shapes, whose rest force is dominated by noise)
+
+    The force is that of the ring at rest (:func:`rest_force`), the physical
+    t = 0 state that is reported; run control starts Newton from the
+    pressurised circle's force instead (:func:`equilibrium_force`).
     """
     s = ring.s
     if init == "noise":
         xt, yt = noise_shape(s, eps, seed)
     elif init == "mode":
-        from . import wna
+        from ..theory import wna
         xt, yt = wna.initial_shape(s, mode, alpha0)
     else:
         raise ValueError(f"unknown init {init!r} (expected 'noise' or 'mode')")
@@ -213,15 +215,12 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
         if init == "noise":
             theta, kappa = s.copy(), np.ones_like(s)
         else:
-            from . import wna
+            from ..theory import wna
             theta = wna.theta(s, alpha0, mode)
             kappa = 1.0 + _spectral_derivative(theta - s, ring.ds)
     else:
         raise ValueError(f"unknown start {start!r} (expected 'consistent' or 'paper')")
-    if force == "rest":
-        fx, fy = rest_force(theta, kappa, ring.pressure)
-    else:
-        fx, fy = equilibrium_force(theta, ring.pressure, ring.n)
-    z = np.empty((NVAR, ring.n))
+    fx, fy = rest_force(theta, kappa, ring.pressure)
+    z = np.empty((NVAR, ring.nodes))
     z[:] = x, y, theta, kappa, fx, fy
     return z

@@ -20,10 +20,10 @@ and all other fields periodic. On every interval (i, i+1) six equations hold
     (F_{y,i+1}-F_{y,i})/\Delta s + P\cos\theta_{i+1/2} &= a_{y,i+1/2}     && \text{(eq:z)}
 
 The accelerations are linear in the new positions: the time stepper
-(:mod:`ringbuckle.solver`) supplies ``c2`` and ``hx``, ``hy`` such that
-:math:`a = c_2\,x + h_x` (for BDF2 with a constant step, `eq:vxdef` applied
-twice, :math:`c_2 = 9/(4\Delta t^2)`). The two momentum rows are divided by
-``c2`` so that every row is O(1) in its dominant unknowns; this keeps the
+(:mod:`ringbuckle.integrate`) supplies ``a_coef`` and ``hx``, ``hy`` such that
+:math:`a = a_{\rm coef}\,x + h_x` (for BDF2 with a constant step, `eq:vxdef` applied
+twice, :math:`a_{\rm coef} = 9/(4\Delta t^2)`). The two momentum rows are divided by
+``a_coef`` so that every row is O(1) in its dominant unknowns; this keeps the
 residual's rounding floor near machine precision at small ``dt``.
 
 The Jacobian is block-bidiagonal and cyclic (interval i couples nodes i and
@@ -60,13 +60,13 @@ _EQ_POS = np.array([0, 4, 5, 2, 1, 3])
 _VAR_POS = np.array([0, 3, 4, 5, 1, 2])
 
 
-def interleave_order(n_nodes: int) -> np.ndarray:
+def interleave_order(nodes: int) -> np.ndarray:
     """Node order 0, N−1, 1, N−2, … ; returns ``pos`` with ``pos[i]`` = slot of node i."""
-    order = np.empty(n_nodes, dtype=np.intp)
-    order[0::2] = np.arange((n_nodes + 1) // 2)
-    order[1::2] = n_nodes - 1 - np.arange(n_nodes // 2)
-    pos = np.empty(n_nodes, dtype=np.intp)
-    pos[order] = np.arange(n_nodes)
+    order = np.empty(nodes, dtype=np.intp)
+    order[0::2] = np.arange((nodes + 1) // 2)
+    order[1::2] = nodes - 1 - np.arange(nodes // 2)
+    pos = np.empty(nodes, dtype=np.intp)
+    pos[order] = np.arange(nodes)
     return pos
 
 
@@ -92,18 +92,18 @@ class DiscreteRing:
 
     Parameters
     ----------
-    n_nodes : int
+    nodes : int
         Number of periodic nodes N (Δs = 2π/N).
     pressure : float
         Dimensionless pressure P (`eqn:Pdefn`).
     """
 
-    def __init__(self, n_nodes: int, pressure: float):
-        self.n = int(n_nodes)
+    def __init__(self, nodes: int, pressure: float):
+        self.nodes = int(nodes)
         self.pressure = float(pressure)
-        self.ds = 2.0 * np.pi / self.n
-        self.s = self.ds * np.arange(self.n)
-        n = self.n
+        self.ds = 2.0 * np.pi / self.nodes
+        self.s = self.ds * np.arange(self.nodes)
+        n = self.nodes
         self.ip = np.roll(np.arange(n), -1)          # node i+1
         self.wrap = np.zeros(n)
         self.wrap[-1] = 2.0 * np.pi                   # theta_N = theta_0 + 2 pi
@@ -148,13 +148,16 @@ class DiscreteRing:
         return vec[self._col_index]
 
     # -- equations ----------------------------------------------------------
-    def residual(self, z: np.ndarray, c2: float, hx: np.ndarray, hy: np.ndarray) -> np.ndarray:
+    def residual(self, z: np.ndarray, a_coef: float, hx: np.ndarray, hy: np.ndarray,
+                 pressure: float | None = None) -> np.ndarray:
         """Scaled residual, shape (6, N): row e is equation e on every interval.
 
         Parameters
         ----------
         z : (6, N) array  (x, y, theta, kappa, Fx, Fy)
-        c2, hx, hy : acceleration a = c2 * (x, y) + (hx, hy) at the nodes.
+        a_coef, hx, hy : acceleration a = a_coef * (x, y) + (hx, hy) at the nodes.
+        pressure : float, optional
+            P at the new time level (a load's value); default ``self.pressure``.
         """
         ds = self.ds
         zn = np.concatenate([z[:, 1:], z[:, :1]], axis=1)     # node i+1
@@ -164,9 +167,9 @@ class DiscreteRing:
         m[-1] += np.pi                                        # theta_N = theta_0 + 2 pi
         D[THETA, -1] += 2.0 * np.pi / ds
         cm, sm = np.cos(m), np.sin(m)
-        inv = 1.0 / c2
-        P = self.pressure
-        r = np.empty((NVAR, self.n))
+        inv = 1.0 / a_coef
+        P = self.pressure if pressure is None else float(pressure)
+        r = np.empty((NVAR, self.nodes))
         r[0] = D[X] - cm
         r[1] = D[Y] - sm
         r[2] = D[THETA] - A[KAPPA]
@@ -175,16 +178,16 @@ class DiscreteRing:
         r[5] = (D[FY] + P * cm) * inv - A[Y] - 0.5 * inv * (hy + np.roll(hy, -1))
         return r
 
-    def jacobian_values(self, z: np.ndarray, c2: float) -> np.ndarray:
+    def jacobian_values(self, z: np.ndarray, a_coef: float, pressure: float | None = None) -> np.ndarray:
         """Analytic Jacobian entries in the order of ``_PATTERN``, shape (32, N)."""
-        ip, ds, n = self.ip, self.ds, self.n
+        ip, ds, n = self.ip, self.ds, self.nodes
         th = z[THETA]
         m = 0.5 * (th + th[ip] + self.wrap)
         cm, sm = np.cos(m), np.sin(m)
         fxm = 0.5 * (z[FX] + z[FX][ip])
         fym = 0.5 * (z[FY] + z[FY][ip])
-        inv = 1.0 / c2
-        P = self.pressure
+        inv = 1.0 / a_coef
+        P = self.pressure if pressure is None else float(pressure)
         one = np.full(n, 1.0 / ds)
         half = np.full(n, -0.5)
         f_ds = np.full(n, inv / ds)
@@ -198,24 +201,25 @@ class DiscreteRing:
             -f_ds, f_ds, -0.5 * P * inv * sm, -0.5 * P * inv * sm, half, half,
         ])
 
-    def jacobian_band(self, z: np.ndarray, c2: float, out: np.ndarray | None = None) -> np.ndarray:
+    def jacobian_band(self, z: np.ndarray, a_coef: float, out: np.ndarray | None = None,
+                      pressure: float | None = None) -> np.ndarray:
         """The Jacobian in LAPACK ``dgbtrf`` band storage, shape (2kl+ku+1, 6N)."""
         if out is None:
             out = np.zeros((self.band_rows, self.size), order="F")
         else:
             out.fill(0.0)
-        out.reshape(-1, order="F")[self._flat] = self.jacobian_values(z, c2).ravel()
+        out.reshape(-1, order="F")[self._flat] = self.jacobian_values(z, a_coef, pressure).ravel()
         return out
 
-    def jacobian_dense(self, z: np.ndarray, c2: float) -> np.ndarray:
+    def jacobian_dense(self, z: np.ndarray, a_coef: float, pressure: float | None = None) -> np.ndarray:
         """Dense Jacobian in (var, node) ordering: d residual[e, i] / d z[k, j] (for tests)."""
-        vals = self.jacobian_values(z, c2)
-        J = np.zeros((NVAR, self.n, NVAR, self.n))
-        intervals = np.arange(self.n)
+        vals = self.jacobian_values(z, a_coef, pressure)
+        J = np.zeros((NVAR, self.nodes, NVAR, self.nodes))
+        intervals = np.arange(self.nodes)
         for row, (e, k, side) in enumerate(_PATTERN):
             nodes = intervals if side == 0 else self.ip
             np.add.at(J, (e, intervals, k, nodes), vals[row])
-        return J.reshape(NVAR * self.n, NVAR * self.n)
+        return J.reshape(NVAR * self.nodes, NVAR * self.nodes)
 
     # -- derived fields -----------------------------------------------------
     @staticmethod

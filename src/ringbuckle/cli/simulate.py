@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .cli import UsageError, finite_float
+from . import UsageError, finite_float
 
 
 def register(sub):
@@ -49,8 +49,8 @@ def _check_out(path):
 
 
 def handle(args) -> int:
-    from .io import RunFileError
-    from .run import RunParams, resume, simulate
+    from ..io import RunFileError
+    from ..integrate.run import RunParams, resume, simulate
 
     if args.resume:
         try:

@@ -1,0 +1,56 @@
+"""The analysis rules' entry point: compute a rule's tables and write them.
+
+``workflow/scripts/tabulate.py`` calls :func:`run_rule` with the rule's name;
+``tabulate_claims`` reads tables, ``write_provenance`` reads runs and tables,
+every other rule is a builder of :data:`~ringbuckle.analysis.tables.TABLE_BUILDERS`.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import pandas as pd
+
+from .. import io
+from .claims import tabulate_claims
+from .provenance import write_provenance
+from .runs import as_list, load_runs
+from .tables import TABLE_BUILDERS
+
+FLOAT_FORMAT = "%.10g"
+#: tables written with every digit (claims are measured from them at that precision)
+EXACT_TABLES = ("amplitude_equation",)
+
+
+def write_table(df: pd.DataFrame, path, exact: bool = False) -> None:
+    """Write a tidy table atomically (fixed float format, so reruns are bit-identical)."""
+    io.write_text_atomic(path, df.to_csv(index=False, float_format="%.17g" if exact else FLOAT_FORMAT,
+                                         lineterminator="\n"))
+
+
+def run_rule(rule, inputs, outputs, specs, config):
+    """Entry point of ``workflow/scripts/tabulate.py``: compute and write a rule's outputs."""
+    print(f"analysis: {rule} ({len(specs)} runs)", file=sys.stderr)
+    if rule == "tabulate_claims":
+        tables = {k: pd.read_csv(v) for k, v in inputs.items()}
+        result = tabulate_claims(tables, config)
+    elif rule == "write_provenance":
+        runs = load_runs(specs, as_list(inputs["runs"]))
+        io.write_text_atomic(outputs["provenance"],
+                             write_provenance(runs, config, as_list(inputs["tables"])))
+        return
+    else:
+        runs = load_runs(specs, as_list(inputs.get("runs", [])))
+        bad = [r.rid for r in runs if r.status == "failed"]
+        if bad:
+            print(f"analysis: {len(bad)} failed run(s) kept with status 'failed': {bad}", file=sys.stderr)
+        if rule not in TABLE_BUILDERS:
+            raise ValueError(f"no table builder for rule {rule!r}")
+        result = TABLE_BUILDERS[rule](runs, config)
+    for key, path in outputs.items():
+        value = result[key]
+        if isinstance(value, str):
+            io.write_text_atomic(path, value)
+        else:
+            write_table(value, path, exact=key in EXACT_TABLES)
+        print(f"analysis: wrote {path}", file=sys.stderr)

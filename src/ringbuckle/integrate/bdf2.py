@@ -1,0 +1,104 @@
+r"""Time stepping of the discrete ring: BDF2 with Newton on a banded LU.
+
+Velocities and accelerations use the backward differentiation formula of
+Appendix A (`eq:vxdef`, `eq:vydef`, and its second application in `eq:z`):
+
+.. math::
+
+    v^j = \frac{3x^j - 4x^{j-1} + x^{j-2}}{2\Delta t},\qquad
+    a^j = \frac{3v^j - 4v^{j-1} + v^{j-2}}{2\Delta t},
+
+so :math:`a^j = a_{\rm coef}\, x^j + h` with :math:`a_{\rm coef} = 9/(4\Delta t^2)`
+and ``h`` built from the history. Steps of unequal length (only used when a step is retried
+with sub-steps) use the variable-step BDF2 coefficients with
+:math:`\omega = h_j/h_{j-1}`:
+:math:`v^j = [\tfrac{1+2\omega}{1+\omega}x^j - (1+\omega)x^{j-1}
++ \tfrac{\omega^2}{1+\omega}x^{j-2}]/h_j`.
+
+Start-up (the paper does not say): the ring is at rest for t ≤ 0, and the
+first step is a backward-Euler (BDF1) step, :math:`v^1 = (x^1-x^0)/\Delta t`,
+:math:`a^1 = (v^1 - v^0)/\Delta t` with :math:`v^0 = 0`; its local error is
+O(Δt²), so the scheme stays second order globally. BDF2 is used from the
+second step on.
+
+Newton (:mod:`ringbuckle.integrate.newton`) and the retry of a failed step
+(:mod:`ringbuckle.integrate.base`) are shared with every scheme.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model.physics import X, Y
+from .base import TimeStepper
+
+
+class BDF2Stepper(TimeStepper):
+    """BDF2 (`eq:vxdef`, `eq:vydef`, `eq:z`), backward Euler for the first step."""
+
+    name = "bdf2"
+
+    def _init_history(self):
+        # previous positions/velocities/states (newest first) and the last step size
+        self._xh = [self.z[X:Y + 1].copy()]
+        self._vh = [self.v.copy()]
+        self._zh = [self.z.copy()]                    # states for the predictor
+        self._h_prev = None
+
+    def _history_state(self) -> dict:
+        return {"xh": np.array(self._xh), "vh": np.array(self._vh), "zh": np.array(self._zh),
+                "h_prev": np.array(np.nan if self._h_prev is None else self._h_prev),
+                "nhist": np.array(len(self._xh))}
+
+    def _set_history(self, state: dict) -> None:
+        self._xh = [a.copy() for a in state["xh"]]
+        self._vh = [a.copy() for a in state["vh"]]
+        self._zh = [a.copy() for a in state["zh"]]
+        self.z = self._zh[0].copy()
+        self.v = self._vh[0].copy()
+        h = float(state["h_prev"])
+        self._h_prev = None if np.isnan(h) else h
+
+    def _snapshot(self):
+        # the lists are replaced, never mutated, on acceptance: references suffice
+        return (self._xh, self._vh, self._zh, self._h_prev, self.z, self.v), self.t
+
+    def _restore(self, saved):
+        (self._xh, self._vh, self._zh, self._h_prev, self.z, self.v), self.t = saved
+
+    def _bdf(self, h):
+        """(beta0, gx, gv) so that v = beta0*x + gx and a = beta0*v + gv."""
+        xh, vh = self._xh, self._vh
+        if len(xh) < 2 or self._h_prev is None:            # BDF1 start
+            b0 = 1.0 / h
+            gx = -xh[0] / h
+            gv = -vh[0] / h
+        else:
+            w = h / self._h_prev
+            b0 = (1.0 + 2.0 * w) / ((1.0 + w) * h)
+            b1, b2 = -(1.0 + w) / h, w * w / ((1.0 + w) * h)
+            gx = b1 * xh[0] + b2 * xh[1]
+            gv = b1 * vh[0] + b2 * vh[1]
+        return b0, gx, gv
+
+    def _coefficients(self, h):
+        b0, gx, gv = self._bdf(h)
+        hxy = b0 * gx + gv
+        return b0 * b0, hxy[0], hxy[1]
+
+    def _predict(self, h):
+        zh = self._zh
+        if len(zh) >= 3 and self._h_prev == h:
+            return 3.0 * zh[0] - 3.0 * zh[1] + zh[2]
+        if len(zh) >= 2 and self._h_prev == h:
+            return 2.0 * zh[0] - zh[1]
+        return zh[0].copy()
+
+    def _accept(self, z, h):
+        b0, gx, _ = self._bdf(h)
+        v = b0 * z[X:Y + 1] + gx
+        self._xh = [z[X:Y + 1].copy()] + self._xh[:1]
+        self._vh = [v] + self._vh[:1]
+        self._zh = [z] + self._zh[:2]
+        self._h_prev = h
+        self.z, self.v = z, v

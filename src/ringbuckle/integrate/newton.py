@@ -1,0 +1,204 @@
+r"""Newton's method on the banded Jacobian of the discrete ring.
+
+Every implicit time scheme of :mod:`ringbuckle.integrate` reduces a step to the
+same nonlinear system: `eq:a`–`eq:z` at the new time level, with the
+acceleration linear in the new positions, :math:`a = a_{\rm coef}\,x + h`
+(:mod:`ringbuckle.model.physics`). :class:`BandedNewton` solves it.
+
+The Jacobian (analytic) is factorised in the interleaved band ordering, by the
+compiled band LU (:mod:`ringbuckle.integrate._kernels`) or LAPACK ``dgbtrf``,
+and the factorisation is reused across iterations and steps (simplified
+Newton); it is refreshed when the residual contracts by less than
+``NEWTON_RATE`` per iteration, or when ``a_coef`` changes.
+
+Convergence (``NEWTON_RTOL``): every row of the residual is below
+``NEWTON_RTOL`` times its scale (:meth:`BandedNewton.scales`). The geometric
+rows (`eq:a`–`eq:c`) and the moment row are scaled by ``(1 + max|field|)/Δs``,
+so ``NEWTON_RTOL`` is a relative error of the positions, angles and curvature
+near machine precision. The momentum rows are divided by ``a_coef`` in the
+residual (:meth:`~ringbuckle.model.physics.DiscreteRing.residual`) and scaled
+by a fixed 10, so their tolerance, in units of force per length, is
+``10 NEWTON_RTOL a_coef`` (``a_coef = 9/(4Δt²)`` for BDF2), i.e. it grows as
+Δt⁻² in force and stays fixed in position (the quantity it multiplies).
+An iteration that stalls at the rounding floor (contraction rate ≥ 0.5 and the
+scaled residual below ``NEWTON_STALL_RTOL``) is accepted and counted in
+:attr:`NewtonStats.stalled`, so that a run file says how often this happened.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+from scipy.linalg import lapack
+
+from . import _kernels
+from ..model import _kernels as _model_kernels
+from ..model.physics import KAPPA, NVAR, THETA, X, Y
+
+NEWTON_MAXITER = 10      # iterations per attempt before the step is retried
+NEWTON_RATE = 0.2        # refresh the Jacobian when |R_k| > NEWTON_RATE |R_{k-1}|
+NEWTON_RTOL = 4e-15      # convergence: |R_e| <= NEWTON_RTOL * scale_e on every row
+NEWTON_STALL_RTOL = 1e-13  # accept a stalled iteration below this (rounding floor), counted
+
+
+class ConvergenceError(RuntimeError):
+    """Newton failed to converge, even with the smallest allowed sub-steps."""
+
+
+class NewtonStats:
+    """Counters of the nonlinear solves (scipy-style cost bookkeeping)."""
+
+    def __init__(self):
+        self.steps = 0            # accepted (sub-)steps
+        self.iterations = 0       # Newton iterations (residual evaluations)
+        self.factorizations = 0   # banded LU factorisations (Jacobian evaluations)
+        self.retries = 0          # step halvings after a failed attempt
+        self.max_iterations = 0   # worst iterations in one step
+        self.stalled = 0          # steps accepted at the rounding floor (NEWTON_STALL_RTOL)
+
+    def as_dict(self) -> dict:
+        d = dict(vars(self))
+        d["mean_iterations"] = self.iterations / self.steps if self.steps else 0.0
+        return d
+
+
+def use_compiled(compiled: bool | None = None) -> bool:
+    """Compiled kernels when numba is there, unless ``RINGBUCKLE_NO_NUMBA=1``."""
+    if compiled is None:
+        compiled = _kernels.AVAILABLE and os.environ.get("RINGBUCKLE_NO_NUMBA", "") in ("", "0")
+    return bool(compiled)
+
+
+class BandedNewton:
+    """Simplified Newton for `eq:a`–`eq:z` at one time level.
+
+    Parameters
+    ----------
+    ring : DiscreteRing
+    max_iter : int
+        Newton iterations per attempt.
+    stats : NewtonStats
+        Where the cost is counted (shared with the time scheme).
+    compiled : bool, optional
+        Use the numba kernels (default: when available).
+    """
+
+    def __init__(self, ring, max_iter: int = NEWTON_MAXITER, stats: NewtonStats | None = None,
+                 compiled: bool | None = None):
+        self.ring = ring
+        self.compiled = use_compiled(compiled)
+        self.max_iter = int(max_iter)
+        self.stats = stats if stats is not None else NewtonStats()
+        self._lu = self._piv = self._lu_coef = self._lu_z = None
+        self._lu_pressure = None
+        self._ab = np.zeros((ring.band_rows, ring.size), order="F")
+        self._ab_flat = self._ab.reshape(-1, order="F")    # a view (Fortran order)
+        self._ipiv = np.zeros(ring.size, dtype=np.int64)
+        self._r = np.empty((NVAR, ring.nodes))
+
+    # -- the factorisation, for checkpoint / resume -----------------------------
+    def get_state(self) -> dict:
+        if self._lu_z is None:
+            return {}
+        return {"lu_z": self._lu_z, "lu_a_coef": np.array(self._lu_coef),
+                "lu_pressure": np.array(self._lu_pressure)}
+
+    def set_state(self, state: dict) -> None:
+        if "lu_z" in state:
+            pressure = float(state["lu_pressure"]) if "lu_pressure" in state else self.ring.pressure
+            self.factor(np.array(state["lu_z"]), float(state["lu_a_coef"]), pressure, count=False)
+
+    def invalidate(self) -> None:
+        self._lu = self._lu_z = self._lu_coef = self._lu_pressure = None
+
+    # -- linear algebra ---------------------------------------------------------
+    def factor(self, z, a_coef, pressure, count=True):
+        ring = self.ring
+        if self.compiled:
+            ab = self._ab
+            _model_kernels.jacobian_band(z, a_coef, pressure, ring.ds, ring._flat_2d, self._ab_flat)
+            info = _kernels.band_lu(ab, ring.kl, ring.ku, self._ipiv)
+            lu, piv = ab, self._ipiv
+        else:
+            ab = ring.jacobian_band(z, a_coef, out=self._ab, pressure=pressure)
+            lu, piv, info = lapack.dgbtrf(ab, ring.kl, ring.ku, overwrite_ab=False)
+        if info != 0:
+            self.invalidate()
+            raise np.linalg.LinAlgError(f"singular Jacobian (band LU info={info})")
+        self._lu, self._piv, self._lu_coef, self._lu_z = lu, piv, a_coef, z.copy()
+        self._lu_pressure = pressure
+        if count:
+            self.stats.factorizations += 1
+
+    def solve(self, rhs_fields):
+        ring = self.ring
+        b = ring.residual_to_vector(rhs_fields)
+        if self.compiled:
+            _kernels.band_solve(self._lu, ring.kl, ring.ku, self._piv, b)
+            return ring.unknowns_from_vector(b)
+        sol, info = lapack.dgbtrs(self._lu, ring.kl, ring.ku, b, self._piv, overwrite_b=True)
+        return ring.unknowns_from_vector(sol)
+
+    def residual(self, z, a_coef, hx, hy, pressure):
+        if self.compiled:
+            ring = self.ring
+            _model_kernels.residual(z, a_coef, hx, hy, pressure, ring.ds, self._r)
+            return self._r
+        return self.ring.residual(z, a_coef, hx, hy, pressure=pressure)
+
+    def error(self, R, scales):
+        """max over rows of |R| / scale; NaN if any entry is NaN."""
+        if self.compiled:
+            return _kernels.scaled_max(R, scales.ravel())
+        err = np.abs(R) / scales
+        return float("nan") if np.isnan(err).any() else float(np.max(err))
+
+    def scales(self, z):
+        ds = self.ring.ds
+        sc = np.empty((NVAR, 1))
+        sc[0] = sc[1] = (1.0 + np.max(np.abs(z[X:Y + 1]))) / ds
+        sc[2] = (1.0 + np.max(np.abs(z[THETA]))) / ds
+        sc[3] = (1.0 + np.max(np.abs(z[KAPPA]))) / ds
+        sc[4] = sc[5] = 10.0
+        return sc
+
+    # -- the iteration ----------------------------------------------------------
+    def solve_step(self, z, a_coef, hx, hy, pressure):
+        """Solve R(z) = 0 from the guess z. Returns (converged, z, n_iter, message).
+
+        The stored factorisation is used while the residual contracts by
+        ``NEWTON_RATE`` per iteration; otherwise the Jacobian is re-evaluated at
+        the current iterate (so a poor guess gets full Newton).
+        """
+        age = 1                      # solves since the factorisation was made
+        # a changed pressure (a ramped load) keeps the factorisation: the Jacobian
+        # depends on P only through small terms, and a slow contraction refreshes it
+        if self._lu is None or self._lu_coef != a_coef:
+            self.factor(z, a_coef, pressure)
+            age = 0
+        scales = self.scales(z)
+        r_prev = np.inf
+        for k in range(self.max_iter):
+            R = self.residual(z, a_coef, hx, hy, pressure)
+            self.stats.iterations += 1
+            err = self.error(R, scales)
+            if not np.isfinite(err):
+                return False, z, k + 1, "non-finite residual"
+            if err <= NEWTON_RTOL:
+                return True, z, k + 1, ""
+            rate = err / r_prev
+            slow = rate > NEWTON_RATE or err * rate ** (self.max_iter - k - 1) > NEWTON_RTOL
+            if slow:
+                if err <= NEWTON_STALL_RTOL and rate >= 0.5:
+                    self.stats.stalled += 1
+                    return True, z, k + 1, ""          # stalled at the rounding floor
+                if age > 0:
+                    self.factor(z, a_coef, pressure)
+                    age = 0
+                elif rate > 1.0:
+                    return False, z, k + 1, "Newton diverged"
+            r_prev = err
+            z = z - self.solve(R)
+            age += 1
+        return False, z, self.max_iter, f"no convergence in {self.max_iter} Newton iterations"

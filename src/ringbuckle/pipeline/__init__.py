@@ -1,0 +1,19 @@
+"""The pipeline's side of the package: config -> runs, file layout, running a job.
+
+* :mod:`~ringbuckle.pipeline.plan`: which runs a config implies and their ids;
+* :mod:`~ringbuckle.pipeline.layout`: where files go, the figures and tables of a build;
+* :mod:`~ringbuckle.pipeline.config`: checks beyond the JSON schema;
+* :mod:`~ringbuckle.pipeline.execute`: one ``simulate_ring`` job (resume, status
+  policy), the log of a workflow script, the per-rule timing of a build.
+
+The names the Snakefile and the workflow scripts use are re-exported here.
+"""
+
+from .config import check_finite
+from .execute import logged, partial_path, simulate, timing
+from .layout import FIGURES, TABLES, Layout, table_key
+from .plan import SPEC_KEYS, all_runs, experiment_pressure, mode_spec, noise_spec, plan, run_id, simulate_argv
+
+__all__ = ["FIGURES", "TABLES", "SPEC_KEYS", "Layout", "all_runs", "check_finite", "experiment_pressure",
+           "logged", "mode_spec", "noise_spec", "partial_path", "plan", "run_id", "simulate",
+           "simulate_argv", "table_key", "timing"]

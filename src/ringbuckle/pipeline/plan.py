@@ -1,0 +1,178 @@
+"""From a validated pipeline config to the list of runs.
+
+The Snakemake workflow (``Snakefile``, ``workflow/rules/*.smk``) stays thin: it
+asks this module which runs a config implies (:func:`plan`) and calls
+:func:`ringbuckle.pipeline.execute.simulate` for each.
+
+Runs are identified by their parameters (:func:`run_id`), so that two figures
+asking for the same simulation share one file: the P = 8, 32, 128 runs of
+Fig. 10 are the Fig. 3 runs, the P = 3.5 seeded run of Fig. 6 is the
+ΔP = 0.5 run of Fig. 7, and so on.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..theory import linear, units
+
+#: keys of a run specification, in the order used by :func:`run_id`
+SPEC_KEYS = ("init", "pressure", "nodes", "dt", "t_end", "eps", "seed", "mode", "alpha0",
+             "save_every", "start")
+
+
+def _fmt(value):
+    """Short, exact-enough text for a number in a run id."""
+    if isinstance(value, float):
+        text = f"{value:.6g}"
+    else:
+        text = str(value)
+    return text.replace("+", "")
+
+
+def run_id(spec: dict) -> str:
+    """A readable, unique file stem for a run specification.
+
+    Every parameter that changes the trajectory is in the name, so equal specs
+    give equal names (and share one file) and different specs never collide.
+    """
+    parts = [spec["init"], f"P{_fmt(spec['pressure'])}", f"N{spec['nodes']}",
+             f"dt{_fmt(spec['dt'])}", f"T{_fmt(spec['t_end'])}"]
+    if spec["init"] == "noise":
+        parts += [f"eps{_fmt(spec['eps'])}", f"seed{spec['seed']}"]
+    else:
+        parts += [f"n{spec['mode']}", f"a{_fmt(spec['alpha0'])}"]
+    parts += [f"k{spec['save_every']}", spec["start"]]
+    return "_".join(parts)
+
+
+def _round_time(t):
+    """Round an end time to 3 significant digits (keeps run ids short)."""
+    if t <= 0:
+        return t
+    digits = 2 - int(math.floor(math.log10(t)))
+    return round(t, max(digits, 0))
+
+
+def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=None,
+          mode=None, alpha0=None):
+    spec = {
+        "init": init, "pressure": float(pressure), "nodes": int(nodes), "dt": float(dt),
+        "t_end": float(t_end), "eps": None, "seed": None, "mode": None, "alpha0": None,
+        "save_every": int(max(1, save_every)), "start": cfg["solver"]["start"],
+    }
+    if init == "noise":
+        spec.update(eps=float(eps), seed=int(seed))
+    else:
+        spec.update(mode=int(mode), alpha0=float(alpha0))
+    return spec
+
+
+def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=None,
+               t_end=None):
+    """A run from the noisy circle `eq:Init_Conditions`.
+
+    Unless ``t_end`` is given, it runs to ``sigma_t_end / sigma_max(P)`` (a fixed
+    number of linear growth times, so every pressure reaches the same stage;
+    self-contact usually stops it earlier), saving about ``snapshots`` frames.
+    """
+    nodes = nodes or cfg["resolution"]["nodes"]
+    dt = dt or cfg["resolution"]["dt"]
+    if t_end is None:
+        t_end = _round_time(sigma_t_end / max(linear.sigma_max(pressure), 1e-12))
+    steps = max(1, int(round(t_end / dt)))
+    return _spec(cfg, init="noise", pressure=pressure, nodes=nodes, dt=dt, t_end=t_end,
+                 save_every=steps // snapshots, eps=cfg["noise"]["eps"], seed=seed)
+
+
+def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None):
+    """A run seeded with the weakly nonlinear shape of mode n, `eq:WNA_IC`."""
+    return _spec(cfg, init="mode", pressure=pressure, nodes=nodes or cfg["resolution"]["nodes"],
+                 dt=dt or cfg["resolution"]["dt"], t_end=t_end, save_every=save_every,
+                 mode=n, alpha0=alpha0)
+
+
+def experiment_pressure(cfg) -> dict:
+    """P and t* of the paper's physical ring (Fig. 2), from :mod:`ringbuckle.theory.units`."""
+    e = cfg["experiment"]
+    return units.ring_parameters(youngs=e["youngs"], density=e["density"], radius=e["radius"],
+                                 section=e["section"], thickness=e["thickness"], tension=e["tension"])
+
+
+def plan(cfg) -> dict:
+    """Every run a config implies, grouped by the figure/table that uses it.
+
+    Returns a dict ``group -> list of (run_id, spec)``; the same run may appear
+    in several groups. Groups: ``zoology`` (Fig. 3), ``mode_selection``
+    (Fig. 4), ``experiment`` (Fig. 2), ``seeded`` (Figs 6–9), ``area_check``
+    (Fig. 8c's N-dependence), ``growth``
+    (growth_rates.csv), ``length`` (Fig. 10).
+    """
+    groups = {}
+    z = cfg["zoology"]
+    groups["zoology"] = [noise_spec(cfg, p, z["seed"], sigma_t_end=z["sigma_t_end"],
+                                    snapshots=z["snapshots"]) for p in z["pressures"]]
+    m = cfg["mode_selection"]
+    groups["mode_selection"] = [noise_spec(cfg, p, s, sigma_t_end=m["sigma_t_end"],
+                                           snapshots=m["snapshots"])
+                                for p in m["pressures"] for s in m["seeds"]]
+    e = cfg["experiment"]
+    groups["experiment"] = [noise_spec(cfg, experiment_pressure(cfg)["P"], e["seed"],
+                                       sigma_t_end=None, snapshots=e["snapshots"],
+                                       t_end=e["t_end"])]
+    w = cfg["seeded"]
+    seeded = []
+    for case in w["modes"]:
+        n = case["n"]
+        pressures = [n * n - 1 + dp for dp in case["delta_pressures"]] + [case["shape_pressure"]]
+        for p in sorted(set(round(p, 10) for p in pressures)):
+            seeded.append(mode_spec(cfg, p, n, w["alpha0"], case["t_end"], w["save_every"]))
+    groups["seeded"] = seeded
+    # the shape-pressure cases again on coarser grids: shows that the alpha^2 part of the
+    # area-law error (Fig. 8c) is discretisation error, falling as N^-2
+    groups["area_check"] = [mode_spec(cfg, case["shape_pressure"], case["n"], w["alpha0"], case["t_end"],
+                                      w["save_every"], nodes=N)
+                            for case in w["modes"] for N in w["area_check_nodes"]]
+    g = cfg["growth"]
+    growth = []
+    for case in g["cases"]:
+        for res in g["resolutions"]:
+            t_end = _round_time(g["sigma_t_end"] / math.sqrt(linear.sigma2(case["n"], case["pressure"])))
+            growth.append(mode_spec(cfg, case["pressure"], case["n"], g["alpha0"], t_end,
+                                    g["save_every"], nodes=res["nodes"], dt=res["dt"]))
+    groups["growth"] = growth
+    ln = cfg["length"]
+    length = [noise_spec(cfg, p, z["seed"], sigma_t_end=z["sigma_t_end"], snapshots=z["snapshots"])
+              for p in ln["pressures"]]
+    length += [noise_spec(cfg, ln["resolution_pressure"], z["seed"], sigma_t_end=z["sigma_t_end"],
+                          snapshots=z["snapshots"], nodes=r["nodes"], dt=r["dt"])
+               for r in ln["resolutions"]]
+    groups["length"] = length
+    return {name: [(run_id(s), s) for s in specs] for name, specs in groups.items()}
+
+
+def all_runs(groups: dict) -> dict:
+    """``run_id -> spec`` over every group (shared runs appear once)."""
+    out = {}
+    for items in groups.values():
+        for rid, spec in items:
+            if rid in out and out[rid] != spec:  # pragma: no cover - run_id is injective
+                raise ValueError(f"run id collision: {rid}")
+            out[rid] = spec
+    return out
+
+
+def simulate_argv(spec: dict, cfg_solver: dict) -> list:
+    """The ``ringbuckle simulate`` arguments for a run specification (no ``--out``)."""
+    argv = ["simulate", "--pressure", repr(spec["pressure"]), "--nodes", str(spec["nodes"]),
+            "--dt", repr(spec["dt"]), "--t-end", repr(spec["t_end"]),
+            "--save-every", str(spec["save_every"]), "--start", spec["start"]]
+    if spec["init"] == "noise":
+        argv += ["--init", "noise", "--eps", repr(spec["eps"]), "--seed", str(spec["seed"])]
+    else:
+        argv += ["--init", "mode", "--mode", str(spec["mode"]), "--alpha0", repr(spec["alpha0"])]
+    if cfg_solver.get("continue_after_contact"):
+        argv.append("--continue-after-contact")
+    if cfg_solver.get("contact_distance") is not None:
+        argv += ["--contact-distance", repr(cfg_solver["contact_distance"])]
+    return argv

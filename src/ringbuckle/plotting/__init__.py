@@ -1,0 +1,34 @@
+"""Figures: tables -> .pdf and .png, one draw function per figure.
+
+* :mod:`~ringbuckle.plotting.style`: the journal style, shared helpers, the atomic save;
+* :mod:`~ringbuckle.plotting.paper`: the ten figures of the paper.
+
+:func:`run_rule` is what ``workflow/scripts/plot_figure.py`` calls.
+"""
+
+from __future__ import annotations
+
+
+def figure_builders() -> dict:
+    """rule name -> draw function, over every figure module."""
+    from . import paper
+
+    return dict(paper.FIGURES)
+
+
+def run_rule(rule, inputs, outputs, config):
+    """Draw the figure of a ``plot_*`` rule and save it as .pdf and .png."""
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    from .style import save, style
+
+    builders = figure_builders()
+    if rule not in builders:
+        raise ValueError(f"no figure for rule {rule!r}")
+    style()
+    tables = {k: pd.read_csv(v) for k, v in inputs.items()}
+    fig = builders[rule](tables, config)
+    for key in ("pdf", "png"):
+        save(fig, outputs[key])
+    plt.close(fig)

@@ -1,0 +1,62 @@
+"""The shared figure style, the small drawing helpers, and the atomic save."""
+
+from __future__ import annotations
+
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .. import io  # noqa: E402
+
+COLUMN = 3.4   # inches, one journal column
+PAGE = 7.0     # inches, two columns
+GOLD, BLUE = "#d9a21b", "#2c5fa8"
+STATUS_MARK = {"completed": "", "contact": " (contact)", "failed": " (FAILED)", "interrupted": " (interrupted)"}
+
+STYLE = {
+    "font.size": 8, "axes.labelsize": 8, "axes.titlesize": 8, "legend.fontsize": 6.5,
+    "xtick.labelsize": 7, "ytick.labelsize": 7, "lines.linewidth": 1.0, "lines.markersize": 3,
+    "axes.linewidth": 0.6, "xtick.major.width": 0.6, "ytick.major.width": 0.6,
+    "xtick.direction": "in", "ytick.direction": "in", "xtick.top": True, "ytick.right": True,
+    "legend.frameon": False, "figure.dpi": 150, "savefig.dpi": 300, "savefig.bbox": "tight",
+    "savefig.pad_inches": 0.02, "mathtext.fontset": "cm", "font.family": "serif",
+    "pdf.fonttype": 42, "svg.hashsalt": "ringbuckle", "path.simplify": False,
+}
+
+
+def style():
+    """Apply the shared style (journal-like, readable at column width)."""
+    plt.rcParams.update(STYLE)
+
+
+def label(ax, letter):
+    ax.text(0.02, 0.98, f"({letter})", transform=ax.transAxes, va="top", ha="left", fontsize=8)
+
+
+def status_note(status, contact_time=None):
+    if status == "contact" and contact_time is not None and np.isfinite(contact_time):
+        return f"contact at t = {contact_time:.3g}"
+    return {"completed": "", "failed": "run FAILED", "interrupted": "interrupted"}.get(status, status)
+
+
+def ring_axes(ax):
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    for sp in ax.spines.values():
+        sp.set_visible(False)
+
+
+def save(fig, path) -> None:
+    """Save a figure atomically (:func:`ringbuckle.io.atomic_write`), without dates in the file."""
+    path = os.fspath(path)
+    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+    ext = os.path.splitext(path)[1].lstrip(".")
+    metadata = {"CreationDate": None} if ext == "pdf" else {"Software": None} if ext == "png" else None
+    with io.atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format=ext, metadata=metadata)
