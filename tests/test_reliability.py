@@ -1,17 +1,15 @@
 """Nothing lost, nothing silent (issue 4): interruption, resume, atomic files, bad input."""
 
-import os
 import signal
 import subprocess
 import sys
 import time
-import zipfile
 
 import numpy as np
 import pytest
 
-from ringbuckle.io import RunFileError, RunResult, load_run
-from ringbuckle.integrate.run import RunParams, resume, simulate
+from ringbuckle.io import RunFileError, load_run
+from ringbuckle.integrate.run import RunParams, simulate
 
 PY = sys.executable
 FIELDS = ("x", "y", "theta", "kappa", "Fx", "Fy", "lam")

@@ -8,4 +8,4 @@ from ringbuckle import pipeline, plotting  # noqa: E402
 
 with pipeline.logged(snakemake.log[0]):  # noqa: F821 (snakemake is injected)
     plotting.run_rule(snakemake.rule, inputs=dict(snakemake.input.items()),  # noqa: F821
-                      outputs=dict(snakemake.output.items()), config=snakemake.config)  # noqa: F821
+                      outputs=dict(snakemake.output.items()), config=snakemake.params.config)  # noqa: F821

@@ -6,4 +6,4 @@ from ringbuckle.analysis import rules
 with pipeline.logged(snakemake.log[0]) as log:  # noqa: F821 (snakemake is injected)
     rules.run_rule(snakemake.rule, inputs=dict(snakemake.input.items()),  # noqa: F821
                    outputs=dict(snakemake.output.items()),  # noqa: F821
-                   specs=snakemake.params.specs, config=snakemake.config)  # noqa: F821
+                   specs=snakemake.params.specs, config=snakemake.params.config)  # noqa: F821

@@ -8,10 +8,13 @@ defect to fix, not a claim that does not hold.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
 
-from ..theory import linear, wna
+from ..theory import linear
+from . import diagnostics
 
 #: Tolerances are fixed here, with where they come from, and never tuned to pass.
 TOL = {

@@ -17,14 +17,13 @@ Measurements come from :mod:`ringbuckle.analysis.diagnostics`, theory from
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pandas as pd
 
 from ..theory import linear, units, wna
 from . import diagnostics
-from .runs import alpha_wna, find_seeded, num, seeded_cases
+from .runs import alpha_wna, find_seeded, num
 from .runs import circle_area  # noqa: F401  (part of the tables' definitions)
 
 def tabulate_runs(runs, config):

@@ -120,7 +120,7 @@ def logged(path):
             sys.stderr = old
 
 
-def timing(root=".") -> "pandas.DataFrame":
+def timing(root="."):
     """Per-rule job count and wall time from the benchmark files of a build.
 
     ``python -m ringbuckle.pipeline timing [ROOT]`` prints it (the README's table).

@@ -32,13 +32,78 @@ class Layout:
                 else self._p("logs", "benchmarks", f"{rule}.tsv"))
 
 
-FIGURES = ("fig01_schematic", "fig02_experiment", "fig03_zoology", "fig04_mode_selection",
-           "fig05_amplitude_equation", "fig06_wna_shapes", "fig07_amplitude", "fig08_area",
-           "fig09_lambda", "fig10_length_constraint")
+@dataclass(frozen=True)
+class TableRule:
+    """An analysis rule: run files (of plan groups) or tables -> tables.
 
-TABLES = ("mode_selection.csv", "growth_rates.csv", "amplitude.csv", "area.csv", "lambda.csv",
-          "length_error.csv", "claims.csv", "runs.csv", "amplitude_equation.csv",
-          "shapes_experiment.csv", "shapes_zoology.csv", "shapes_wna.csv", "experiment.csv")
+    ``config`` names the config sections the builder reads; the workflow passes
+    exactly these (as ``params``), so changing one of them reruns the rule and
+    reading any other is an error.
+    """
+
+    rule: str
+    outputs: tuple                # ((output key, file name), ...)
+    groups: tuple = ()            # plan groups whose run files it reads ("*": every run)
+    config: tuple = ()            # config sections it reads
+    captions: tuple = ()          # output keys shown in the report, caption workflow/report/<stem>.rst
+    reads_tables: bool = False    # reads every other table instead of run files (claims)
+
+
+@dataclass(frozen=True)
+class FigureRule:
+    """A plot rule: tables -> one figure (.pdf and .png)."""
+
+    rule: str
+    stem: str
+    inputs: tuple = ()            # ((input key, table file name), ...)
+    config: tuple = ()            # config sections it reads
+
+
+_CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experiment", "growth")
+
+TABLE_RULES = (
+    TableRule("tabulate_runs", (("runs", "runs.csv"),), groups=("*",), captions=("runs",)),
+    TableRule("tabulate_modes", (("mode_selection", "mode_selection.csv"),), groups=("mode_selection",),
+              config=("mode_selection",), captions=("mode_selection",)),
+    TableRule("tabulate_zoology", (("shapes_zoology", "shapes_zoology.csv"),), groups=("zoology",),
+              config=("zoology", "mode_selection")),
+    TableRule("tabulate_experiment", (("experiment", "experiment.csv"), ("shapes_experiment", "shapes_experiment.csv")),
+              groups=("experiment",), config=("experiment", "mode_selection")),
+    TableRule("tabulate_growth", (("growth_rates", "growth_rates.csv"),), groups=("growth",),
+              config=("growth",), captions=("growth_rates",)),
+    TableRule("tabulate_amplitude", (("amplitude", "amplitude.csv"),), groups=("seeded",), config=("seeded",)),
+    TableRule("tabulate_area", (("area", "area.csv"),), groups=("seeded", "area_check"), config=("seeded",)),
+    TableRule("tabulate_lambda", (("lam", "lambda.csv"),), groups=("seeded",), config=("seeded",)),
+    TableRule("tabulate_shapes", (("shapes_wna", "shapes_wna.csv"),), groups=("seeded",), config=("seeded",)),
+    TableRule("tabulate_length", (("length_error", "length_error.csv"),), groups=("length",), config=("length",)),
+    TableRule("tabulate_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),),
+              config=("amplitude_equation",)),
+    TableRule("tabulate_claims", (("claims", "claims.csv"), ("claims_md", "claims.md")), config=_CLAIM_SECTIONS,
+              captions=("claims",), reads_tables=True),
+)
+
+FIGURE_RULES = (
+    FigureRule("plot_fig01", "fig01_schematic"),
+    FigureRule("plot_fig02", "fig02_experiment", (("experiment", "experiment.csv"), ("shapes", "shapes_experiment.csv"))),
+    FigureRule("plot_fig03", "fig03_zoology", (("shapes", "shapes_zoology.csv"),)),
+    FigureRule("plot_fig04", "fig04_mode_selection", (("modes", "mode_selection.csv"),)),
+    FigureRule("plot_fig05", "fig05_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),)),
+    FigureRule("plot_fig06", "fig06_wna_shapes", (("shapes", "shapes_wna.csv"),)),
+    FigureRule("plot_fig07", "fig07_amplitude", (("amplitude", "amplitude.csv"),), config=("seeded",)),
+    FigureRule("plot_fig08", "fig08_area", (("area", "area.csv"),), config=("seeded", "resolution")),
+    FigureRule("plot_fig09", "fig09_lambda", (("lam", "lambda.csv"),)),
+    FigureRule("plot_fig10", "fig10_length_constraint", (("length_error", "length_error.csv"),),
+               config=("length", "resolution")),
+)
+
+#: the figures and tables (csv) a build makes, derived from the rules
+FIGURES = tuple(f.stem for f in FIGURE_RULES)
+TABLES = tuple(name for r in TABLE_RULES for _, name in r.outputs if name.endswith(".csv"))
+
+
+def config_sections(config: dict, sections) -> dict:
+    """The named sections of a config (what a rule declares it reads)."""
+    return {k: config[k] for k in sections}
 
 
 def table_key(name: str) -> str:

@@ -139,7 +139,7 @@ def fig03(tables, config):
         ax.axis("off")
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     cb = fig.colorbar(sm, ax=axes, shrink=0.8, pad=0.02, fraction=0.03)
-    cb.setlabel(r"$t$")
+    cb.set_label(r"$t$")
     return fig
 
 
@@ -344,7 +344,7 @@ def fig09(tables, config):
     ax.set_title(f"P = {r0['P']:g}, n = {int(r0['n'])}" + (f"  [{note}]" if note else ""))
     ax.legend(loc="lower left")
     cb = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, pad=0.02)
-    cb.setlabel(r"$t$")
+    cb.set_label(r"$t$")
     return fig
 
 
