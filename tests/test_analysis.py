@@ -44,7 +44,7 @@ def test_amplitude_of_a_perfect_run_matches_the_amplitude_equation(tmp_path):
     runs = runfiles.load_runs([spec], [path])
     df = tables.tabulate_amplitude(runs, CFG)["amplitude"]
     assert set(df["status"]) == {"completed"}
-    # the mode-n Fourier coefficient of u of the reconstructed shape (eq:WNA_ShapeX/Y) is alpha
+    # the mode-n Fourier coefficient of u of the reconstructed shape (eqn:WNA_ShapeX/Y) is alpha
     # exactly (u2 is uniform, v1, v2 do not enter u): agreement to rounding
     rel = (df["alpha_num"] - df["alpha_wna"]).abs() / df["alpha_wna"]
     assert rel.max() < 1e-10

@@ -13,7 +13,7 @@ def _grid(N):
 
 
 def test_displacements_invert_shape_map(rng):
-    # eq:WNA_ShapeX/Y applied to random (u, v) then inverted: round-off only.
+    # eqn:WNA_ShapeX/Y applied to random (u, v) then inverted: round-off only.
     s = _grid(64)
     u, v = 0.1 * rng.standard_normal(64), 0.1 * rng.standard_normal(64)
     x = (1 - u) * np.sin(s) + v * np.cos(s)

@@ -79,7 +79,7 @@ def test_switch_pressures():
 
 
 def test_asymptotics():
-    # eq:nDim and eq:sigmaDim: n_c/(P/2)^(1/2) -> 1 and sigma_max/(P/2) -> 1,
+    # eqn:nDim and eqn:sigmaDim: n_c/(P/2)^(1/2) -> 1 and sigma_max/(P/2) -> 1,
     # with the derived corrections n_c^2 = (P+3)/2 + O(1/P), sigma_max = (P-1)/2 + O(1/P).
     for P in [1e3, 1e4, 1e5]:
         nc = linear.continuous_mode(P)

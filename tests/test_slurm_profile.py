@@ -36,8 +36,6 @@ def _snakemake(*args, timeout=120):
 
 
 def _need_workflow():
-    if not SNAKEFILE.exists() or not SMOKE.exists():
-        pytest.skip("the workflow (Snakefile, workflow/config/smoke.yaml) is not there yet")
     pytest.importorskip("snakemake")
     pytest.importorskip("snakemake_executor_plugin_slurm",
                         reason="snakemake-executor-plugin-slurm is not installed")
@@ -80,14 +78,24 @@ def test_profile_keys_are_snakemake_options():
     assert not unknown, f"not snakemake options: {unknown}"
 
 
-def test_profile_covers_every_rule(rules):
+def test_profile_names_only_rules_that_exist(rules):
+    # every other rule gets default-resources; a misspelt rule name would be silently ignored
     prof = _profile()
     set_res = set(prof["set-resources"])
     assert not set_res - rules, f"set-resources for rules that do not exist: {sorted(set_res - rules)}"
-    assert not rules - set_res, (f"rules without resources in {PROFILE}/config.yaml "
-                                 f"set-resources: {sorted(rules - set_res)}")
+    assert "simulate_ring" in set_res
     groups = prof.get("groups", {})
     assert not set(groups) - rules, f"groups for rules that do not exist: {sorted(set(groups) - rules)}"
+
+
+def test_every_post_processing_rule_is_in_the_post_group():
+    # the group directive lives in the generated rules: one SLURM job runs all tables and figures
+    from ringbuckle import pipeline
+
+    text = (ROOT / "workflow" / "rules" / "analyse.smk").read_text() + (ROOT / "workflow" / "rules" / "plot.smk").read_text()
+    assert text.count('group:\n            "post"') == 2      # the two generated rule blocks
+    assert 'group:\n        "post"' in text                   # write_provenance
+    assert pipeline.TABLE_RULES and pipeline.FIGURE_RULES
 
 
 def test_dry_run_smoke_with_slurm_profile(rules):

@@ -21,7 +21,7 @@ def test_paper_experiment_square_section():
     assert r["t_star"] == pytest.approx(0.024**2 * math.sqrt(1e-3 / 3.5e-9), rel=1e-12)
     assert r["n_star"] == 7
     assert r["growth_time"] == pytest.approx(r["t_star"] / r["sigma_max"], rel=1e-14)
-    # eq:sigmaDim (large-P) vs exact: P/2 vs sigma_max within ~1/P + discreteness (3 %)
+    # eqn:sigmaDim (large-P) vs exact: P/2 vs sigma_max within ~1/P + discreteness (3 %)
     assert r["sigma_asymptotic_per_s"] == pytest.approx(r["sigma_max_per_s"], rel=0.03)
     assert r["eta"] == pytest.approx(1e-6 / (12 * (2 * math.pi * 0.024) ** 2), rel=1e-12)
     assert r["eta"] < 1e-4  # the paper's "eta ~ 1e-4" is an upper-bound order of magnitude

@@ -12,7 +12,7 @@ def _grid(N):
 
 @pytest.mark.parametrize("n", [2, 3, 5])
 def test_initial_shape_matches_displacement_reconstruction(n):
-    # eq:WNA_IC is printed separately from eq:U1/eq:U2 + eq:WNA_ShapeX/Y; the two
+    # eqn:WNA_IC is printed separately from eq:U1/eq:U2 + eqn:WNA_ShapeX/Y; the two
     # must agree identically (round-off only, hence 1e-14).
     s = _grid(64)
     x0, y0 = wna.initial_shape(s, n, 0.03)
@@ -54,10 +54,10 @@ def test_initial_shape_rejects_bad_mode():
 # ---------------------------------------------------------------------------
 
 def test_hand_values():
-    # eq:ampEqVars: mu(2) = 3/8 * 3^4 / 5 = 6.075 exactly.
+    # eqn:ampEqVars: mu(2) = 3/8 * 3^4 / 5 = 6.075 exactly.
     assert wna.mu(2) == pytest.approx(6.075, rel=1e-15)
     assert wna.mu(3) == pytest.approx(3 / 8 * 8**4 / 10, rel=1e-15)
-    # eq:tmuDefn by hand: mu(2) a0^2 / (2 sigma^2(2, 3.5)) with sigma^2 = 1.2
+    # eqn:tmuDefn by hand: mu(2) a0^2 / (2 sigma^2(2, 3.5)) with sigma^2 = 1.2
     assert wna.mu_tilde(2, 3.5, 0.01) == pytest.approx(6.075e-4 / 2.4, rel=1e-14)
     with pytest.raises(ValueError):
         wna.mu_tilde(2, 2.0, 0.01)
@@ -102,7 +102,7 @@ def test_other_regimes_match_numeric(mt):
 
 
 def test_printed_elliptic_integral_real_continuation():
-    # eq:EllipticIntegrals continued to ã > 1 (arcsin ã = pi/2 - i arccosh ã)
+    # eqn:EllipticIntegrals continued to ã > 1 (arcsin ã = pi/2 - i arccosh ã)
     # equals t = (1 - mt)^(-1/2) int_0^{arccosh ã} (1 - m cosh^2 y)^(-1/2) dy,
     # m = mt/(1 - mt).  Quadrature of that integral is an independent check of
     # the inversion ã(t) used in amplitude_rescaled.
@@ -118,7 +118,7 @@ def test_printed_elliptic_integral_real_continuation():
 
 def test_amplitude_closed_equals_numeric_physical():
     # eq:ampEq integrated directly in (t, alpha) vs alpha0 * ã(sigma t): checks the
-    # rescaling eq:tmuDefn (a wrong factor 2 in mu_tilde would fail by O(1)).
+    # rescaling eqn:tmuDefn (a wrong factor 2 in mu_tilde would fail by O(1)).
     t = np.linspace(0, 8, 161)
     for n, P in [(2, 3.5), (3, 8.7)]:
         a_c = wna.amplitude(t, n, P, 0.01, method="closed")
@@ -231,7 +231,7 @@ def _linear_operator(n):
 
 @pytest.mark.parametrize("n", [2, 3, 4])
 def test_fredholm_condition_reproduces_amplitude_equation(n):
-    # Independent check of eq:ampEq / eq:ampEqVars: the O(eps^3) residual of the
+    # Independent check of eq:ampEq / eqn:ampEqVars: the O(eps^3) residual of the
     # second-order fields must be orthogonal to the left null space of the
     # linearised operator (the Fredholm alternative of App. B).  Solving that
     # condition for alpha_1'' at three amplitudes and fitting
@@ -294,7 +294,7 @@ def _shoelace(x, y):
 
 @pytest.mark.parametrize("n", [2, 3, 5])
 def test_area_law_error_is_fourth_order(n):
-    # eq:DeltaAPredMSA vs the shoelace area of the reconstructed shape on a fine grid
+    # eqn:DeltaAPredMSA vs the shoelace area of the reconstructed shape on a fine grid
     # (N = 4096: polygon error ~ (2 pi/N)^2 pi/6 ~ 1e-6 would swamp alpha^4, so we use
     # the exact trigonometric integral 1/2 int (x y' - y x') ds by spectral
     # derivatives instead, exact for these trigonometric polynomials).

@@ -43,7 +43,7 @@ experiment:               # Fig. 2: the paper's soap-film ring, simulated
   snapshots: 100          # frames saved
   frames: 6               # frames drawn
 
-seeded:                   # Figs 6-9: runs seeded with the weakly nonlinear shape eq:WNA_IC
+seeded:                   # Figs 6-9: runs seeded with the weakly nonlinear shape eqn:WNA_IC
   alpha0: 0.01            # alpha(0), as in the paper
   save_every: 10          # save every 10th step (Delta t_save = 0.01)
   area_alpha_max: 0.2     # Fig. 8c: fit the slope of the area error for alpha <= 0.2

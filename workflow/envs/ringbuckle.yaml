@@ -13,4 +13,6 @@ dependencies:
       - matplotlib==3.11.2
       - pandas==3.1.2
       - pyyaml==6.0.4
+      - numba==0.68.1
+      - llvmlite==0.50.0
       - -e ../..

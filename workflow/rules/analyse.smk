@@ -5,40 +5,17 @@
 # The config sections are params: changing one reruns exactly the rules that read it.
 
 
-def _table_outputs(spec):
-    out = {}
-    for key, name in spec.outputs:
-        path = LAYOUT.result(name)
-        if key in spec.captions:
-            path = report(path, caption=f"../report/{name.rsplit('.', 1)[0]}.rst", category="Tables")
-        out[key] = path
-    return out
-
-
-def _table_inputs(spec):
-    if spec.reads_tables:
-        own = {name for _, name in spec.outputs}
-        return {pipeline.table_key(n): LAYOUT.result(n) for n in pipeline.TABLES if n not in own}
-    if spec.groups == ("*",):
-        return {"runs": [LAYOUT.run(rid) for rid in RUNS]}
-    return {"runs": [path for group in spec.groups for path in runs_of(group)]} if spec.groups else {}
-
-
-def _table_specs(spec):
-    if spec.groups == ("*",):
-        return [[rid, s] for rid, s in RUNS.items()]
-    return [item for group in spec.groups for item in specs_of(group)]
-
-
 for _spec in pipeline.TABLE_RULES:
 
     rule:
         name:
             _spec.rule
         input:
-            **_table_inputs(_spec),
+            **table_inputs(_spec),
         output:
-            **_table_outputs(_spec),
+            **table_outputs(_spec),
+        group:
+            "post"
         conda:
             ENV
         log:
@@ -46,7 +23,7 @@ for _spec in pipeline.TABLE_RULES:
         benchmark:
             LAYOUT.benchmark(_spec.rule),
         params:
-            specs=_table_specs(_spec),
+            specs=table_specs(_spec),
             config=pipeline.config_sections(config, _spec.config),
         script:
             "../scripts/tabulate.py"
@@ -58,6 +35,8 @@ rule write_provenance:
         tables=[LAYOUT.result(name) for name in pipeline.TABLES],
     output:
         provenance=LAYOUT.result("provenance.json"),
+    group:
+        "post"
     conda:
         ENV
     log:

@@ -37,3 +37,29 @@ ALL_TARGETS = (
     + [LAYOUT.result(name) for name in pipeline.TABLES]
     + [LAYOUT.result("claims.md"), LAYOUT.result("provenance.json")]
 )
+
+
+# Inputs, outputs and specs of the analysis rules generated from pipeline.TABLE_RULES.
+def table_outputs(spec):
+    out = {}
+    for key, name in spec.outputs:
+        path = LAYOUT.result(name)
+        if key in spec.captions:
+            path = report(path, caption=f"../report/{name.rsplit('.', 1)[0]}.rst", category="Tables")
+        out[key] = path
+    return out
+
+
+def table_inputs(spec):
+    if spec.reads_tables:
+        own = {name for _, name in spec.outputs}
+        return {pipeline.table_key(n): LAYOUT.result(n) for n in pipeline.TABLES if n not in own}
+    if spec.groups == ("*",):
+        return {"runs": [LAYOUT.run(rid) for rid in RUNS]}
+    return {"runs": [path for group in spec.groups for path in runs_of(group)]} if spec.groups else {}
+
+
+def table_specs(spec):
+    if spec.groups == ("*",):
+        return [[rid, s] for rid, s in RUNS.items()]
+    return [item for group in spec.groups for item in specs_of(group)]

@@ -12,6 +12,8 @@ for _fig in pipeline.FIGURE_RULES:
             **{key: LAYOUT.result(name) for key, name in _fig.inputs},
         output:
             **figure_pair(_fig.stem),
+        group:
+            "post"
         conda:
             ENV
         log:

@@ -201,7 +201,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: Figs 6-9 - runs seeded with the weakly nonlinear shape (eq:WNA_IC)
+    description: Figs 6-9 - runs seeded with the weakly nonlinear shape (eqn:WNA_IC)
     properties:
       alpha0:
         type: number

@@ -324,7 +324,7 @@ def _claims_closed_form(tables, config):
     return [_claim("the closed form of the amplitude equation solves eq:ampEq2",
                    "eqn:EllipticIntegrals, Fig. 5", "max relative difference <= 1e-8 over a period",
                    f"{rel:.2e}", TOL["closed_form"], rel <= TOL["closed_form"],
-                   "real (Jacobi dn) form of the printed formula, ringbuckle.wna.amplitude_rescaled")]
+                   "real (Jacobi dn) form of the printed formula, ringbuckle.theory.wna.amplitude_rescaled")]
 
 
 CLAIM_BUILDERS = (_claims_length, _claims_growth, _claims_modes, _claims_experiment,

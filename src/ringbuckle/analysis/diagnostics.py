@@ -46,7 +46,7 @@ def _ds(x):
 
 
 def displacements(x, y, s):
-    r"""Normal and tangential displacements, inverting `eq:WNA_ShapeX`--`eq:WNA_ShapeY`.
+    r"""Normal and tangential displacements, inverting `eqn:WNA_ShapeX`--`eqn:WNA_ShapeY`.
 
     .. math:: u = 1 - (x\sin s - y\cos s),\qquad v = x\cos s + y\sin s,
 
@@ -58,7 +58,7 @@ def displacements(x, y, s):
 
 
 def alpha_num(x, y, s, n):
-    r"""Amplitude of mode ``n`` of ``u(s)``, `eq:AlphaNum`.
+    r"""Amplitude of mode ``n`` of ``u(s)``, `eqn:AlphaNum`.
 
     .. math::
         \alpha_{\rm num} = \frac1\pi\Big[\Big(\int_0^{2\pi}u\sin ns\,ds\Big)^2
@@ -119,7 +119,7 @@ def mode_spectrum(x, y):
 
     :math:`|\hat d_n| = \frac{2}{N}|\sum_i d_i e^{-\mathrm{i} n s_i}|` (the
     amplitude of :math:`\cos(ns-\varphi)` in :math:`d`); same normalisation
-    as `eq:AlphaNum` for ``d = -u``.
+    as `eqn:AlphaNum` for ``d = -u``.
     """
     d = radial_deviation(x, y)
     return 2.0 / d.shape[-1] * np.abs(np.fft.rfft(d, axis=-1))

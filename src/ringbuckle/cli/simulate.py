@@ -16,7 +16,7 @@ def register(sub):
     p.add_argument("--dt", type=finite_float, default=1e-3, help="time step (default 1e-3)")
     p.add_argument("--t-end", type=finite_float, help="final time")
     p.add_argument("--init", choices=("noise", "mode"), default="noise",
-                   help="noise on the radius (eq:Init_Conditions) or the WNA seed (eq:WNA_IC)")
+                   help="noise on the radius (eq:Init_Conditions) or the WNA seed (eqn:WNA_IC)")
     p.add_argument("--eps", type=finite_float, default=5e-3, help="noise amplitude (default 5e-3)")
     p.add_argument("--seed", type=int, default=0, help="integer seed of the noise (default 0)")
     p.add_argument("--mode", type=int, default=2, help="mode number n of the WNA seed (default 2)")

@@ -13,7 +13,7 @@ below ``d/2``) is flagged.
 
 Candidate pairs are node pairs within ``d + Δs`` (two segments within ``d``
 have end points within ``d + Δs``), found by a compiled sweep over the nodes
-sorted by x (:func:`ringbuckle._kernels.min_separation`, about 20 µs at
+sorted by x (:func:`ringbuckle.model._kernels.min_separation`, about 20 µs at
 N = 256) or, without numba, a k-d tree (:class:`scipy.spatial.cKDTree`).
 """
 

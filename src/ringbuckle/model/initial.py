@@ -6,7 +6,7 @@ Two shapes are provided, both at rest:
   :math:`\mathcal R_i\in[-\varepsilon,\varepsilon]` added to the radius at each
   node (`eq:Init_Conditions`), drawn from ``numpy.random.default_rng(seed)``;
 * ``mode``: the weakly nonlinear seed of mode n with amplitude
-  :math:`\alpha(0)` (`eq:WNA_IC`, :func:`ringbuckle.wna.initial_shape`).
+  :math:`\alpha(0)` (`eqn:WNA_IC`, :func:`ringbuckle.theory.wna.initial_shape`).
 
 A sampled shape does not satisfy the discrete constraints `eq:a`–`eq:c`
 (a sampled circle has chords :math:`2\sin(\Delta s/2)`, not :math:`\Delta s`;
@@ -16,7 +16,7 @@ snap it in one step, with spurious velocities and forces of order
 
 ``consistent`` (default)
     The displacements u, v of the target shape from the unit circle
-    (`eq:WNA_ShapeX`–`eq:WNA_ShapeY`) are first low-pass filtered to Fourier
+    (`eqn:WNA_ShapeX`–`eqn:WNA_ShapeY`) are first low-pass filtered to Fourier
     modes |k| ≤ min(N/4, 32) (``LOWPASS_KMAX``): the upper half of the grid's spectrum cannot be carried
     by the discrete constraint without tangent angles of O(ε/Δs) and
     curvatures of O(ε/Δs²) (the midpoint average θ_{i+1/2} has the symbol
@@ -191,7 +191,7 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
     Parameters
     ----------
     ring : DiscreteRing
-    init : ``"noise"`` (`eq:Init_Conditions`) or ``"mode"`` (`eq:WNA_IC`)
+    init : ``"noise"`` (`eq:Init_Conditions`) or ``"mode"`` (`eqn:WNA_IC`)
     eps, seed : noise amplitude and integer seed (``init="noise"``)
     mode, alpha0 : mode number n and amplitude α(0) (``init="mode"``)
     start : ``"consistent"`` (projected, default) or ``"paper"`` (as printed)

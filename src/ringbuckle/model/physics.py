@@ -28,9 +28,11 @@ residual's rounding floor near machine precision at small ``dt``.
 
 The Jacobian is block-bidiagonal and cyclic (interval i couples nodes i and
 i+1, interval N−1 couples N−1 and 0). Ordering the nodes as 0, N−1, 1, N−2, 2, …
-(and each interval's equations with its first node) turns it into a pure band
-matrix with 6×6 blocks no further than two blocks from the diagonal, which
-LAPACK's banded LU (``dgbtrf``/``dgbtrs``) factorises in O(N).
+(:func:`interleave_order`) and giving each interval's six equations the row
+block between its two nodes' slots (:func:`interval_rows`) turns it into a pure
+band matrix, every row block at most one block from its unknowns (kl = 7,
+ku = 10 for every N), which LAPACK's banded LU (``dgbtrf``/``dgbtrs``) or the
+compiled band LU factorises in O(N).
 """
 
 from __future__ import annotations

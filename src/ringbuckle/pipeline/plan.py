@@ -86,7 +86,7 @@ def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=No
 
 
 def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None):
-    """A run seeded with the weakly nonlinear shape of mode n, `eq:WNA_IC`."""
+    """A run seeded with the weakly nonlinear shape of mode n, `eqn:WNA_IC`."""
     return _spec(cfg, init="mode", pressure=pressure, nodes=nodes or cfg["resolution"]["nodes"],
                  dt=dt or cfg["resolution"]["dt"], t_end=t_end, save_every=save_every,
                  mode=n, alpha0=alpha0)

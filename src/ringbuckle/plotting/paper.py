@@ -246,7 +246,7 @@ def fig06(tables, config):
 
 # --------------------------------------------------------------------------- Fig. 7
 def fig07(tables, config):
-    """α(t) from eq:AlphaNum (solid) vs the amplitude equation (dashed), n = 2 and 3, by ΔP."""
+    """α(t) from eqn:AlphaNum (solid) vs the amplitude equation (dashed), n = 2 and 3, by ΔP."""
     df = tables["amplitude"]
     modes = [c for c in config["seeded"]["modes"]]
     fig, axes = plt.subplots(1, len(modes), figsize=(PAGE, PAGE * 0.33), squeeze=False)

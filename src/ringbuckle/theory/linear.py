@@ -3,7 +3,7 @@
 The circle ``u = v = phi = 0``, ``kappa = 1``, ``lam = -P - 1`` is perturbed by
 a mode ``exp(sigma t + i n s)``; the dispersion relation is `eq:Sigma`.  All
 functions take the dimensionless pressure ``P = p a**3 / B`` (`eqn:Pdefn`) and
-return dimensionless rates (time unit ``t_*``, see :mod:`ringbuckle.units`).
+return dimensionless rates (time unit ``t_*``, see :mod:`ringbuckle.theory.units`).
 """
 
 from __future__ import annotations

@@ -82,7 +82,7 @@ def ring_parameters(youngs, density, radius, section, thickness, tension=None, p
         ``P`` (`eqn:Pdefn`), ``t_star`` (s), ``bending_stiffness`` ``B = E I``
         (N m^2), ``second_moment`` (m^4), ``area_cross`` (m^2), ``line_load``
         ``p`` (N/m), ``pressure_scale`` ``B/a^3`` (N/m), ``n_star`` and
-        ``sigma_max`` (dimensionless, :func:`ringbuckle.linear.most_unstable_mode`),
+        ``sigma_max`` (dimensionless, :func:`ringbuckle.theory.linear.most_unstable_mode`),
         ``sigma_max_per_s`` (1/s), ``growth_time`` ``t_*/sigma_max`` (s; ``inf``
         if stable), ``n_c`` (`eq:ModeSelection`), ``n_asymptotic``
         (`eqn:nDim`), ``sigma_asymptotic_per_s`` (`eqn:sigmaDim`), ``eta``

@@ -2,8 +2,8 @@
 
 Near the critical pressure ``p_n = n**2 - 1`` of mode ``n`` the paper sets
 ``P = p_n + epsilon**2`` and expands every field as ``U0 + epsilon U1 +
-epsilon**2 U2 + ...`` (`eq:Uexpansion`).  Throughout this module the amplitude
-is the physical one, ``alpha = epsilon * alpha_1`` (`eq:ampEqVars`), so that
+epsilon**2 U2 + ...`` (`eqn:Uexpansion`).  Throughout this module the amplitude
+is the physical one, ``alpha = epsilon * alpha_1`` (`eqn:ampEqVars`), so that
 ``epsilon U1 -> alpha * (...)`` and ``epsilon**2 U2 -> alpha**2 * (...)``.
 
 Sign conventions (those of the paper): ``s`` runs counter-clockwise, the
@@ -21,7 +21,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.special import ellipj, ellipk
 
-from .linear import sigma2  # eq:ampEqVars gives the same sigma^2 as eq:Sigma
+from .linear import sigma2  # eqn:ampEqVars gives the same sigma^2 as eq:Sigma
 
 __all__ = [
     "mu",
@@ -47,7 +47,7 @@ def _mode(n):
 
 
 def mu(n):
-    r"""Cubic coefficient of the amplitude equation `eq:ampEq` (`eq:ampEqVars`).
+    r"""Cubic coefficient of the amplitude equation `eq:ampEq` (`eqn:ampEqVars`).
 
     .. math:: \mu = \frac{3}{8}\,\frac{(n^2-1)^4}{n^2+1}.
     """
@@ -56,7 +56,7 @@ def mu(n):
 
 
 def mu_tilde(n, pressure, alpha0):
-    r"""Rescaled nonlinearity of `eq:ampEq2`, `eq:tmuDefn`.
+    r"""Rescaled nonlinearity of `eq:ampEq2`, `eqn:tmuDefn`.
 
     .. math:: \tilde\mu = \frac{\mu\,\alpha(0)^2}{2\sigma^2}.
 
@@ -77,7 +77,7 @@ def shape(s, alpha, n):
     r"""Ring centreline to second order in ``alpha`` (`eq:yst`, App. B).
 
     Substitutes ``u = alpha u1 + alpha**2 u2`` and ``v = alpha v1 +
-    alpha**2 v2`` (`eq:U1`, `eq:U2`) into `eq:WNA_ShapeX`--`eq:WNA_ShapeY`:
+    alpha**2 v2`` (`eq:U1`, `eq:U2`) into `eqn:WNA_ShapeX`--`eqn:WNA_ShapeY`:
 
     .. math::
         x = [1-u]\sin s + v\cos s,\qquad y = [u-1]\cos s + v\sin s.
@@ -108,7 +108,7 @@ def shape(s, alpha, n):
 
 
 def initial_shape(s, n, alpha0):
-    r"""Initial shape seeded by the weakly nonlinear solution, `eq:WNA_IC`.
+    r"""Initial shape seeded by the weakly nonlinear solution, `eqn:WNA_IC`.
 
     .. math::
         x(s,0) &= \sin s - \alpha_0\Big(\sin s\sin ns + \frac{\cos s\cos ns}{n}\Big)
@@ -119,7 +119,7 @@ def initial_shape(s, n, alpha0):
                  - \frac{(n^2-1)^2}{8n^3}\sin s\sin 2ns\Big].
 
     The ring starts from rest (``dx/dt = dy/dt = 0``); the paper uses
-    ``alpha0 = 0.01``.  This is `eq:WNA_ShapeX`--`eq:WNA_ShapeY` with the
+    ``alpha0 = 0.01``.  This is `eqn:WNA_ShapeX`--`eqn:WNA_ShapeY` with the
     displacements of `eq:U1`--`eq:U2` at ``t = 0``; the shape is
     inextensible to ``O(alpha0**3)`` (``|r'|**2 = 1 + O(alpha0**3)``).
 
@@ -190,7 +190,7 @@ def amplitude_rescaled(t_tilde, mu_tilde):
       :math:`\tilde\alpha = \operatorname{cn}(\sqrt{2\tilde\mu-1}\,\tilde t\,|\,m)`,
       :math:`m=\tilde\mu/(2\tilde\mu-1)`.
 
-    The printed `eq:EllipticIntegrals` is the analytic continuation of the
+    The printed `eqn:EllipticIntegrals` is the analytic continuation of the
     first case (its individual terms are complex for ``alpha_tilde > 1``);
     see ``notes/paper_formulas.md``.
 
@@ -199,7 +199,7 @@ def amplitude_rescaled(t_tilde, mu_tilde):
     t_tilde : array_like
         Rescaled time :math:`\tilde t = \sigma t`.
     mu_tilde : float
-        `eq:tmuDefn`, must be >= 0.
+        `eqn:tmuDefn`, must be >= 0.
 
     Returns
     -------
@@ -239,7 +239,7 @@ def period_rescaled(mu_tilde):
     Returns ``inf`` for ``mu_tilde`` in {0, 1} (no return) and, at the
     equilibrium ``mu_tilde = 1/2``, the period ``pi*sqrt(2)`` of small
     oscillations about it.  The first case is the real form of the printed
-    period below `eq:EllipticIntegrals`; the amplitude first peaks at
+    period below `eqn:EllipticIntegrals`; the amplitude first peaks at
     :math:`\tilde t = \tilde T/2`.
     """
     mt = _check_mu_tilde(mu_tilde)
@@ -281,7 +281,7 @@ def amplitude(t, n, pressure, alpha0, method="closed"):
     .. math:: \ddot\alpha = \sigma^2\alpha - \mu\alpha^3,\qquad
               \alpha(0)=\alpha_0,\ \dot\alpha(0)=0,
 
-    with :math:`\sigma^2,\mu` from `eq:ampEqVars`.  ``method="closed"`` uses
+    with :math:`\sigma^2,\mu` from `eqn:ampEqVars`.  ``method="closed"`` uses
     :math:`\alpha = \alpha_0\tilde\alpha(\sigma t;\tilde\mu)` (needs
     ``P > p_n``); ``method="numeric"`` integrates `eq:ampEq` itself with
     DOP853 (rtol 1e-12) and works for any ``P`` (``P < p_n`` oscillates).
@@ -434,7 +434,7 @@ def forces(s, alpha, n, pressure):
 
 
 def area(alpha, n):
-    r"""Enclosed area to second order, `eq:DeltaAPredMSA`.
+    r"""Enclosed area to second order, `eqn:DeltaAPredMSA`.
 
     .. math:: A_n = \pi - \frac{(n^2-1)\pi}{2}\alpha^2 .
 

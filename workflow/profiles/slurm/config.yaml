@@ -23,148 +23,30 @@ cores: 1
 retries: 1                # resubmit a failed job once (node failure, preemption)
 
 # Every job: runtime in minutes (sbatch -t), mem_mb per job (sbatch --mem),
-# cpus_per_task (sbatch --cpus-per-task).
+# cpus_per_task (sbatch --cpus-per-task). The defaults are sized for the
+# table and figure jobs, sized from the paper-resolution benchmarks
+# (logs/benchmarks/, 2-core machine): tables <= 3 s and 364 MB, figures <= 5 s
+# and 180 MB; the limits leave >10x headroom for slower nodes and cold shared
+# filesystems.
 default-resources:
-  runtime: 10
+  runtime: 2
   mem_mb: 1000
   cpus_per_task: 1
   # slurm_account: "ACCOUNT"      # sbatch -A
   # slurm_partition: "PARTITION"  # sbatch -p
 
-# Per rule (tests/test_slurm_profile.py checks that every rule of the workflow
-# is listed here and nothing else).
+# The one rule that needs more: a solver run (<= 45 s and 100 MB at paper
+# resolution), single-threaded. tests/test_slurm_profile.py checks that every
+# rule named here exists.
 set-resources:
-  # Sized from the paper-resolution benchmarks (logs/benchmarks/, 2-core
-  # machine): simulate_ring <= 45 s and 100 MB per run; tables <= 3 s and
-  # 364 MB; figures <= 5 s and 180 MB. The limits leave >10x headroom for
-  # slower nodes and cold shared filesystems; raise them for finer sweeps.
-  # one solver run each, single-threaded
   simulate_ring:
     runtime: 10
     mem_mb: 500
     cpus_per_task: 1
-  # run files -> tables: read many run files, little compute (seconds)
-  tabulate_runs:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_modes:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_zoology:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_experiment:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_growth:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_amplitude:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_area:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_lambda:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_shapes:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_length:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_amplitude_equation:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  tabulate_claims:
-    runtime: 2
-    mem_mb: 1000
-    cpus_per_task: 1
-  write_provenance:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
-  # tables -> one figure (.pdf and .png), seconds
-  plot_fig01:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
-  plot_fig02:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
-  plot_fig03:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
-  plot_fig04:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
-  plot_fig05:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
-  plot_fig06:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
-  plot_fig07:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
-  plot_fig08:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
-  plot_fig09:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
-  plot_fig10:
-    runtime: 2
-    mem_mb: 500
-    cpus_per_task: 1
 
 # Each SLURM job costs a queue wait plus ~5 s of start-up, and the tables and
-# figures take seconds: run all of them in one SLURM job per connected piece of
-# the DAG (group "post"), and give each simulation its own job.
-# A group job's runtime limit is the sum of its members' runtimes (with cores: 1
-# they run in series): 12 tables x 2 + 2 + 10 figures x 2 = 46 min at most
-# (about 1 min of work at paper resolution).
-groups:
-  tabulate_runs: post
-  tabulate_modes: post
-  tabulate_zoology: post
-  tabulate_experiment: post
-  tabulate_growth: post
-  tabulate_amplitude: post
-  tabulate_area: post
-  tabulate_lambda: post
-  tabulate_shapes: post
-  tabulate_length: post
-  tabulate_amplitude_equation: post
-  tabulate_claims: post
-  write_provenance: post
-  plot_fig01: post
-  plot_fig02: post
-  plot_fig03: post
-  plot_fig04: post
-  plot_fig05: post
-  plot_fig06: post
-  plot_fig07: post
-  plot_fig08: post
-  plot_fig09: post
-  plot_fig10: post
+# figures take seconds: every analysis and plot rule is in the group "post"
+# (set in workflow/rules/analyse.smk and plot.smk), so they run in one SLURM
+# job per connected piece of the DAG, and each simulation gets its own job. A
+# group job's runtime limit is the sum of its members' runtimes (with cores: 1
+# they run in series).
