@@ -1,0 +1,275 @@
+r"""Linear prediction of mode selection from the noisy circle, seed by seed.
+
+The pipeline's mode-selection runs (Fig. ``fig:Results``) start the nonlinear
+solver from the noisy circle `eq:Init_Conditions` with the consistent start
+(:func:`ringbuckle.initial.initial_state`: low-pass to :math:`|k|\le\min(N/4,32)`,
+then projection onto the discrete constraints), at rest, and read the lobe
+count and the first-visible time with :func:`ringbuckle.diagnostics.visible_time`.
+This module makes the same measurement on the *linear* evolution of the same
+initial shape, without the nonlinear solver:
+
+1. :func:`initial_modes`: the complex Fourier coefficients
+   :math:`\hat d_k(0) = \frac2N\sum_i d_i e^{-\mathrm i k s_i}` of the radial
+   deviation of the solver's own initial state (the normalisation of
+   :func:`ringbuckle.diagnostics.mode_spectrum`);
+2. :func:`evolve`: every mode :math:`k\ge2` released from rest evolves as
+   :math:`\hat d_k(t)=\hat d_k(0)\cosh\sigma_k t` if :math:`\sigma_k^2>0` and
+   :math:`\hat d_k(0)\cos\omega_k t` otherwise (`eq:Sigma`,
+   :func:`ringbuckle.linear.sigma2`); modes 0 and 1 (uniform shrinking,
+   translation) are dropped;
+3. :func:`predict`: the shapes :math:`\bm r_i = (1+d_i)(\sin s_i, -\cos s_i)`
+   rebuilt from :math:`d(s,t)` are handed to
+   :func:`ringbuckle.diagnostics.visible_time` itself. Because :math:`d` has no
+   mode 0 or 1, the centroid of these nodes is the origin and their mean radius
+   is 1, so the radial deviation measured on them is :math:`d` to rounding:
+   the prediction is read with exactly the simulations' definitions.
+
+The linear prediction ignores the nonlinear saturation that sets in as
+:math:`D=\max|d|` approaches the threshold (0.02, four times the noise
+amplitude 5e-3), the slight difference between the linearised radial
+deviation and :math:`-u`, and the discretisation of `eq:Sigma` (the discrete
+dispersion relation differs from `eq:Sigma` by :math:`O((k\Delta s)^2)`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import diagnostics, linear, pipeline
+from .initial import lowpass_shape, noise_shape, project_shape
+
+__all__ = [
+    "SIGMA_T_END",
+    "SNAPSHOTS",
+    "DT",
+    "snapshot_times",
+    "initial_modes",
+    "mode_growth",
+    "evolve_coeffs",
+    "evolve",
+    "shapes_from_deviation",
+    "predict",
+    "predict_from_modes",
+    "predicted_distribution",
+]
+
+#: The pipeline's mode-selection run length, in linear growth times 1/sigma_max
+#: (``mode_selection.sigma_t_end`` of workflow/config/paper.yaml).
+SIGMA_T_END = 12.0
+#: Frames saved per run (``mode_selection.snapshots``).
+SNAPSHOTS = 200
+#: Time step of the runs (``resolution.dt``); the frames sit on multiples of it.
+DT = 1e-3
+
+
+def _check_int(name, value, minimum):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _check_pressure(pressure):
+    P = float(pressure)
+    if not math.isfinite(P) or P < 0:
+        raise ValueError(f"pressure must be finite and >= 0, got {pressure!r}")
+    return P
+
+
+def snapshot_times(pressure, *, sigma_t_end=SIGMA_T_END, snapshots=SNAPSHOTS, dt=DT):
+    r"""The times of the frames a pipeline noise run saves (self-contact ignored).
+
+    :func:`ringbuckle.pipeline.noise_spec` sets
+    :math:`t_{\rm end}` = ``_round_time(sigma_t_end / sigma_max(P))`` and
+    ``save_every = max(1, steps // snapshots)`` with ``steps = round(t_end/dt)``;
+    :func:`ringbuckle.run.simulate` records ``t = 0``, every ``save_every``-th
+    step and the last step. (A run stopped by self-contact has a prefix of these
+    frames; the instability is visible well before contact.)
+    """
+    P = _check_pressure(pressure)
+    sig = pipeline.sigma_max(P)
+    if sig <= 0:
+        raise ValueError(f"the ring is stable at P = {P} (P <= 3): nothing to predict")
+    t_end = pipeline._round_time(sigma_t_end / sig)
+    steps = max(1, int(round(t_end / dt)))
+    every = max(1, steps // int(snapshots))
+    j = np.arange(0, steps + 1, every)
+    if j[-1] != steps:
+        j = np.append(j, steps)
+    return j * float(dt)
+
+
+def initial_modes(pressure, nodes, eps, seed):
+    r"""Complex Fourier coefficients of the radial deviation of the solver's initial state.
+
+    The shape is the one :func:`ringbuckle.initial.initial_state` builds for
+    ``init="noise", start="consistent"`` (`eq:Init_Conditions`, low-pass,
+    projection; the positions do not depend on the pressure, which only sets
+    the t = 0 force, so that step is skipped). Normalisation as
+    :func:`ringbuckle.diagnostics.mode_spectrum`:
+
+    .. math:: \hat d_k = \frac2N\sum_{i} d_i\,e^{-\mathrm i k s_i},\quad k = 0..N/2,
+
+    so that :math:`|\hat d_k|` is the amplitude of :math:`\cos(ks-\varphi)` in d.
+
+    Returns
+    -------
+    complex ndarray, shape (N//2 + 1,)
+    """
+    _check_pressure(pressure)
+    nodes = _check_int("nodes", nodes, 8)
+    seed = _check_int("seed", seed, 0)
+    eps = float(eps)
+    if not math.isfinite(eps) or eps < 0:
+        raise ValueError(f"eps must be finite and >= 0, got {eps!r}")
+    s = 2.0 * np.pi * np.arange(nodes) / nodes
+    x, y, _, _ = project_shape(*lowpass_shape(*noise_shape(s, eps, seed)))
+    d = diagnostics.radial_deviation(x, y)
+    return 2.0 / nodes * np.fft.rfft(d)
+
+
+def mode_growth(k, t, pressure):
+    r"""Linear growth factor of mode k released from rest under a constant pressure.
+
+    The solution of :math:`\ddot a = \sigma_k^2 a`, :math:`a(0)=1`,
+    :math:`\dot a(0)=0` with `eq:Sigma`:
+
+    .. math:: G_k(t) = \begin{cases}\cosh\sigma_k t & \sigma_k^2>0\\
+              1 & \sigma_k^2 = 0\\ \cos\omega_k t & \sigma_k^2<0.\end{cases}
+
+    Parameters
+    ----------
+    k : array_like of mode numbers, shape (K,)
+    t : array_like of times, shape (T,)
+
+    Returns
+    -------
+    ndarray, shape (T, K)
+    """
+    k = np.atleast_1d(np.asarray(k, dtype=float))
+    t = np.atleast_1d(np.asarray(t, dtype=float))[:, None]
+    s2 = linear.sigma2(k, float(pressure))[None, :]
+    grow = np.cosh(np.sqrt(np.maximum(s2, 0.0)) * t)
+    osc = np.cos(np.sqrt(np.maximum(-s2, 0.0)) * t)
+    return np.where(s2 > 0, grow, osc)
+
+
+def evolve_coeffs(coeffs, t, pressure):
+    r"""Linear evolution of the coefficients :math:`\hat d_k`, modes 0 and 1 set to zero.
+
+    Returns
+    -------
+    complex ndarray, shape (T, N//2 + 1)
+    """
+    coeffs = np.asarray(coeffs, dtype=complex)
+    k = np.arange(coeffs.size)
+    out = coeffs[None, :] * mode_growth(k, t, pressure)
+    out[:, :2] = 0.0
+    return out
+
+
+def _synthesis(coeffs_t, nodes):
+    # rfft(d) = (N/2) * dhat for every k (the 2/N is a plain scale), so irfft inverts exactly
+    return np.fft.irfft(0.5 * nodes * coeffs_t, n=nodes, axis=-1)
+
+
+def evolve(coeffs, t, pressure, nodes=None):
+    r"""Radial deviation d(s, t) on the N nodes under the linear evolution (vectorised over t).
+
+    Parameters
+    ----------
+    coeffs : complex array_like, shape (N//2 + 1,)
+        :func:`initial_modes`.
+    t : array_like, shape (T,)
+    pressure : float
+    nodes : int, optional
+        N (default ``2 * (len(coeffs) - 1)``, i.e. N even).
+
+    Returns
+    -------
+    ndarray, shape (T, N)
+    """
+    coeffs = np.asarray(coeffs, dtype=complex)
+    nodes = 2 * (coeffs.size - 1) if nodes is None else int(nodes)
+    if nodes // 2 + 1 != coeffs.size:
+        raise ValueError(f"{coeffs.size} coefficients do not fit N = {nodes} nodes")
+    return _synthesis(evolve_coeffs(coeffs, t, pressure), nodes)
+
+
+def shapes_from_deviation(d):
+    r"""Nodes :math:`(1+d_i)(\sin s_i, -\cos s_i)` of a radial deviation d of shape (..., N)."""
+    d = np.asarray(d, dtype=float)
+    n = d.shape[-1]
+    s = 2.0 * np.pi * np.arange(n) / n
+    r = 1.0 + d
+    return r * np.sin(s), -r * np.cos(s)
+
+
+def predict_from_modes(coeffs_t, t, threshold=diagnostics.VISIBLE_THRESHOLD, nodes=None):
+    r"""(n, t_visible) of an evolved coefficient history, read by :func:`diagnostics.visible_time`.
+
+    ``coeffs_t`` has shape (T, N//2 + 1), as returned by :func:`evolve_coeffs`
+    (or by the ramp evolutions of :mod:`ringbuckle.loading`).
+    """
+    coeffs_t = np.asarray(coeffs_t)
+    nodes = 2 * (coeffs_t.shape[-1] - 1) if nodes is None else int(nodes)
+    x, y = shapes_from_deviation(_synthesis(coeffs_t, nodes))
+    t_vis, n = diagnostics.visible_time(np.asarray(t, float), x, y, threshold=threshold)
+    return int(n), float(t_vis)
+
+
+def predict(pressure, nodes, eps, seed, times=None, threshold=diagnostics.VISIBLE_THRESHOLD):
+    r"""Predicted lobe count and first-visible time of one seed (linear theory).
+
+    Parameters
+    ----------
+    pressure, nodes, eps, seed
+        As for ``ringbuckle simulate --init noise`` (consistent start).
+    times : array_like, optional
+        Frame times; default :func:`snapshot_times` (the pipeline's frames), so that
+        the lobe count is read on the same frame the simulation would use.
+    threshold : float
+        Visibility threshold on max|d| (default 0.02, as the pipeline).
+
+    Returns
+    -------
+    n_predicted : int
+        0 if the threshold is never reached on ``times``.
+    t_predicted : float
+        NaN if never reached.
+    """
+    P = _check_pressure(pressure)
+    t = snapshot_times(P) if times is None else np.asarray(times, dtype=float)
+    c = initial_modes(P, nodes, eps, seed)
+    return predict_from_modes(evolve_coeffs(c, t, P), t, threshold=threshold, nodes=nodes)
+
+
+def predicted_distribution(pressure, nodes, eps, seeds, times=None,
+                           threshold=diagnostics.VISIBLE_THRESHOLD):
+    r"""P(n | P): the predicted lobe counts over many noise seeds.
+
+    Returns
+    -------
+    dict
+        ``seeds``, ``n`` (int array), ``t_visible`` (float array), ``modes``
+        (sorted distinct n), ``probability`` (their frequencies), ``n_star``
+        (:func:`ringbuckle.linear.most_unstable_mode`) and ``fraction_n_star``.
+    """
+    P = _check_pressure(pressure)
+    seeds = np.asarray(list(seeds), dtype=int)
+    if seeds.size == 0:
+        raise ValueError("seeds must not be empty")
+    t = snapshot_times(P) if times is None else np.asarray(times, dtype=float)
+    growth = mode_growth(np.arange(nodes // 2 + 1), t, P)   # shared by every seed
+    growth[:, :2] = 0.0
+    n = np.empty(seeds.size, dtype=int)
+    tv = np.empty(seeds.size)
+    for j, seed in enumerate(seeds):   # per seed: the projection of initial.project_shape
+        c = initial_modes(P, nodes, eps, int(seed))
+        n[j], tv[j] = predict_from_modes(c[None, :] * growth, t, threshold=threshold, nodes=nodes)
+    modes, counts = np.unique(n, return_counts=True)
+    n_star = int(linear.most_unstable_mode(P)[0])
+    return {"seeds": seeds, "n": n, "t_visible": tv, "modes": modes,
+            "probability": counts / seeds.size, "n_star": n_star,
+            "fraction_n_star": float(np.mean(n == n_star))}
