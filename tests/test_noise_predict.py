@@ -138,3 +138,22 @@ def test_prediction_agrees_with_short_nonlinear_runs():
         agree += n_sim == n_pred
         assert t_pred == pytest.approx(t_sim, rel=0.10)
     assert agree >= 3
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 1000])
+def test_chunked_search_equals_visible_time_on_the_whole_grid(chunk):
+    # first_visible stops early; its numbers must be those of diagnostics.visible_time on the full
+    # history (exact equality: the same frames enter the same interpolation).
+    P, N = 105.0, 128
+    t = npd.snapshot_times(P)
+    c = np.array([npd.initial_modes(P, N, 5e-3, s) for s in range(4)])
+    n, tv = npd.first_visible(c, lambda tt: npd.mode_growth(np.arange(c.shape[1]), tt, P), t, chunk=chunk)
+    for j in range(4):
+        assert (n[j], tv[j]) == npd.predict_from_modes(npd.evolve_coeffs(c[j], t, P), t)
+
+
+def test_never_visible_gives_nan_and_zero():
+    t = np.linspace(0.0, 0.01, 5)
+    n, tv = npd.first_visible(single_mode(64, 3, 1e-4)[None, :],
+                              lambda tt: npd.mode_growth(np.arange(33), tt, 10.0), t)
+    assert n[0] == 0 and np.isnan(tv[0])

@@ -52,7 +52,9 @@ __all__ = [
     "shapes_from_deviation",
     "predict",
     "predict_from_modes",
+    "first_visible",
     "predicted_distribution",
+    "summarize",
 ]
 
 #: The pipeline's mode-selection run length, in linear growth times 1/sigma_max
@@ -62,6 +64,8 @@ SIGMA_T_END = 12.0
 SNAPSHOTS = 200
 #: Time step of the runs (``resolution.dt``); the frames sit on multiples of it.
 DT = 1e-3
+#: Frames evaluated at once by :func:`first_visible` (memory S x CHUNK x N doubles).
+CHUNK = 128
 
 
 def _check_int(name, value, minimum):
@@ -219,6 +223,59 @@ def predict_from_modes(coeffs_t, t, threshold=diagnostics.VISIBLE_THRESHOLD, nod
     return int(n), float(t_vis)
 
 
+def first_visible(coeffs, growth, times, threshold=diagnostics.VISIBLE_THRESHOLD, nodes=None,
+                  chunk=CHUNK):
+    r"""(n, t_visible) of many seeds whose modes evolve as ``coeffs * growth(t)``.
+
+    The frames are processed in chunks of ``chunk`` and a seed is dropped once
+    its deviation is visible, so a long time grid (slow ramps) costs only up
+    to the visible time and growth factors past it are never formed. The
+    numbers are those of :func:`ringbuckle.diagnostics.visible_time` on the
+    whole grid: it is called on the frame before the chunk plus the chunk that
+    holds the first crossing (the interpolation needs only those two frames).
+
+    Parameters
+    ----------
+    coeffs : complex array_like, shape (S, N//2 + 1)
+        Initial coefficients of S seeds (:func:`initial_modes`).
+    growth : callable
+        ``growth(t)`` -> real (T, N//2 + 1) factors, shared by every seed
+        (:func:`mode_growth` or :func:`ringbuckle.loading.ramp_growth`).
+    times : array_like, shape (T,)
+
+    Returns
+    -------
+    n : int ndarray (S,), 0 where never visible on ``times``
+    t_visible : float ndarray (S,), NaN where never visible
+    """
+    c = np.atleast_2d(np.asarray(coeffs, dtype=complex)).copy()
+    c[:, :2] = 0.0
+    t = np.asarray(times, dtype=float)
+    nodes = 2 * (c.shape[1] - 1) if nodes is None else int(nodes)
+    S = c.shape[0]
+    n_out = np.zeros(S, dtype=int)
+    t_out = np.full(S, np.nan)
+    active = np.arange(S)
+    start = 0
+    while start < t.size and active.size:
+        lo = max(start - 1, 0)
+        sub = t[lo:start + chunk]
+        with np.errstate(over="ignore", invalid="ignore"):
+            g = np.asarray(growth(sub), dtype=float)
+            d = _synthesis(c[active, None, :] * g[None, :, :], nodes)       # (S_active, T_c, N)
+            hit = np.max(np.abs(d), axis=-1).max(axis=-1) >= threshold * (1 - 1e-12)
+        done = []
+        for j in np.nonzero(hit)[0]:
+            x, y = shapes_from_deviation(d[j])
+            tv, n = diagnostics.visible_time(sub, x, y, threshold=threshold)
+            if np.isfinite(tv):
+                n_out[active[j]], t_out[active[j]] = n, tv
+                done.append(j)
+        active = np.delete(active, done)
+        start += chunk
+    return n_out, t_out
+
+
 def predict(pressure, nodes, eps, seed, times=None, threshold=diagnostics.VISIBLE_THRESHOLD):
     r"""Predicted lobe count and first-visible time of one seed (linear theory).
 
@@ -239,10 +296,8 @@ def predict(pressure, nodes, eps, seed, times=None, threshold=diagnostics.VISIBL
     t_predicted : float
         NaN if never reached.
     """
-    P = _check_pressure(pressure)
-    t = snapshot_times(P) if times is None else np.asarray(times, dtype=float)
-    c = initial_modes(P, nodes, eps, seed)
-    return predict_from_modes(evolve_coeffs(c, t, P), t, threshold=threshold, nodes=nodes)
+    r = predicted_distribution(pressure, nodes, eps, [seed], times=times, threshold=threshold)
+    return int(r["n"][0]), float(r["t_visible"][0])
 
 
 def predicted_distribution(pressure, nodes, eps, seeds, times=None,
@@ -257,19 +312,21 @@ def predicted_distribution(pressure, nodes, eps, seeds, times=None,
         (:func:`ringbuckle.linear.most_unstable_mode`) and ``fraction_n_star``.
     """
     P = _check_pressure(pressure)
-    seeds = np.asarray(list(seeds), dtype=int)
-    if seeds.size == 0:
+    seeds = [_check_int("seed", s, 0) for s in seeds]
+    if not seeds:
         raise ValueError("seeds must not be empty")
     t = snapshot_times(P) if times is None else np.asarray(times, dtype=float)
-    growth = mode_growth(np.arange(nodes // 2 + 1), t, P)   # shared by every seed
-    growth[:, :2] = 0.0
-    n = np.empty(seeds.size, dtype=int)
-    tv = np.empty(seeds.size)
-    for j, seed in enumerate(seeds):   # per seed: the projection of initial.project_shape
-        c = initial_modes(P, nodes, eps, int(seed))
-        n[j], tv[j] = predict_from_modes(c[None, :] * growth, t, threshold=threshold, nodes=nodes)
+    # per seed: the projection of initial.project_shape (a few Gauss-Newton steps)
+    c = np.array([initial_modes(P, nodes, eps, s) for s in seeds])
+    k = np.arange(c.shape[1])
+    n, tv = first_visible(c, lambda tt: mode_growth(k, tt, P), t, threshold=threshold, nodes=nodes)
+    return summarize(np.asarray(seeds), n, tv, P)
+
+
+def summarize(seeds, n, t_visible, pressure):
+    """The dict of :func:`predicted_distribution` from per-seed results."""
     modes, counts = np.unique(n, return_counts=True)
-    n_star = int(linear.most_unstable_mode(P)[0])
-    return {"seeds": seeds, "n": n, "t_visible": tv, "modes": modes,
-            "probability": counts / seeds.size, "n_star": n_star,
+    n_star = int(linear.most_unstable_mode(float(pressure))[0])
+    return {"seeds": np.asarray(seeds), "n": n, "t_visible": t_visible, "modes": modes,
+            "probability": counts / n.size, "n_star": n_star,
             "fraction_n_star": float(np.mean(n == n_star))}
