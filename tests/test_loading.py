@@ -139,3 +139,22 @@ def test_crossover_and_experimenter_time():
         loading.sudden_load_time_seconds(P, -1.0, crossover_value=1.0)
     with pytest.raises(ValueError, match="method"):
         loading.predict_ramp(P, 1.0, 64, 5e-3, 0, method="airy")
+
+
+def test_high_modes_on_slow_ramps_stay_finite_and_match_wkb():
+    # scipy's airy is NaN below z ~ -2e6; such modes (here k = 120 at tau = 645) take the WKB form.
+    # Check: finite, and continuous with the Airy form across AIRY_MAX_ARG (a mode just below it
+    # against WKB: relative to the envelope 0.1/zeta0 ~ 1e-10, measured 2e-8; tolerance 1e-6 for airy's rounding
+    # of phases ~1e9 rad: relative 1e-16 in z gives 1.5 |z|^(1/2) 1e-16 |z| ~ 1e-7 rad).
+    P, tau = 32.0, 645.0
+    t = np.linspace(0.0, tau, 7)
+    g = loading.ramp_growth(np.arange(6, 129), t, P, tau)   # k >= 6 never cross (p_6 = 35 > 32);
+    assert np.all(np.isfinite(g))                            # modes 2-5 overflow by design: e^(>700)
+    assert np.all(np.abs(g) < 2.0)       # adiabatic amplitude (omega0/omega)^(1/2) < 2 for these
+    k = 60                                   # |z0| = 5.6e5 < AIRY_MAX_ARG: Airy; compare with WKB
+    A = k**2 * (k**2 - 1) / (k**2 + 1)
+    x0 = np.cbrt(A * P / tau) * tau * (k**2 - 1) / P
+    assert 1e5 < x0 < loading.AIRY_MAX_ARG
+    ge = loading.ramp_growth([k], t, P, tau)[:, 0]
+    gw = loading.wkb_growth([k], t, P, tau)[:, 0]
+    assert np.max(np.abs(ge - gw)) < 1e-6

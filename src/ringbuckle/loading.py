@@ -29,7 +29,10 @@ Exact (``method="exact"``, :func:`ramp_growth`)
     stable modes up to N/2 oscillate at :math:`\omega_k\approx k^2\sim10^4`, so an
     integrator at tight tolerance would need ~10^5-10^6 steps per ramp, whereas
     ``scipy.special.airy`` is exact to rounding and vectorised over (t, k).
-    (Tests check it against ``solve_ivp`` for low modes.)
+    (Tests check it against ``solve_ivp`` for low modes.) ``airy`` returns NaN
+    for arguments below about -2e6; modes with :math:`|z_0|>` ``AIRY_MAX_ARG``
+    (only high, strongly stable modes on slow ramps) take the WKB form, accurate
+    to :math:`0.1/\zeta_0<10^{-9}` there.
 
 WKB (``method="wkb"``, :func:`wkb_growth`)
     Before the crossing the mode oscillates adiabatically (amplitude nearly
@@ -80,6 +83,10 @@ __all__ = [
 
 #: tau * sigma_max(P_f) grid of the report: 13 values, 1e-2 .. 1e2.
 TAU_SIGMA_GRID = np.logspace(-2, 2, 13)
+#: Largest |z0| = beta_k t_k handed to scipy.special.airy (it returns NaN beyond about 2e6);
+#: modes past it (k >~ 100 on slow ramps, amplitudes ~1e-17 after the low-pass) use the WKB form,
+#: whose error there is <= 0.1/zeta0 < 1e-9 (zeta0 = (2/3)|z0|^(3/2)).
+AIRY_MAX_ARG = 1e6
 #: Number of bisection steps of :func:`crossover` on log(tau) (a factor 2^-12 of the bracket).
 CROSSOVER_BISECTIONS = 12
 
@@ -172,6 +179,9 @@ def ramp_growth(k, t, p_final, tau):
         g_tau, dg_tau = _airy_parts(kk, np.array([tau]), P, tau)
         s2 = linear.sigma2(kk, P)[None, :]
         g[~during] = _after_ramp(g_tau, dg_tau, s2, (t[~during] - tau)[:, None])
+    far = np.nonzero(~rigid & (np.cbrt(_a_coeff(kk) * P / tau) * tau * (kk**2 - 1.0) / P > AIRY_MAX_ARG))[0]
+    if far.size:
+        g[:, far] = wkb_growth(kk[far], t, P, tau)
     g[:, rigid] = 1.0
     return g
 
