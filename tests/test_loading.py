@@ -107,16 +107,20 @@ def test_quasi_static_limit_selects_mode_two(P):
 
 
 def test_median_mode_falls_with_tau_overall():
-    # Measured fact (benchmarks/loading.py): the median is NOT monotonic in tau (at P_f = 128 it
-    # rises from 7 to 10 around tau sigma_max ~ 2: the phase cos(Phi_k + pi/4) at each mode's
-    # crossing is seed independent and can favour a higher mode). What holds: the slow end of the
-    # grid is below the sudden load's median, which equals n* = 8 at P = 128 (16 seeds).
+    # Measured fact (benchmarks/loading.py): the median is NOT monotonic in tau over 1e-2 .. 1e2
+    # (at P_f = 128 it rises from 7 to 10 near tau sigma_max ~ 2: the phase cos(Phi_k + pi/4) at each
+    # mode's crossing is the same for every seed and can favour a higher mode, and the adiabatic
+    # amplification (omega_k(0)/sigma_k)^(1/2) favours modes with high Hoppe frequencies). What holds,
+    # and is asserted: the sudden median is n* = 8 (16 seeds), and on the slow side of the grid,
+    # tau sigma_max >= 4.64, the median never increases and ends at least 2 below n*.
     P, sig = 128.0, 63.50
     seeds = range(16)
-    m0 = loading.median_mode(P, 0.0, 256, 5e-3, seeds)
-    m_slow = loading.median_mode(P, 100.0 / sig, 256, 5e-3, seeds)
+    c = np.array([npd.initial_modes(P, 256, 5e-3, s) for s in seeds])
+    m0 = loading.median_mode(P, 0.0, 256, 5e-3, seeds, coeffs=c)
+    slow = [loading.median_mode(P, x / sig, 256, 5e-3, seeds, coeffs=c) for x in loading.TAU_SIGMA_GRID[8:]]
     assert m0 == 8
-    assert m_slow <= m0 - 2
+    assert np.all(np.diff(slow) <= 0)
+    assert slow[-1] <= m0 - 2
 
 
 @pytest.mark.slow
