@@ -1,0 +1,165 @@
+"""Peer benchmark: ringbuckle vs PyElastica on the growth of a seeded mode-3 ring.
+
+The case: mode-3 seed ``alpha0 = 1e-4`` (`eq:WNA_IC`) at ``P = 8.7``, released from rest and run
+to ``T = 2``.  Both codes get the same initial node positions (ringbuckle's seeded shape) and
+the same diagnostics, computed here with ringbuckle's functions on the sampled node positions
+(one sample every 0.01 time units on both sides):
+
+* ``sigma``: :func:`ringbuckle.diagnostics.growth_rate_fit` of ``alpha_num(x, y, s, 3)``
+  (`eqn:AlphaNum`) over the whole run, exactly as ``analysis.tabulate_growth`` does, against
+  `eq:Sigma` (``sigma = 2.24499``);
+* the wall seconds of the stepping loop per unit simulated time (each run alone; start-up,
+  imports and numba compilation excluded, reported separately as ``setup_wall_s``);
+* the max relative length error ``|l - 2 pi| / 2 pi`` over the samples.
+
+PyElastica is never a dependency of ringbuckle: it lives in its own virtual environment
+(``benchmarks/.venv-pyelastica``, git-ignored, created on first use with ``python -m venv`` and
+``pip install pyelastica==1.0.0``) and runs ``benchmarks/_pyelastica_worker.py`` as a
+subprocess.  ringbuckle runs as ``ringbuckle simulate`` with ``PYTHONPATH`` set to this
+checkout's ``src``.
+
+Writes ``results/benchmarks/peer.csv`` (a ``# `` provenance line, then the table) and prints it.
+
+Usage: ``python benchmarks/peer_pyelastica.py [--quick] [--out results/benchmarks/peer.csv]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"
+sys.path.insert(0, str(SRC))  # this checkout's ringbuckle, not an installed one
+
+from ringbuckle import __version__, diagnostics, linear  # noqa: E402
+from ringbuckle.initial import initial_state  # noqa: E402
+from ringbuckle.io import atomic_write, git_commit, load_run  # noqa: E402
+from ringbuckle.physics import DiscreteRing  # noqa: E402
+
+MODE, ALPHA0, PRESSURE, T_END = 3, 1e-4, 8.7, 2.0
+SAMPLE_DT = 0.01
+PYELASTICA_VERSION = "1.0.0"
+VENV = ROOT / "benchmarks" / ".venv-pyelastica"
+WORKER = ROOT / "benchmarks" / "_pyelastica_worker.py"
+PE_DT = 5e-5  # stable step of the r = 0.01 a rod at N = 128-256 (measured: dt <~ 5e-5)
+KEYS = ["code", "version", "N", "dt", "steps", "sigma_measured", "sigma_theory", "rel_error",
+        "max_length_error", "wall_per_t", "setup_wall_s", "wall_ratio"]
+
+
+def _env():
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+        env[var] = "1"  # one thread on both sides: a like-for-like serial comparison
+    return env
+
+
+def ensure_venv(venv=VENV, want=PYELASTICA_VERSION):
+    """The venv's python, creating the venv and installing pyelastica==want if needed."""
+    py = venv / "bin" / "python"
+    if not py.exists():
+        print(f"creating {venv} (python -m venv; pip install pyelastica=={want})", flush=True)
+        subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+        subprocess.run([str(py), "-m", "pip", "install", "-q", f"pyelastica=={want}"], check=True)
+    got = subprocess.run([str(py), "-c", "import importlib.metadata as m; print(m.version('pyelastica'))"],
+                         capture_output=True, text=True, check=True).stdout.strip()
+    if got != want:
+        print(f"warning: the venv has pyelastica {got}, not {want}", file=sys.stderr)
+    return py, got
+
+
+def _measure(t, x, y):
+    s = 2.0 * np.pi * np.arange(x.shape[1]) / x.shape[1]
+    alpha = diagnostics.alpha_num(x, y, s, MODE)
+    sigma = diagnostics.growth_rate_fit(t, alpha)  # whole run, as analysis.tabulate_growth
+    theory = float(linear.growth_rate(MODE, PRESSURE))
+    return dict(sigma_measured=sigma, sigma_theory=theory, rel_error=abs(sigma - theory) / theory,
+                max_length_error=float(np.max(diagnostics.length_error(x, y))))
+
+
+def run_ringbuckle(N, dt, tmp):
+    out = Path(tmp) / f"rb_N{N}_dt{dt:g}.npz"
+    every = max(1, int(round(SAMPLE_DT / dt)))
+    cmd = [sys.executable, "-m", "ringbuckle", "simulate", "--init", "mode", "--mode", str(MODE),
+           "--alpha0", repr(ALPHA0), "--pressure", repr(PRESSURE), "--nodes", str(N), "--dt", repr(dt),
+           "--t-end", repr(T_END), "--save-every", str(every), "--quiet", "--out", str(out)]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, env=_env(), capture_output=True, text=True)
+    total = time.perf_counter() - t0
+    r = load_run(out)
+    loop = float(r.meta["wall_time"])  # the stepping loop (run.simulate's own timer)
+    return dict(code="ringbuckle", version=__version__, N=N, dt=dt, steps=int(r.meta["steps_done"]),
+                wall_per_t=loop / T_END, setup_wall_s=total - loop, **_measure(r.t, r.x, r.y))
+
+
+def run_pyelastica(py, version, N, dt, tmp):
+    ring = DiscreteRing(N, PRESSURE)
+    z = initial_state(ring, "mode", mode=MODE, alpha0=ALPHA0)  # the same seeded shape as ringbuckle's
+    inp, out = Path(tmp) / f"pe_in_{N}.npz", Path(tmp) / f"pe_out_{N}.npz"
+    np.savez(inp, x0=z[0], y0=z[1], P=PRESSURE, dt=dt, t_end=T_END, sample_dt=SAMPLE_DT)
+    t0 = time.perf_counter()
+    subprocess.run([str(py), str(WORKER), str(inp), str(out)], check=True, env=_env())
+    total = time.perf_counter() - t0
+    d = np.load(out)
+    if not bool(d["finite"]):
+        raise RuntimeError(f"PyElastica blew up at N={N}, dt={dt}")
+    loop = float(d["loop_wall"])
+    return dict(code="pyelastica", version=version, N=N, dt=dt, steps=int(d["steps"]),
+                wall_per_t=loop / T_END, setup_wall_s=total - loop, **_measure(d["t"], d["x"], d["y"]))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true",
+                    help="ringbuckle N=256 at dt=1e-2 and 1e-3, PyElastica N=128 only (~1 min)")
+    ap.add_argument("--out", default=str(ROOT / "results" / "benchmarks" / "peer.csv"))
+    ap.add_argument("--venv", default=str(VENV), help=f"PyElastica's virtual environment (default {VENV})")
+    args = ap.parse_args()
+    py, pe_version = ensure_venv(Path(args.venv))
+    rb_cases = [(256, 1e-3), (256, 1e-2)] + ([] if args.quick else [(512, 5e-3)])
+    pe_cases = [(128, PE_DT)] + ([] if args.quick else [(256, PE_DT)])
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        # warm numba's on-disk cache of ringbuckle's kernels so no compilation lands in a timed loop
+        subprocess.run([sys.executable, "-m", "ringbuckle", "simulate", "--init", "mode", "--nodes", "16",
+                        "--pressure", "8.7", "--t-end", "0.01", "--quiet", "--out", str(Path(tmp) / "w.npz")],
+                       check=True, env=_env(), capture_output=True)
+        for N, dt in rb_cases:  # one run at a time: never both codes concurrently
+            rows.append(run_ringbuckle(N, dt, tmp))
+            print(f"ringbuckle N={N} dt={dt:g}: {rows[-1]['wall_per_t']:.3g} s per unit time", flush=True)
+        for N, dt in pe_cases:
+            rows.append(run_pyelastica(py, pe_version, N, dt, tmp))
+            print(f"pyelastica N={N} dt={dt:g}: {rows[-1]['wall_per_t']:.3g} s per unit time", flush=True)
+    ref = next(r for r in rows if r["code"] == "ringbuckle" and r["N"] == 256 and r["dt"] == 1e-3)
+    for r in rows:
+        r["wall_ratio"] = r["wall_per_t"] / ref["wall_per_t"]  # relative to ringbuckle N=256, dt=1e-3
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(out, "w") as fh:
+        fh.write(f"# ringbuckle {__version__} {git_commit(ROOT)} vs pyelastica {pe_version}; "
+                 f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+                 f"{time.strftime('%Y-%m-%d')}; mode {MODE}, alpha0 {ALPHA0:g}, P {PRESSURE}, T {T_END:g}; "
+                 f"wall_ratio relative to ringbuckle N=256 dt=1e-3\n")
+        w = csv.DictWriter(fh, fieldnames=KEYS, extrasaction="ignore", lineterminator="\n")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    print(f"\n{'code':<11}{'N':>5}{'dt':>8}{'sigma':>10}{'rel.err':>10}{'len.err':>10}"
+          f"{'wall/t [s]':>12}{'ratio':>8}")
+    for r in rows:
+        print(f"{r['code']:<11}{r['N']:>5}{r['dt']:>8.0e}{r['sigma_measured']:>10.5f}{r['rel_error']:>10.2e}"
+              f"{r['max_length_error']:>10.1e}{r['wall_per_t']:>12.3g}{r['wall_ratio']:>8.1f}")
+    print(f"sigma (eq:Sigma) = {ref['sigma_theory']:.6g}; wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
