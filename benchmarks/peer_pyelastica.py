@@ -9,7 +9,7 @@ the same diagnostics, computed here with ringbuckle's functions on the sampled n
   (`eqn:AlphaNum`) over the whole run, exactly as ``analysis.tabulate_growth`` does, against
   `eq:Sigma` (``sigma = 2.24499``);
 * the wall seconds of the stepping loop per unit simulated time (each run alone, the fastest
-  of ``--repeat`` runs; start-up, imports and numba compilation excluded, reported
+  of ``--repeat`` interleaved rounds; start-up, imports and numba compilation excluded, reported
   separately as ``setup_wall_s``);
 * the max relative length error ``|l - 2 pi| / 2 pi`` over the samples;
 * ``fit_rms_rel``: the rms relative residual of the cosh fit (how far alpha(t) is from a cosh).
@@ -53,9 +53,11 @@ SAMPLE_DT = 0.01
 PYELASTICA_VERSION = "1.0.0"
 VENV = ROOT / "benchmarks" / ".venv-pyelastica"
 WORKER = ROOT / "benchmarks" / "_pyelastica_worker.py"
-PE_DT = 5e-5  # stable step of the r = 0.01 a rod at N = 128-256 (measured: dt <~ 5e-5)
+# stable step of the r = 0.01 a rod at N = 128-256 (measured: dt = 1e-4 blows up at N = 128;
+# dt = 2.5e-5 gives the same sigma as 5e-5 to 6 digits, 2.25501: converged in dt)
+PE_DT = 5e-5
 KEYS = ["code", "version", "N", "dt", "steps", "sigma_measured", "sigma_theory", "rel_error",
-        "fit_rms_rel", "max_length_error", "wall_per_t", "setup_wall_s", "wall_ratio"]
+        "fit_rms_rel", "max_length_error", "wall_per_t", "wall_ms_per_step", "setup_wall_s", "wall_ratio"]
 
 
 def _env():
@@ -127,33 +129,36 @@ def main():
                     help="ringbuckle N=256 at dt=1e-2 and 1e-3, PyElastica N=128 only (~1 min)")
     ap.add_argument("--out", default=str(ROOT / "results" / "benchmarks" / "peer.csv"))
     ap.add_argument("--repeat", type=int, default=None,
-                    help="timed runs per case, the fastest kept (default 2, 1 with --quick): the machine is shared")
+                    help="rounds of timed runs, the fastest of each case kept (default 3, 1 with --quick)")
     ap.add_argument("--venv", default=str(VENV), help=f"PyElastica's virtual environment (default {VENV})")
     args = ap.parse_args()
     py, pe_version = ensure_venv(Path(args.venv))
     rb_cases = [(256, 1e-3), (256, 1e-2)] + ([] if args.quick else [(512, 5e-3)])
     pe_cases = [(128, PE_DT)] + ([] if args.quick else [(256, PE_DT)])
-    repeat = max(1, args.repeat or (1 if args.quick else 2))
-    rows = []
-
-    def best(run, *a):  # same inputs -> same numbers; only the wall time varies between repeats
-        runs = [run(*a) for _ in range(repeat)]
-        return min(runs, key=lambda r: r["wall_per_t"])
-
+    repeat = max(1, args.repeat or (1 if args.quick else 3))
+    cases = [(run_ringbuckle, (N, dt)) for N, dt in rb_cases] + [(run_pyelastica, (py, pe_version, N, dt))
+                                                                 for N, dt in pe_cases]
+    best = [None] * len(cases)
     with tempfile.TemporaryDirectory() as tmp:
         # warm numba's on-disk cache of ringbuckle's kernels so no compilation lands in a timed loop
         subprocess.run([sys.executable, "-m", "ringbuckle", "simulate", "--init", "mode", "--nodes", "16",
                         "--pressure", "8.7", "--t-end", "0.01", "--quiet", "--out", str(Path(tmp) / "w.npz")],
                        check=True, env=_env(), capture_output=True)
-        for N, dt in rb_cases:  # one run at a time: never both codes concurrently
-            rows.append(best(run_ringbuckle, N, dt, tmp))
-            print(f"ringbuckle N={N} dt={dt:g}: {rows[-1]['wall_per_t']:.3g} s per unit time", flush=True)
-        for N, dt in pe_cases:
-            rows.append(best(run_pyelastica, py, pe_version, N, dt, tmp))
-            print(f"pyelastica N={N} dt={dt:g}: {rows[-1]['wall_per_t']:.3g} s per unit time", flush=True)
+        # rounds over all cases, the fastest of each kept: a load burst from other users of the
+        # machine then spoils one round of every code rather than all runs of one code.  One run at
+        # a time: never both codes concurrently.  Same inputs -> same numbers in every round.
+        for k in range(repeat):
+            for i, (run, a) in enumerate(cases):
+                r = run(*a, tmp)
+                print(f"round {k + 1}/{repeat}: {r['code']} N={r['N']} dt={r['dt']:g}: "
+                      f"{r['wall_per_t']:.3g} s per unit time", flush=True)
+                if best[i] is None or r["wall_per_t"] < best[i]["wall_per_t"]:
+                    best[i] = r
+    rows = best
     ref = next(r for r in rows if r["code"] == "ringbuckle" and r["N"] == 256 and r["dt"] == 1e-3)
     for r in rows:
         r["wall_ratio"] = r["wall_per_t"] / ref["wall_per_t"]  # relative to ringbuckle N=256, dt=1e-3
+        r["wall_ms_per_step"] = 1e3 * r["wall_per_t"] * T_END / r["steps"]
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(out, "w") as fh:
@@ -166,10 +171,11 @@ def main():
         for r in rows:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     print(f"\n{'code':<11}{'N':>5}{'dt':>8}{'sigma':>10}{'rel.err':>10}{'len.err':>10}"
-          f"{'fit rms':>9}{'wall/t [s]':>12}{'ratio':>8}")
+          f"{'fit rms':>9}{'wall/t [s]':>12}{'ms/step':>9}{'ratio':>8}")
     for r in rows:
         print(f"{r['code']:<11}{r['N']:>5}{r['dt']:>8.0e}{r['sigma_measured']:>10.5f}{r['rel_error']:>10.2e}"
-              f"{r['max_length_error']:>10.1e}{r['fit_rms_rel']:>9.1e}{r['wall_per_t']:>12.3g}{r['wall_ratio']:>8.1f}")
+              f"{r['max_length_error']:>10.1e}{r['fit_rms_rel']:>9.1e}{r['wall_per_t']:>12.3g}"
+              f"{r['wall_ms_per_step']:>9.3g}{r['wall_ratio']:>8.1f}")
     print(f"sigma (eq:Sigma) = {ref['sigma_theory']:.6g}; wrote {out}")
 
 

@@ -39,8 +39,9 @@ def register(sub):
     p = sub.add_parser(
         "compare", help="compare two result folders table by table (exit 0 agree, 1 differ, 2 bad input)",
         description="Compare every *.csv (recursively; leading '#' lines skipped) and *.json of two result "
-                    "folders. Rows are matched by the identifier columns run/claim/check/method/source (else "
-                    "by n/N/P/dt/... parameters) plus the sample coordinates t/t_tilde/s, else by position; then "
+                    "folders. Rows are matched by the identifier columns run/claim/check/source (else "
+                    "by method/code/n/N/P/dt/... parameters) plus the sample coordinates t/t_tilde/s, else "
+                    "by position; then "
                     "by order within the key. Numeric "
                     "cells agree when |a-b| <= atol + rtol*|b| (NaN equals NaN), others when identical. "
                     "Exit 0 when the folders agree, 1 when not, 2 on bad input.")

@@ -9,8 +9,8 @@ Every ``*.csv`` under either folder (recursively) and every ``*.json`` is compar
   ``inf``), other cells when the strings are identical.
 * **Row matching.**  Rows are matched by a key, then by order of occurrence within the
   key: the key is the identifier columns present (:data:`ID_COLUMNS`: ``run``,
-  ``claim``, ``check``, ``method``, ``source``) or, in a table without any, its
-  parameter columns (:data:`PARAM_COLUMNS`: ``n``, ``N``, ``P``, ``dt``, ``mu_tilde``,
+  ``claim``, ``check``, ``source``) or, in a table without any, its parameter columns
+  (:data:`PARAM_COLUMNS`: ``method``, ``code``, ``n``, ``N``, ``P``, ``dt``, ``mu_tilde``,
   ...), plus the sample coordinates present (:data:`COORD_COLUMNS`: ``t``, ``t_tilde``,
   ``s``, to 9 significant digits); a table with none of these is matched by position.
   So the time series of a run are matched sample by sample, a dropped sample is named as
@@ -21,7 +21,8 @@ Every ``*.csv`` under either folder (recursively) and every ``*.json`` is compar
   not fail unless ``strict_cost``.
 * **JSON** files are flattened to dotted keys and compared leaf by leaf (numbers with the
   same tolerance); keys matching :data:`IGNORE_PATTERNS` (timings, host, platform,
-  commits, table hashes: the tables themselves are compared) and the cost patterns are reported but do not fail.
+  commits, table hashes: the tables themselves are compared) and the cost patterns are
+  reported but do not fail.  Other files (``claims.md``, figures) are not compared.
 
 Default tolerances ``rtol = 1e-6``, ``atol = 1e-12``: a rebuild on another CPU moved
 values by at most 1.3e-7 relative (sigma in ``growth_rates.csv``; 5e-8 in
@@ -43,9 +44,11 @@ from pathlib import Path
 
 import numpy as np
 
-ID_COLUMNS = ("run", "claim", "check", "method", "source")
+ID_COLUMNS = ("run", "claim", "check", "source")
 COORD_COLUMNS = ("t", "t_tilde", "s")
-PARAM_COLUMNS = ("n", "N", "P", "dP", "dt", "nodes", "mode", "seed", "mu_tilde", "code")
+# exact inputs, never computed values: a key that differs in its 10th digit would turn a
+# within-tolerance difference into a missing plus an extra row
+PARAM_COLUMNS = ("method", "code", "n", "N", "P", "dP", "dt", "nodes", "mode", "seed", "mu_tilde")
 COST_PATTERNS = ("newton*", "*iterations*", "*factorizations*", "lu_per_step", "retries", "*wall*",
                  "*_seconds", "median_ms", "mean_ms", "min_ms", "max_ms", "speedup*")
 IGNORE_PATTERNS = ("wall_time", "*_s", "*_seconds", "host", "hostname", "platform", "date",
