@@ -42,7 +42,7 @@ def finite_float(text: str) -> float:
     return value
 
 
-SUBCOMMAND_MODULES = ("simulate", "theory")
+SUBCOMMAND_MODULES = ("simulate", "theory", "compare")
 
 
 def build_parser() -> argparse.ArgumentParser:

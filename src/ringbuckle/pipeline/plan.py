@@ -46,14 +46,6 @@ def run_id(spec: dict) -> str:
     return "_".join(parts)
 
 
-def _round_time(t):
-    """Round an end time to 3 significant digits (keeps run ids short)."""
-    if t <= 0:
-        return t
-    digits = 2 - int(math.floor(math.log10(t)))
-    return round(t, max(digits, 0))
-
-
 def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=None,
           mode=None, alpha0=None):
     spec = {
@@ -79,7 +71,7 @@ def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=No
     nodes = nodes or cfg["resolution"]["nodes"]
     dt = dt or cfg["resolution"]["dt"]
     if t_end is None:
-        t_end = _round_time(sigma_t_end / max(linear.sigma_max(pressure), 1e-12))
+        t_end = linear.growth_time(sigma_t_end, max(linear.sigma_max(pressure), 1e-12))
     steps = max(1, int(round(t_end / dt)))
     return _spec(cfg, init="noise", pressure=pressure, nodes=nodes, dt=dt, t_end=t_end,
                  save_every=steps // snapshots, eps=cfg["noise"]["eps"], seed=seed)
@@ -137,7 +129,7 @@ def plan(cfg) -> dict:
     growth = []
     for case in g["cases"]:
         for res in g["resolutions"]:
-            t_end = _round_time(g["sigma_t_end"] / math.sqrt(linear.sigma2(case["n"], case["pressure"])))
+            t_end = linear.growth_time(g["sigma_t_end"], math.sqrt(linear.sigma2(case["n"], case["pressure"])))
             growth.append(mode_spec(cfg, case["pressure"], case["n"], g["alpha0"], t_end,
                                     g["save_every"], nodes=res["nodes"], dt=res["dt"]))
     groups["growth"] = growth

@@ -8,6 +8,8 @@ return dimensionless rates (time unit ``t_*``, see :mod:`ringbuckle.theory.units
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -18,6 +20,8 @@ __all__ = [
     "critical_pressure",
     "most_unstable_mode",
     "sigma_max",
+    "growth_from_rest",
+    "growth_time",
     "unstable_modes",
     "continuous_mode",
     "asymptotic_mode",
@@ -202,3 +206,43 @@ def switch_pressures(n_max):
     if n_max < 3:
         raise ValueError("n_max must be >= 3")
     return switch_pressure(np.arange(2, n_max))
+
+
+def growth_from_rest(k, t, pressure):
+    r"""Linear growth factor of mode k released from rest under a constant pressure.
+
+    The solution of :math:`\ddot a = \sigma_k^2 a`, :math:`a(0)=1`,
+    :math:`\dot a(0)=0` with `eq:Sigma`:
+
+    .. math:: G_k(t) = \begin{cases}\cosh\sigma_k t & \sigma_k^2>0\\
+              1 & \sigma_k^2 = 0\\ \cos\omega_k t & \sigma_k^2<0.\end{cases}
+
+    Parameters
+    ----------
+    k : array_like of mode numbers, shape (K,)
+    t : array_like of times, shape (T,)
+
+    Returns
+    -------
+    ndarray, shape (T, K)
+    """
+    k = np.atleast_1d(np.asarray(k, dtype=float))
+    t = np.atleast_1d(np.asarray(t, dtype=float))[:, None]
+    s2 = sigma2(k, float(pressure))[None, :]
+    grow = np.cosh(np.sqrt(np.maximum(s2, 0.0)) * t)
+    osc = np.cos(np.sqrt(np.maximum(-s2, 0.0)) * t)
+    return np.where(s2 > 0, grow, osc)
+
+
+def growth_time(n_growth_times, sigma) -> float:
+    """``n_growth_times / sigma``, rounded to 3 significant digits (a run's end time).
+
+    The pipeline's stopping rule for runs that should reach the same stage of
+    the instability at every pressure (and the linear predictions that
+    reproduce its frames); rounding keeps run ids short.
+    """
+    t = float(n_growth_times) / float(sigma)
+    if t <= 0:
+        return t
+    digits = 2 - int(math.floor(math.log10(t)))
+    return round(t, max(digits, 0))
