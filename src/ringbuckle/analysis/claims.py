@@ -331,10 +331,15 @@ CLAIM_BUILDERS = (_claims_length, _claims_growth, _claims_modes, _claims_experim
                   _claims_amplitude, _claims_area, _claims_lambda, _claims_closed_form)
 
 
+def claim_builders() -> tuple:
+    """Every claim builder: the paper's (:data:`CLAIM_BUILDERS`) and those of the study modules."""
+    return tuple(CLAIM_BUILDERS)
+
+
 def tabulate_claims(tables, config):
     """claims.csv: every quantitative claim of the paper, measured, with its tolerance."""
     rows = []
-    for build in CLAIM_BUILDERS:
+    for build in claim_builders():
         rows += build(tables, config)
     df = pd.DataFrame(rows)
     return {"claims": df, "claims_md": claims_markdown(df)}

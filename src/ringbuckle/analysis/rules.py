@@ -15,7 +15,10 @@ from .. import io
 from .claims import tabulate_claims
 from .provenance import write_provenance
 from .runs import as_list, load_runs
-from .tables import TABLE_BUILDERS
+from .tables import TABLE_BUILDERS as _PAPER_TABLES
+
+#: rule name -> table builder, over every module of builders (one line per study module)
+TABLE_BUILDERS = {**_PAPER_TABLES}
 
 FLOAT_FORMAT = "%.10g"
 #: tables written with every digit (claims are measured from them at that precision)
