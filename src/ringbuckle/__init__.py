@@ -18,3 +18,22 @@ units        from a real ring to P and t*
 """
 
 __version__ = "0.1.0"
+
+# The Python API, exported lazily (PEP 562) so that ``import ringbuckle`` stays
+# cheap (no numpy, scipy or numba until a function is used).
+_LAZY = {"simulate": "api", "load_run": "api", "RunResult": "io", "RunFileError": "io"}
+__all__ = ["__version__", *_LAZY]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

@@ -42,7 +42,7 @@ def finite_float(text: str) -> float:
     return value
 
 
-SUBCOMMAND_MODULES = ("cli_simulate", "cli_theory")
+SUBCOMMAND_MODULES = ("cli_simulate", "cli_theory", "cli_animate", "cli_plot")
 
 
 def build_parser() -> argparse.ArgumentParser:

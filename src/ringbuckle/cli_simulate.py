@@ -34,7 +34,24 @@ def register(sub):
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", metavar="RUN.npz", help="continue an interrupted run to its t_end")
     p.add_argument("--out", metavar="RUN.npz", help="output file")
+    _register_physical(p)
     p.set_defaults(handler=handle)
+
+
+def _register_physical(p):
+    """The physical ring (SI units, as ``ringbuckle units``) instead of ``--pressure``."""
+    from .units import SECTIONS
+
+    g = p.add_argument_group("physical ring (instead of --pressure; converted by ringbuckle.units)")
+    g.add_argument("--youngs", type=finite_float, help="Young's modulus E (Pa)")
+    g.add_argument("--density", type=finite_float, help="density rho (kg/m^3)")
+    g.add_argument("--radius", type=finite_float, help="ring radius a (m)")
+    g.add_argument("--thickness", type=finite_float, help="side (square) or diameter (circle) h (m)")
+    g.add_argument("--section", choices=SECTIONS, help="cross-section shape")
+    g.add_argument("--tension", type=finite_float, help="soap-film tension gamma (N/m): line load p = gamma")
+    g.add_argument("--pressure-load", type=finite_float, help="pressure q (Pa) across the thickness: p = q h")
+    g.add_argument("--t-end-ms", type=finite_float,
+                   help="final time in ms instead of --t-end (dt and --t-end stay in units of t*)")
 
 
 def _check_out(path):
@@ -50,7 +67,7 @@ def _check_out(path):
 
 def handle(args) -> int:
     from .io import RunFileError
-    from .run import RunParams, resume, simulate
+    from .run import resume
 
     if args.resume:
         try:
@@ -58,26 +75,36 @@ def handle(args) -> int:
         except (RunFileError, ValueError) as exc:
             raise UsageError(str(exc)) from None
         return _report(result, args.resume)
-    missing = [flag for flag, v in (("--pressure", args.pressure), ("--t-end", args.t_end),
+    from . import api
+
+    phys = {k: getattr(args, k) for k in api.PHYSICAL_REQUIRED + api.PHYSICAL_LOADS}
+    physical = any(v is not None for v in phys.values())
+    missing = [flag for flag, v in (("--pressure or the physical ring", True if physical else args.pressure),
+                                    ("--t-end" + (" or --t-end-ms" if physical else ""),
+                                     args.t_end if args.t_end is not None else args.t_end_ms),
                                     ("--out", args.out)) if v is None]
+    if physical and args.pressure is not None:
+        raise UsageError("give either --pressure or the physical ring (--youngs --density --radius "
+                         "--thickness --section --tension|--pressure-load), not both")
     if missing:
         raise UsageError(f"missing {', '.join(missing)} (or use --resume RUN.npz)")
     out = _check_out(args.out)
-    kw = dict(pressure=args.pressure, nodes=args.nodes, dt=args.dt, t_end=args.t_end, init=args.init,
-              eps=args.eps, seed=args.seed, mode=args.mode, alpha0=args.alpha0,
-              save_every=args.save_every, start=args.start,
-              continue_after_contact=args.continue_after_contact,
-              checkpoint_seconds=args.checkpoint_seconds)
-    if args.contact_distance is not None:
-        kw["contact_distance"] = args.contact_distance
-    if args.max_newton_iter is not None:
-        kw["max_newton_iter"] = args.max_newton_iter
-    params = RunParams(**kw)
     try:
-        params.validate()
+        result = api.simulate(args.pressure, nodes=args.nodes, dt=args.dt, t_end=args.t_end,
+                              init=args.init, eps=args.eps, seed=args.seed, mode=args.mode,
+                              alpha0=args.alpha0, save_every=args.save_every, start=args.start,
+                              continue_after_contact=args.continue_after_contact,
+                              contact_distance=args.contact_distance, max_newton_iter=args.max_newton_iter,
+                              checkpoint_seconds=args.checkpoint_seconds, t_end_ms=args.t_end_ms,
+                              out=out, progress=not args.quiet, **phys)
     except ValueError as exc:
-        raise UsageError(str(exc)) from None
-    result = simulate(params, out=out, progress=not args.quiet)
+        msg = str(exc)
+        if msg.startswith("incomplete physical ring"):      # name the flags, not the keywords
+            head, _, tail = msg.partition("missing ")
+            msg = head + "missing " + ", ".join(
+                "--" + w.replace("_", "-") if w in phys else w.replace("pressure_load", "--pressure-load")
+                .replace("tension", "--tension") for w in tail.split(", "))
+        raise UsageError(msg) from None
     return _report(result, out)
 
 

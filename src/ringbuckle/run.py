@@ -162,11 +162,13 @@ class _Recorder:
                          kappa=Z[:, 3], Fx=Z[:, 4], Fy=Z[:, 5], lam=lam, meta=meta, state=state or {})
 
 
-def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunResult:
+def simulate(params: RunParams, out=None, progress=True, _resume=None, extra_meta=None) -> RunResult:
     """Run the solver; save to ``out`` (atomically, also at checkpoints) if given.
 
     Returns the :class:`RunResult`; its ``meta['status']`` is ``completed``,
-    ``contact``, ``failed`` or ``interrupted``.
+    ``contact``, ``failed`` or ``interrupted``.  ``extra_meta`` (a JSON-able
+    dict, e.g. ``{"physical": ...}`` from :mod:`ringbuckle.api`) is merged
+    into ``meta`` and kept by :func:`resume`.
     """
     params.validate()
     ring = DiscreteRing(params.nodes, params.pressure)
@@ -199,7 +201,8 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     base_meta = {"params": asdict(params), "config_hash": params_hash(asdict(params)),
                  **provenance(), "n_nodes": params.nodes, "ds": ring.ds,
                  "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
-                 "start_up": "first step backward Euler from rest, BDF2 after"}
+                 "start_up": "first step backward Euler from rest, BDF2 after",
+                 **(extra_meta or {})}
     n_steps = params.n_steps
     status, message = "completed", ""
     t_start = time.perf_counter()
@@ -270,4 +273,5 @@ def resume(path, progress=True) -> RunResult:
         keep = slice(0, prev.t.size - 1)
         for k in ("t", "x", "y", "theta", "kappa", "Fx", "Fy", "lam"):
             setattr(prev, k, getattr(prev, k)[keep])
-    return simulate(params, out=path, progress=progress, _resume=prev)
+    extra = {k: prev.meta[k] for k in ("physical",) if k in prev.meta}
+    return simulate(params, out=path, progress=progress, _resume=prev, extra_meta=extra)

@@ -1,0 +1,221 @@
+"""A run at a glance: one figure from one run file (``ringbuckle plot``).
+
+Four panels:
+
+(a) profiles ``(x, y)`` at up to ten instants, coloured by time;
+(b) the Fourier amplitudes :math:`|\\hat d_n|(t)` of the radial deviation
+    (:func:`ringbuckle.diagnostics.mode_spectrum`) on a log axis, modes
+    ``2 .. min(N/4, 24)``, the selected mode (the lobe count at first
+    visibility, :func:`ringbuckle.diagnostics.visible_time`, else at the last
+    snapshot) highlighted: its growth should be :math:`\\propto\\cosh\\sigma t`
+    (`eq:Sigma`);
+(c) the relative length error :math:`|\\ell-2\\pi|/2\\pi` (`eq:elltj`);
+(d) the energies if the run file has arrays ``energy`` / ``kinetic`` /
+    ``bending``, otherwise the maximum radial deviation with the visibility
+    threshold.
+
+The title carries the status, the contact time and the parameters.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["quicklook", "quicklook_figure", "SUFFIXES", "ENERGY_ARRAYS"]
+
+SUFFIXES = (".png", ".pdf")
+ENERGY_ARRAYS = ("energy", "kinetic", "bending")
+N_PROFILES = 10
+N_MODES_MAX = 24
+
+
+def _extra_arrays(path, n_t):
+    """The optional energy arrays of shape (T,) stored in the run file (others are ignored)."""
+    out = {}
+    with np.load(path, allow_pickle=False) as data:
+        for k in ENERGY_ARRAYS:
+            if k in data.files:
+                a = np.asarray(data[k], dtype=float)
+                if a.shape == (n_t,):
+                    out[k] = a
+    return out
+
+
+def quicklook(path, out, units="dimensionless"):
+    """Draw the quick-look figure of the run file ``path`` into ``out`` (.png or .pdf).
+
+    Parameters
+    ----------
+    path : run file
+    out : output path; the suffix picks the format
+    units : ``dimensionless`` (lengths in a, times in t*) or ``physical`` (mm, ms;
+        needs a run simulated from a physical ring)
+
+    Returns
+    -------
+    dict : ``selected_mode``, ``n_star``, ``out``
+
+    Raises
+    ------
+    ValueError, ringbuckle.io.RunFileError
+        One-line messages for bad input (nothing is written).
+    """
+    import matplotlib.pyplot as plt
+
+    from .io import atomic_write
+    from .plotting import STYLE
+
+    out = Path(out)
+    suffix = out.suffix.lower()
+    if suffix not in SUFFIXES:
+        raise ValueError(f"-o {out}: output must end in .png or .pdf")
+    if out.is_dir():
+        raise ValueError(f"-o {out} is a directory")
+    if not out.parent.is_dir():
+        raise ValueError(f"-o {out}: directory {out.parent} does not exist")
+    if not os.access(out.parent, os.W_OK):
+        raise ValueError(f"-o {out}: directory {out.parent} is not writable")
+    fig, info = quicklook_figure(path, units)
+    # fontTools logs a warning per subset font about zero font timestamps: noise on stderr
+    logging.getLogger("fontTools").setLevel(logging.ERROR)
+    # no creation date / software tag, so the same run gives the same bytes
+    metadata = {"CreationDate": None} if suffix == ".pdf" else {"Software": None}
+    try:
+        with plt.rc_context(STYLE), atomic_write(out) as fh:
+            fig.savefig(fh, format=suffix[1:], metadata=metadata)
+    finally:
+        plt.close(fig)
+    return {**info, "out": str(out)}
+
+
+def quicklook_figure(path, units="dimensionless"):
+    """The quick-look figure of a run file (see :func:`quicklook`); returns ``(fig, info)``."""
+    from . import diagnostics, linear
+    from .io import load_run
+
+    if units not in ("dimensionless", "physical"):
+        raise ValueError(f"--units must be dimensionless or physical, got {units!r}")
+    run = load_run(path)
+    phys = run.meta.get("physical")
+    if units == "physical" and not phys:
+        raise ValueError(f"{path}: --units physical, but the run has no physical units "
+                         "(simulate with --youngs --density --radius --thickness --section --tension)")
+    if units == "physical":
+        L, lu, T, tu = 1e3 * phys["radius"], "mm", 1e3 * phys["t_star"], "ms"
+    else:
+        L, lu, T, tu = 1.0, "a", 1.0, "t$_*$"
+    extra = _extra_arrays(path, run.t.size)
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib import colors as mcolors
+
+    from .plotting import STYLE
+
+    t = run.t
+    tt = t * T
+    N = run.s.size
+    P = float(run.params.get("pressure", np.nan))
+    n_star = int(linear.most_unstable_mode(P)[0]) if np.isfinite(P) else 0
+    t_vis, n_vis = diagnostics.visible_time(t, run.x, run.y) if t.size > 1 else (np.nan, 0)
+    n_max = min(N // 4, N_MODES_MAX)
+    selected = n_vis if n_vis else diagnostics.lobe_count(run.x[-1], run.y[-1], n_max=n_max)
+    spec = diagnostics.mode_spectrum(run.x, run.y) * L                 # (T, N//2 + 1)
+
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(2, 2, figsize=(7.0, 5.6), constrained_layout=True)
+        (ax_a, ax_b), (ax_c, ax_d) = axes
+        cmap = plt.get_cmap("viridis")
+        norm = mcolors.Normalize(tt[0], tt[-1] if tt[-1] > tt[0] else tt[0] + 1.0)
+
+        # (a) profiles coloured by time
+        idx = np.unique(np.linspace(0, t.size - 1, min(N_PROFILES, t.size)).round().astype(int))
+        for k in idx:
+            x, y = run.x[k] * L, run.y[k] * L
+            ax_a.plot(np.append(x, x[0]), np.append(y, y[0]), color=cmap(norm(tt[k])), lw=0.9)
+        ax_a.set_aspect("equal", adjustable="datalim")
+        ax_a.set_xlabel(f"x ({lu})")
+        ax_a.set_ylabel(f"y ({lu})")
+        fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax_a, label=f"t ({tu})", shrink=0.85)
+        ax_a.set_title("(a) profiles")
+
+        # (b) mode amplitudes on a log axis, the selected mode highlighted
+        for n in range(2, n_max + 1):
+            if n != selected:
+                ax_b.semilogy(tt, np.where(spec[:, n] > 0, spec[:, n], np.nan), color="0.75", lw=0.6)
+        ax_b.semilogy(tt, np.where(spec[:, selected] > 0, spec[:, selected], np.nan), color="crimson", lw=1.6,
+                      label=f"selected n = {selected}")
+        if n_star and n_star != selected and n_star <= n_max:
+            ax_b.semilogy(tt, np.where(spec[:, n_star] > 0, spec[:, n_star], np.nan), color="#2c5fa8",
+                          lw=1.0, ls="--", label=f"linear n* = {n_star}")
+        ax_b.plot([], [], color="0.75", lw=0.6, label=f"n = 2..{n_max}")
+        if np.isfinite(t_vis):
+            ax_b.axvline(t_vis * T, color="0.4", lw=0.6, ls=":")
+        ax_b.set_xlabel(f"t ({tu})")
+        ax_b.set_ylabel(f"$|\\hat d_n|$ ({lu})")
+        ax_b.legend(loc="lower right")
+        ax_b.set_title(f"(b) Fourier amplitudes of the radial deviation (n* = {n_star})")
+
+        # (c) length error
+        err = diagnostics.length_error(run.x, run.y)
+        floor = 1e-18         # exact zeros (the constraint can hold to the last bit) drawn at a floor
+        ax_c.semilogy(tt, np.maximum(err, floor), color="k", lw=0.9)
+        if np.any(err <= 0):
+            ax_c.text(0.02, 0.04, f"exact zeros drawn at {floor:g}", transform=ax_c.transAxes, fontsize=7)
+        ax_c.set_xlabel(f"t ({tu})")
+        ax_c.set_ylabel(r"$|\ell - 2\pi|/2\pi$")
+        ax_c.set_title("(c) length error")
+
+        # (d) energies, if stored; else the visibility measure
+        if extra:
+            for k, a in extra.items():
+                ax_d.plot(tt, a, lw=1.0, label=k)
+            ax_d.legend()
+            ax_d.set_ylabel("energy (B/a)")
+            ax_d.set_title("(d) energy")
+        else:
+            D = np.max(np.abs(diagnostics.radial_deviation(run.x, run.y)), axis=-1) * L
+            ax_d.semilogy(tt, np.where(D > 0, D, np.nan), color="k", lw=0.9)
+            ax_d.axhline(diagnostics.VISIBLE_THRESHOLD * L, color="0.4", lw=0.6, ls=":",
+                         label="visible (2 % of a)")
+            ax_d.legend(loc="lower right")
+            ax_d.set_ylabel(f"max |d| ({lu})")
+            ax_d.set_title("(d) max radial deviation (no energy arrays in the run file)")
+        ax_d.set_xlabel(f"t ({tu})")
+        ct = run.meta.get("contact_time")
+        for ax in (ax_b, ax_c, ax_d):
+            if ct is not None:
+                ax.axvline(ct * T, color="crimson", lw=0.6, ls="--")
+        fig.suptitle(_title(run, phys, units), fontsize=8)
+    return fig, {"selected_mode": int(selected), "n_star": n_star}
+
+
+def _title(run, phys, units):
+    p = run.params
+    m = run.meta
+    status = m.get("status", "unknown")
+    ct = m.get("contact_time")
+    line1 = status if ct is None else ("" if status == "contact" else f"{status}, ") + f"contact at t = {ct:.4g}"
+    if ct is not None and phys:
+        line1 += f" ({ct * phys['t_star'] * 1e3:.4g} ms)"
+    if m.get("message") and status in ("failed", "interrupted"):
+        line1 += f": {m['message']}"
+    init = p.get("init", "?")
+    seed = f"eps = {p.get('eps')}, seed = {p.get('seed')}" if init == "noise" else \
+        f"n = {p.get('mode')}, alpha0 = {p.get('alpha0')}"
+    line2 = (f"P = {p.get('pressure', float('nan')):.6g}, N = {p.get('nodes')}, dt = {p.get('dt')}, "
+             f"t_end = {p.get('t_end', float('nan')):.6g}, init = {init} ({seed}), start = {p.get('start')}")
+    lines = [line1, line2]
+    if phys:
+        i = phys.get("inputs", {})
+        load = f"tension = {i['tension']:g} N/m" if "tension" in i else f"q = {i.get('pressure_load', 0):g} Pa"
+        lines.append(f"E = {i.get('youngs', 0):g} Pa, rho = {i.get('density', 0):g} kg/m^3, "
+                     f"a = {1e3 * phys['radius']:g} mm, h = {1e3 * i.get('thickness', 0):g} mm ({i.get('section')}), "
+                     f"{load};  t* = {phys['t_star']:.4g} s")
+    return "\n".join(lines)

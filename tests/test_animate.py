@@ -1,0 +1,265 @@
+"""``ringbuckle animate`` and ``ringbuckle plot`` on tiny runs (N = 32, a few steps).
+
+References are independent of the drawing code: the frame count from the
+number of snapshots and the stride, the pixel size from figure size x dpi, the
+colours from the colour map, the physical scales from the formulas of
+section II.A (`eqn:Pdefn`), the frames of the streaming GIF from the arrays fed in.
+"""
+
+import math
+import os
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import ringbuckle
+from ringbuckle import animation, cli, units
+from ringbuckle.io import load_run
+
+PHYS = dict(youngs=42e3, density=1000.0, radius=0.024, section="square", thickness=1e-3, tension=0.0025)
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """21 snapshots (t = 0, 0.01, ..., 0.2) of an N = 32 ring at P = 12; no contact."""
+    path = tmp_path_factory.mktemp("run") / "run.npz"
+    ringbuckle.simulate(pressure=12.0, nodes=32, dt=0.01, t_end=0.2, out=path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def phys_run(tmp_path_factory):
+    path = tmp_path_factory.mktemp("phys") / "phys.npz"
+    ringbuckle.simulate(nodes=32, dt=0.01, t_end=0.05, out=path, **PHYS)
+    return path
+
+
+def _main(argv, capsys):
+    """Run the CLI in-process; return (status, stderr lines)."""
+    try:
+        rc = cli.main(argv)
+    except SystemExit as exc:       # argparse errors
+        rc = exc.code
+    err = capsys.readouterr().err
+    return rc, [line for line in err.splitlines() if line.strip()]
+
+
+def _frames(path):
+    with Image.open(path) as im:
+        out = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            out.append(np.asarray(im.convert("RGB")))
+        return out
+
+
+@pytest.mark.parametrize("every", [2, 3])
+def test_gif_frame_count_and_size(tiny_run, tmp_path, capsys, every):
+    out = tmp_path / "ring.gif"
+    rc, err = _main(["animate", str(tiny_run), "-o", str(out), "--every", str(every), "--dpi", "50"], capsys)
+    assert rc == 0, err
+    n_snap = np.load(tiny_run)["t"].size
+    assert n_snap == 21                      # t_end / dt + 1, the saved snapshots
+    # reference: snapshots 0, K, 2K, ... plus the last one if the stride misses it
+    expected = math.ceil(n_snap / every) + (1 if (n_snap - 1) % every else 0)
+    frames = _frames(out)
+    assert len(frames) == expected
+    with Image.open(out) as im:
+        assert im.size == (4 * 50, 4 * 50)   # 4 x 4 inch figure at --dpi 50
+        assert im.info.get("loop") == 0
+    # colour by time: the ring is drawn in viridis(0) at t = 0 and viridis(1) at the end
+    import matplotlib
+
+    def count(frame, c):
+        rgb = np.array(matplotlib.colormaps["viridis"](c)[:3]) * 255
+        return int(np.sum(np.all(np.abs(frame.astype(float) - rgb) < 12, axis=-1)))
+
+    first, last = frames[0], frames[-1]
+    assert count(first, 0.0) > 20 and count(first, 1.0) == 0
+    assert count(last, 1.0) > 20 and count(last, 0.0) == 0
+    assert not np.array_equal(first, last)
+
+
+def test_max_frames_raises_the_stride(tiny_run, tmp_path, capsys):
+    out = tmp_path / "ring.gif"
+    rc, err = _main(["animate", str(tiny_run), "-o", str(out), "--max-frames", "6", "--dpi", "40"], capsys)
+    assert rc == 0, err
+    # 21 snapshots in at most 6 frames: stride 4 gives 0, 4, ..., 20 (6 frames, last included)
+    assert len(_frames(out)) == 6
+    assert "every 4" in err[-1]
+
+
+@pytest.mark.parametrize("color", ["curvature", "tension"])
+def test_colour_by_field(tiny_run, tmp_path, capsys, color):
+    out = tmp_path / f"{color}.gif"
+    rc, err = _main(["animate", str(tiny_run), "-o", str(out), "--color", color, "--every", "10",
+                     "--dpi", "40"], capsys)
+    assert rc == 0, err
+    assert len(_frames(out)) == 3            # snapshots 0, 10, 20
+
+
+def test_streaming_gif_round_trip(tmp_path, rng):
+    # frames with few colours survive quantisation exactly: the decoded frames are the input
+    palette = np.array([[255, 255, 255], [0, 0, 0], [220, 20, 60], [44, 95, 168]], np.uint8)
+    frames = [palette[rng.integers(0, 4, size=(24, 40))] for _ in range(5)]
+    with open(tmp_path / "a.gif", "wb") as fh:
+        w = animation.StreamingGifWriter(fh, (40, 24), fps=10)
+        for f in frames:
+            w.add(f)
+        w.close()
+    got = _frames(tmp_path / "a.gif")
+    assert len(got) == 5
+    for a, b in zip(frames, got):
+        np.testing.assert_array_equal(a, b)
+    with Image.open(tmp_path / "a.gif") as im:
+        assert im.info["duration"] == 100    # 10 fps = 10 centiseconds
+
+
+def test_lazy_run_is_memory_mapped_and_equal(tiny_run):
+    lazy = animation.open_run_lazy(tiny_run)
+    full = load_run(tiny_run)
+    for k in ("x", "y", "kappa", "lam"):
+        assert isinstance(lazy.fields[k], np.memmap)
+        np.testing.assert_array_equal(lazy.fields[k], getattr(full, k))   # bit for bit
+    assert lazy.field_range("x") == (full.x.min(), full.x.max())
+
+
+def test_frame_indices_reference():
+    for n, k in [(21, 2), (21, 3), (1, 1), (2, 5), (100, 7)]:
+        idx, _ = animation.frame_indices(n, k)
+        ref = sorted(set(range(0, n, k)) | {n - 1})
+        assert idx.tolist() == ref
+
+
+def test_interrupt_leaves_no_file(tiny_run, tmp_path, capsys, monkeypatch):
+    out = tmp_path / "ring.gif"
+    out.write_bytes(b"old")
+    calls = []
+
+    def add(self, rgb):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(animation.StreamingGifWriter, "add", add)
+    rc, err = _main(["animate", str(tiny_run), "-o", str(out), "--dpi", "40"], capsys)
+    assert rc == 130 and len(err) == 1
+    assert out.read_bytes() == b"old"                     # untouched
+    assert sorted(os.listdir(tmp_path)) == ["ring.gif"]   # no temporary left
+
+
+def _bad_cases(tmp_path, tiny_run):
+    notrun = tmp_path / "notrun.npz"
+    np.savez(notrun, a=np.zeros(3))
+    text = tmp_path / "text.npz"
+    text.write_text("hello")
+    r = str(tiny_run)
+    return {
+        "no such file": ["animate", str(tmp_path / "nope.npz"), "-o", str(tmp_path / "o.gif")],
+        "not a run (npz)": ["animate", str(notrun), "-o", str(tmp_path / "o.gif")],
+        "not a run (text)": ["animate", str(text), "-o", str(tmp_path / "o.gif")],
+        "colour": ["animate", r, "-o", str(tmp_path / "o.gif"), "--color", "rainbow"],
+        "unit": ["animate", r, "-o", str(tmp_path / "o.gif"), "--units", "furlongs"],
+        "suffix": ["animate", r, "-o", str(tmp_path / "o.png")],
+        "directory": ["animate", r, "-o", str(tmp_path / "missing" / "o.gif")],
+        "physical w/o units": ["animate", r, "-o", str(tmp_path / "o.gif"), "--units", "physical"],
+        "every": ["animate", r, "-o", str(tmp_path / "o.gif"), "--every", "0"],
+        "fps": ["animate", r, "-o", str(tmp_path / "o.gif"), "--fps", "0"],
+        "plot no such file": ["plot", str(tmp_path / "nope.npz"), "-o", str(tmp_path / "o.png")],
+        "plot not a run": ["plot", str(notrun), "-o", str(tmp_path / "o.png")],
+        "plot suffix": ["plot", r, "-o", str(tmp_path / "o.jpg")],
+        "plot directory": ["plot", r, "-o", str(tmp_path / "missing" / "o.pdf")],
+        "plot unit": ["plot", r, "-o", str(tmp_path / "o.png"), "--units", "physical"],
+    }
+
+
+def test_bad_inputs(tiny_run, tmp_path, capsys, monkeypatch):
+    cases = _bad_cases(tmp_path, tiny_run)
+    before = set(os.listdir(tmp_path))
+    for name, argv in cases.items():
+        rc, err = _main(argv, capsys)
+        assert rc == 2, name
+        assert len(err) == 1 and "Traceback" not in err[0], (name, err)
+        assert set(os.listdir(tmp_path)) == before, name           # no output, no temporary
+    # MP4 without ffmpeg on PATH: a clear message, not a crash in matplotlib
+    monkeypatch.setenv("PATH", str(tmp_path))
+    rc, err = _main(["animate", str(tiny_run), "-o", str(tmp_path / "o.mp4")], capsys)
+    assert rc == 2 and len(err) == 1 and "ffmpeg" in err[0]
+    assert set(os.listdir(tmp_path)) == before
+
+
+def test_physical_run_scales_and_labels(phys_run, tmp_path, capsys):
+    run = load_run(phys_run)
+    phys = run.meta["physical"]
+    # P and t* by hand (square section: A = h^2, I = h^4/12; eqn:Pdefn), and by ring_parameters
+    h, a, E, rho, gamma = PHYS["thickness"], PHYS["radius"], PHYS["youngs"], PHYS["density"], PHYS["tension"]
+    B = E * h**4 / 12
+    assert run.params["pressure"] == units.ring_parameters(E, rho, a, "square", h, tension=gamma)["P"]
+    assert run.params["pressure"] == pytest.approx(gamma * a**3 / B, rel=1e-13)   # rounding only
+    t_star = a**2 * math.sqrt(rho * h**2 / B)
+    assert phys["t_star"] == pytest.approx(t_star, rel=1e-13)
+    assert phys["inputs"] == PHYS and phys["radius"] == a
+
+    lazy = animation.open_run_lazy(phys_run)
+    L, unit, t_ms = animation.scales(lazy, "physical")
+    assert unit == "mm" and L == pytest.approx(24.0, rel=1e-15) and t_ms == pytest.approx(1e3 * t_star, rel=1e-13)
+    assert animation.time_label(0.05, t_ms).endswith(f"= {0.05 * 1e3 * t_star:.4g} ms")
+
+    from ringbuckle.quicklook import quicklook_figure
+
+    fig, _ = quicklook_figure(phys_run, "physical")
+    labels = [ax.get_xlabel() for ax in fig.axes]
+    assert labels.count("t (ms)") == 3 and "x (mm)" in labels
+
+    out = tmp_path / "p.gif"
+    rc, err = _main(["animate", str(phys_run), "-o", str(out), "--units", "physical", "--dpi", "40"], capsys)
+    assert rc == 0, err
+    assert len(_frames(out)) == run.t.size
+
+
+@pytest.mark.parametrize("suffix", [".png", ".pdf"])
+def test_plot_writes(tiny_run, tmp_path, capsys, suffix):
+    out = tmp_path / f"q{suffix}"
+    rc, err = _main(["plot", str(tiny_run), "-o", str(out)], capsys)
+    assert rc == 0 and len(err) == 1, err
+    magic = {".png": b"\x89PNG", ".pdf": b"%PDF"}[suffix]
+    assert out.read_bytes()[:4] == magic
+
+
+def test_plot_selected_mode_and_energy(tmp_path):
+    # a pure mode-3 seed (eq:WNA_IC) at P = 12: the highlighted mode is the seeded one
+    path = tmp_path / "m3.npz"
+    res = ringbuckle.simulate(pressure=12.0, nodes=32, dt=0.01, t_end=0.1, init="mode", mode=3, out=path)
+    # add energy arrays as the energy engineer will: they must appear in panel (d)
+    data = dict(np.load(path))
+    kinetic = np.linspace(0, 1, res.t.size)
+    data.update(kinetic=kinetic, bending=1 + kinetic, energy=2 + kinetic)
+    np.savez(path, **data)
+    from ringbuckle.quicklook import quicklook_figure
+
+    fig, info = quicklook_figure(path)
+    assert info["selected_mode"] == 3
+    ax_d = fig.axes[3]
+    assert ax_d.get_title() == "(d) energy"
+    ydata = {ln.get_label(): ln.get_ydata() for ln in ax_d.get_lines()}
+    np.testing.assert_array_equal(ydata["kinetic"], kinetic)
+    np.testing.assert_array_equal(ydata["energy"], 2 + kinetic)
+
+
+@pytest.mark.slow
+def test_contact_marked_on_last_frame(tmp_path, capsys):
+    # P = 12 from 5 % noise touches itself at t ~ 0.9 (about 6 s with compilation)
+    path = tmp_path / "c.npz"
+    res = ringbuckle.simulate(pressure=12.0, nodes=32, dt=0.01, t_end=2.0, eps=0.05, out=path)
+    assert res.status == "contact"
+    out = tmp_path / "c.gif"
+    rc, err = _main(["animate", str(path), "-o", str(out), "--every", "20", "--dpi", "50"], capsys)
+    assert rc == 0, err
+    frames = _frames(out)
+    crimson = np.array([220, 20, 60])     # the contact marker and status text colour
+
+    def n_crimson(f):
+        return int(np.sum(np.all(np.abs(f.astype(float) - crimson) < 30, axis=-1)))
+
+    assert n_crimson(frames[0]) == 0 and n_crimson(frames[-1]) > 10
