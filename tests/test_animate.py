@@ -71,6 +71,7 @@ def test_gif_frame_count_and_size(tiny_run, tmp_path, capsys, every):
     # colour by time: the ring is drawn in viridis(0) at t = 0 and viridis(1) at the end
     import matplotlib
 
+    # 12/255 per channel: the octree quantiser moves a flat colour by a few units at most
     def count(frame, c):
         rgb = np.array(matplotlib.colormaps["viridis"](c)[:3]) * 255
         return int(np.sum(np.all(np.abs(frame.astype(float) - rgb) < 12, axis=-1)))
@@ -116,12 +117,17 @@ def test_streaming_gif_round_trip(tmp_path, rng):
         assert im.info["duration"] == 100    # 10 fps = 10 centiseconds
 
 
-def test_lazy_run_is_memory_mapped_and_equal(tiny_run):
+def test_lazy_run_reads_rows_and_equals_load_run(tiny_run):
     lazy = animation.open_run_lazy(tiny_run)
     full = load_run(tiny_run)
     for k in ("x", "y", "kappa", "lam"):
-        assert isinstance(lazy.fields[k], np.memmap)
-        np.testing.assert_array_equal(lazy.fields[k], getattr(full, k))   # bit for bit
+        rows = lazy.fields[k]
+        assert isinstance(rows, animation.RowReader)          # not read into memory
+        ref = getattr(full, k)
+        np.testing.assert_array_equal(np.asarray(rows), ref)   # bit for bit
+        np.testing.assert_array_equal(rows[7], ref[7])
+        np.testing.assert_array_equal(rows[-1], ref[-1])
+        np.testing.assert_array_equal(rows[3:9], ref[3:9])
     assert lazy.field_range("x") == (full.x.min(), full.x.max())
 
 

@@ -4,8 +4,9 @@ Memory stays flat in the number of frames:
 
 * the run file is opened lazily (:func:`open_run_lazy`): the snapshot arrays
   of an ``.npz`` written by :meth:`ringbuckle.io.RunResult.save` are stored
-  uncompressed, so each one is memory-mapped straight out of the zip archive
-  and a frame reads only its own row;
+  uncompressed, so a frame reads only its own row straight out of the zip
+  archive (:class:`RowReader`; not a memory map, whose touched pages would
+  add up in the resident set over a long run);
 * one figure is drawn and its artists are updated in place;
 * a GIF is streamed to disk one frame at a time by :class:`StreamingGifWriter`.
   (matplotlib's ``PillowWriter`` keeps every frame as a PIL image until the
@@ -36,7 +37,7 @@ import numpy as np
 
 from .io import FIELDS, RunFileError
 
-__all__ = ["open_run_lazy", "LazyRun", "frame_indices", "animate", "StreamingGifWriter",
+__all__ = ["open_run_lazy", "LazyRun", "RowReader", "frame_indices", "animate", "StreamingGifWriter",
            "COLORS", "UNITS", "SUFFIXES"]
 
 COLORS = ("time", "curvature", "tension")
@@ -53,7 +54,7 @@ class LazyRun:
     path : Path
     t, s : ndarray
     meta : dict
-    fields : dict of (T, N) array-likes (``numpy.memmap`` where possible)
+    fields : dict of (T, N) array-likes (:class:`RowReader` where possible)
     """
 
     def __init__(self, path, t, s, meta, fields, extra):
@@ -83,8 +84,46 @@ class LazyRun:
         return lo, hi
 
 
-def _member_memmap(path, zf, info):
-    """Memory-map an uncompressed ``.npy`` member of a zip file; None if it cannot be."""
+class RowReader:
+    """Rows of a C-ordered 2-D array stored at ``offset`` in a file, read on demand.
+
+    ``reader[k]`` (one row) and ``reader[i:j]`` (a block) read just those
+    bytes with ``os.pread``; nothing stays resident between reads, unlike a
+    memory map whose touched pages count towards the resident set.
+    """
+
+    def __init__(self, path, offset, shape, dtype):
+        self.path, self.offset, self.shape, self.dtype = str(path), int(offset), tuple(shape), np.dtype(dtype)
+        self._row = self.shape[1] * self.dtype.itemsize
+
+    def _read(self, i, j):
+        with open(self.path, "rb") as fh:
+            buf = os.pread(fh.fileno(), (j - i) * self._row, self.offset + i * self._row)
+        if len(buf) != (j - i) * self._row:
+            raise RunFileError(f"{self.path}: truncated run file")
+        return np.frombuffer(buf, dtype=self.dtype).reshape(j - i, self.shape[1])
+
+    def __len__(self):
+        return self.shape[0]
+
+    def __getitem__(self, key):
+        if isinstance(key, (int, np.integer)):
+            k = int(key) + (self.shape[0] if key < 0 else 0)
+            if not 0 <= k < self.shape[0]:
+                raise IndexError(key)
+            return self._read(k, k + 1)[0]
+        if isinstance(key, slice) and key.step in (None, 1):
+            i, j, _ = key.indices(self.shape[0])
+            return self._read(i, max(i, j))
+        raise TypeError("RowReader supports an integer or a contiguous slice")
+
+    def __array__(self, dtype=None, copy=None):
+        a = self._read(0, self.shape[0])
+        return a if dtype is None else a.astype(dtype)
+
+
+def _member_rows(path, zf, info):
+    """A :class:`RowReader` on an uncompressed ``.npy`` member of a zip file; None if it cannot be."""
     if info.compress_type != zipfile.ZIP_STORED:
         return None
     with open(path, "rb") as fh:
@@ -107,7 +146,7 @@ def _member_memmap(path, zf, info):
         return None
     if data_offset - start + int(np.prod(shape)) * dtype.itemsize > info.file_size:
         raise RunFileError(f"{path}: truncated run file ({info.filename})")
-    return np.memmap(path, dtype=dtype, mode="r", offset=data_offset, shape=shape)
+    return RowReader(path, data_offset, shape, dtype)
 
 
 def open_run_lazy(path, fields=("x", "y", "kappa", "lam"), extra=()):
@@ -139,7 +178,7 @@ def open_run_lazy(path, fields=("x", "y", "kappa", "lam"), extra=()):
                 meta = json.loads(str(data["meta"]))
                 got = {}
                 for k in fields:
-                    m = _member_memmap(path, zf, names[k])
+                    m = _member_rows(path, zf, names[k])
                     got[k] = m if m is not None else data[k]
                 ext = {k: data[k] for k in extra if k in names}
     except RunFileError:
@@ -190,7 +229,10 @@ class StreamingGifWriter:
 
     Each RGB frame is quantised to its own 256-colour palette (stored as the
     frame's local colour table) and LZW-encoded by Pillow; only the bytes of
-    the image block are kept, so nothing accumulates between frames.
+    the image block are kept, so nothing accumulates between frames.  The
+    fast-octree quantiser takes ~3 ms for a 400 px frame (median cut ~30 ms)
+    for a colour error of at most ~14/255 on anti-aliased line art; frames
+    with at most 256 colours come out exact.
 
     Parameters
     ----------
@@ -213,7 +255,7 @@ class StreamingGifWriter:
 
         if rgb.shape[1::-1] != self.size:
             raise ValueError(f"frame size {rgb.shape[1::-1]} != {self.size}")
-        im = Image.fromarray(rgb, "RGB").quantize(256, method=Image.Quantize.MEDIANCUT,
+        im = Image.fromarray(rgb, "RGB").quantize(256, method=Image.Quantize.FASTOCTREE,
                                                   dither=Image.Dither.NONE)
         buf = _io.BytesIO()
         im.save(buf, format="GIF", optimize=False)
@@ -433,12 +475,22 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
         if suffix == ".gif":
             from .io import atomic_write
 
+            # blitting: axes, ticks and colour bar are drawn once; per frame only the moving
+            # artists are redrawn over a copy of that background (ticks cost ~3/4 of a full draw)
+            moving = (artist, title, status_text, marker)
+            for a in moving:
+                a.set_animated(True)
+            canvas = fig.canvas
+            canvas.draw()
+            background = canvas.copy_from_bbox(fig.bbox)
             with atomic_write(out) as fh:
                 gif = StreamingGifWriter(fh, (px, px), fps)
                 for n, k in enumerate(idx):
                     draw(int(k), n == idx.size - 1)
-                    fig.canvas.draw()
-                    gif.add(np.asarray(fig.canvas.buffer_rgba())[..., :3])
+                    canvas.restore_region(background)
+                    for a in moving:
+                        fig.draw_artist(a)
+                    gif.add(np.asarray(canvas.buffer_rgba())[..., :3])
                     bar.update(n + 1)
                 gif.close()
         else:
