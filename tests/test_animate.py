@@ -129,6 +129,8 @@ def test_lazy_run_reads_rows_and_equals_load_run(tiny_run):
         np.testing.assert_array_equal(rows[-1], ref[-1])
         np.testing.assert_array_equal(rows[3:9], ref[3:9])
     assert lazy.field_range("x") == (full.x.min(), full.x.max())
+    # 21 snapshots <= 256: the colour limits are the percentiles of the whole field
+    assert lazy.field_percentiles("lam") == tuple(np.percentile(full.lam, [1, 99]))
 
 
 def test_frame_indices_reference():
@@ -210,7 +212,7 @@ def test_physical_run_scales_and_labels(phys_run, tmp_path, capsys):
     lazy = animation.open_run_lazy(phys_run)
     L, unit, t_ms = animation.scales(lazy, "physical")
     assert unit == "mm" and L == pytest.approx(24.0, rel=1e-15) and t_ms == pytest.approx(1e3 * t_star, rel=1e-13)
-    assert animation.time_label(0.05, t_ms).endswith(f"= {0.05 * 1e3 * t_star:.4g} ms")
+    assert animation.time_label(0.05, t_ms).endswith(f"({0.05 * 1e3 * t_star:.4g} ms)")
 
     from ringbuckle.quicklook import quicklook_figure
 
@@ -269,3 +271,20 @@ def test_contact_marked_on_last_frame(tmp_path, capsys):
         return int(np.sum(np.all(np.abs(f.astype(float) - crimson) < 30, axis=-1)))
 
     assert n_crimson(frames[0]) == 0 and n_crimson(frames[-1]) > 10
+
+
+def test_mp4_through_a_stand_in_ffmpeg(tiny_run, tmp_path, capsys, monkeypatch):
+    # No ffmpeg on the test machine: a stand-in that counts the raw RGBA bytes matplotlib pipes
+    # to it and writes them to its last argument. Frames = bytes / (width * height * 4).
+    bindir = tmp_path / "bin"
+    bindir.mkdir()
+    fake = bindir / "ffmpeg"
+    fake.write_text('#!/bin/sh\nfor last; do :; done\nwc -c > "$last"\n')
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bindir}:{os.environ['PATH']}")
+    out = tmp_path / "ring.mp4"
+    rc, err = _main(["animate", str(tiny_run), "-o", str(out), "--every", "5", "--dpi", "40"], capsys)
+    assert rc == 0, err
+    n_bytes = int(out.read_text().split()[0])
+    assert n_bytes == 5 * 160 * 160 * 4      # snapshots 0, 5, 10, 15, 20 of 160 x 160 px RGBA
+    assert sorted(os.listdir(tmp_path)) == ["bin", "ring.mp4"]     # the temporary was renamed

@@ -124,3 +124,24 @@ def test_readme_example_runs(tmp_path, monkeypatch, capsys):
     out = capsys.readouterr().out
     assert (tmp_path / "mode3.npz").is_file()
     assert "completed 11 snapshots" in out          # what the example's comment promises
+
+
+def test_resume_keeps_physical_units(tmp_path, monkeypatch):
+    from ringbuckle import run as run_mod
+
+    ref = ringbuckle.simulate(nodes=32, dt=0.01, t_end=0.05, **PHYS)
+    enter = run_mod._Interrupt.__enter__
+
+    def stop_at_once(self):            # as if SIGTERM arrived during the first step
+        out = enter(self)
+        self.signal = "SIGTERM"
+        return out
+
+    monkeypatch.setattr(run_mod._Interrupt, "__enter__", stop_at_once)
+    path = tmp_path / "cut.npz"
+    cut = ringbuckle.simulate(nodes=32, dt=0.01, t_end=0.05, out=path, **PHYS)
+    assert cut.status == "interrupted" and cut.meta["physical"] == ref.meta["physical"]
+    monkeypatch.setattr(run_mod._Interrupt, "__enter__", enter)
+    resumed = run_mod.resume(path, progress=False)
+    assert resumed.status == "completed"
+    _same(resumed, ref)                # bit for bit, physical meta included

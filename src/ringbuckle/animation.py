@@ -83,6 +83,20 @@ class LazyRun:
             lo, hi = min(lo, float(block.min())), max(hi, float(block.max()))
         return lo, hi
 
+    def field_percentiles(self, name, q=(1.0, 99.0), max_rows=256):
+        """Robust colour limits: percentiles ``q`` of a field over up to ``max_rows`` evenly spaced snapshots.
+
+        Min/max would let a start-up transient or the contact spike set the
+        scale (lambda jumps by an order of magnitude in the first step from
+        rest), leaving the rest of the run in one colour; the sample bounds
+        the memory for long runs.
+        """
+        a = self.fields[name]
+        rows = np.unique(np.linspace(0, a.shape[0] - 1, min(max_rows, a.shape[0])).round().astype(int))
+        sample = np.stack([np.asarray(a[int(k)]) for k in rows])
+        lo, hi = np.percentile(sample, q)
+        return float(lo), float(hi)
+
 
 class RowReader:
     """Rows of a C-ordered 2-D array stored at ``offset`` in a file, read on demand.
@@ -350,9 +364,9 @@ def scales(run, units):
 
 
 def time_label(t, t_ms):
-    """``t = 1.234 t*`` and, for a physical run, `` = 56.7 ms``."""
+    """``t = 1.234`` and, for a physical run, ``t = 1.234 t* (56.7 ms)``."""
     s = f"t = {t:.4g}"
-    return s + (f" t* = {t * t_ms:.4g} ms" if t_ms is not None else "")
+    return s + (f" t* ({t * t_ms:.4g} ms)" if t_ms is not None else "")
 
 
 def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, max_frames=1000,
@@ -366,6 +380,7 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
     fps : frames per second
     color : ``time`` (the line's colour moves along a colour map with t),
         ``curvature`` (kappa) or ``tension`` (lam) on a fixed scale over the whole run
+        (:meth:`LazyRun.field_percentiles`; values beyond it saturate)
     units : ``dimensionless`` (lengths in a, times in t*) or ``physical`` (mm, ms)
     every, max_frames : see :func:`frame_indices`
     dpi, size : the frame is ``size * dpi`` pixels square (``size`` in inches)
@@ -418,7 +433,7 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
     cx, cy = 0.5 * (xlo + xhi) * L, 0.5 * (ylo + yhi) * L
 
     fig = plt.figure(figsize=(size, size), dpi=dpi)
-    ax = fig.add_axes([0.16, 0.10, 0.66 if field else 0.80, 0.80])
+    ax = fig.add_axes([0.15, 0.10, 0.62 if field else 0.80, 0.80])
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlim(cx - half, cx + half)
     ax.set_ylim(cy - half, cy + half)
@@ -429,14 +444,14 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
     t_span = float(run.t[-1] - run.t[0]) or 1.0
     cmap = plt.get_cmap("viridis")
     if field:
-        lo, hi = run.field_range(field)
+        lo, hi = run.field_percentiles(field)
         if hi <= lo:
             hi = lo + 1e-12
         artist = LineCollection([], cmap="coolwarm", linewidths=1.6)
         artist.set_clim(lo, hi)
         ax.add_collection(artist)
-        cax = fig.add_axes([0.85, 0.10, 0.03, 0.80])
-        cb = fig.colorbar(artist, cax=cax)
+        cax = fig.add_axes([0.79, 0.10, 0.03, 0.80])
+        cb = fig.colorbar(artist, cax=cax, extend="both")
         cb.set_label({"kappa": r"curvature $\kappa$ (1/a)", "lam": r"tension $\lambda$ (B/a$^2$)"}[field],
                      fontsize=8)
         cb.ax.tick_params(labelsize=7)

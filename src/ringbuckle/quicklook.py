@@ -167,7 +167,8 @@ def quicklook_figure(path, units="dimensionless"):
         floor = 1e-18         # exact zeros (the constraint can hold to the last bit) drawn at a floor
         ax_c.semilogy(tt, np.maximum(err, floor), color="k", lw=0.9)
         if np.any(err <= 0):
-            ax_c.text(0.02, 0.04, f"exact zeros drawn at {floor:g}", transform=ax_c.transAxes, fontsize=7)
+            ax_c.text(0.02, 0.95, f"exact zeros drawn at {floor:g}", transform=ax_c.transAxes, fontsize=7,
+                      va="top")
         ax_c.set_xlabel(f"t ({tu})")
         ax_c.set_ylabel(r"$|\ell - 2\pi|/2\pi$")
         ax_c.set_title("(c) length error")
