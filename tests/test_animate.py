@@ -111,7 +111,7 @@ def test_streaming_gif_round_trip(tmp_path, rng):
         w.close()
     got = _frames(tmp_path / "a.gif")
     assert len(got) == 5
-    for a, b in zip(frames, got):
+    for a, b in zip(frames, got, strict=True):
         np.testing.assert_array_equal(a, b)
     with Image.open(tmp_path / "a.gif") as im:
         assert im.info["duration"] == 100    # 10 fps = 10 centiseconds

@@ -107,7 +107,7 @@ def test_import_is_cheap_and_lazy():
     assert r.returncode == 0, r.stderr
     assert r.stdout.split("\n")[:2] == ["[]", "ringbuckle.api ringbuckle.api ringbuckle.io"]
     with pytest.raises(AttributeError):
-        ringbuckle.no_such_name
+        _ = ringbuckle.no_such_name
 
 
 def _readme_example():

@@ -22,7 +22,7 @@ __version__ = "0.1.0"
 # The Python API, exported lazily (PEP 562) so that ``import ringbuckle`` stays
 # cheap (no numpy, scipy or numba until a function is used).
 _LAZY = {"simulate": "api", "load_run": "api", "RunResult": "io", "RunFileError": "io"}
-__all__ = ["__version__", *_LAZY]
+__all__ = ["RunFileError", "RunResult", "__version__", "load_run", "simulate"]
 
 
 def __getattr__(name):
