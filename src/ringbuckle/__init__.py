@@ -14,7 +14,27 @@ cli         the ``ringbuckle`` command, one module per sub-command
 pipeline    config -> runs, file layout, running a job of the Snakemake workflow
 
 ``io`` (the run file, atomic writes, the project's one hash) and ``_numba``
-(the numba shim) are utilities every layer may use.
+(the numba shim) are utilities every layer may use; ``api`` is the Python API
+(:func:`simulate`, :func:`load_run`), the command's options as keywords.
 """
 
 __version__ = "0.1.0"
+
+# The Python API, exported lazily (PEP 562) so that ``import ringbuckle`` stays
+# cheap (no numpy, scipy or numba until a function is used).
+_LAZY = {"simulate": "api", "load_run": "api", "RunResult": "io", "RunFileError": "io"}
+__all__ = ["RunFileError", "RunResult", "__version__", "load_run", "simulate"]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

@@ -42,7 +42,7 @@ def finite_float(text: str) -> float:
     return value
 
 
-SUBCOMMAND_MODULES = ("simulate", "theory", "compare")
+SUBCOMMAND_MODULES = ("simulate", "theory", "compare", "animate", "plot")
 
 
 def build_parser() -> argparse.ArgumentParser:
