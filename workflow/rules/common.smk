@@ -36,6 +36,7 @@ ALL_TARGETS = (
     [LAYOUT.figure(stem, ext) for stem in pipeline.FIGURES for ext in ("pdf", "png")]
     + [LAYOUT.result(name) for name in pipeline.TABLES]
     + [LAYOUT.result("claims.md"), LAYOUT.result("provenance.json")]
+    + [LAYOUT.animation(a.stem) for a in pipeline.ANIMATION_RULES]
 )
 
 

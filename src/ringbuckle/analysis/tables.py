@@ -32,7 +32,7 @@ def tabulate_runs(runs, config):
     for run in runs:
         meta = run.result.meta
         newton = meta.get("newton") or {}
-        row = {"run": run.rid, **run.spec}
+        row = {"run": run.rid, **{k: v for k, v in run.spec.items() if not isinstance(v, dict)}}
         row.update(status=run.status, message=meta.get("message") or "",
                    contact_time=num(meta.get("contact_time")), t_last=float(run.t[-1]),
                    snapshots=int(run.t.size), steps=meta.get("steps_done"),

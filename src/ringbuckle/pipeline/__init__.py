@@ -11,9 +11,10 @@ The names the Snakefile and the workflow scripts use are re-exported here.
 
 from .config import check_finite
 from .execute import logged, partial_path, simulate, timing
-from .layout import FIGURE_RULES, FIGURES, TABLE_RULES, TABLES, Layout, config_sections, table_key
+from .layout import (ANIMATION_RULES, FIGURE_RULES, FIGURES, TABLE_RULES, TABLES, Layout, animation_run,
+                     config_sections, table_key)
 from .plan import SPEC_KEYS, all_runs, experiment_pressure, mode_spec, noise_spec, plan, run_id, simulate_argv
 
-__all__ = ["FIGURES", "FIGURE_RULES", "TABLES", "TABLE_RULES", "config_sections", "SPEC_KEYS", "Layout", "all_runs", "check_finite", "experiment_pressure",
+__all__ = ["ANIMATION_RULES", "animation_run", "FIGURES", "FIGURE_RULES", "TABLES", "TABLE_RULES", "config_sections", "SPEC_KEYS", "Layout", "all_runs", "check_finite", "experiment_pressure",
            "logged", "mode_spec", "noise_spec", "partial_path", "plan", "run_id", "simulate",
            "simulate_argv", "table_key", "timing"]

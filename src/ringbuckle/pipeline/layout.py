@@ -20,6 +20,9 @@ class Layout:
     def result(self, name: str) -> str:
         return self._p("results", name)
 
+    def animation(self, stem: str) -> str:
+        return self._p("figures", f"{stem}.gif")
+
     def figure(self, stem: str, ext: str) -> str:
         return self._p("figures", f"{stem}.{ext}")
 
@@ -95,6 +98,35 @@ FIGURE_RULES = (
     FigureRule("plot_fig10", "fig10_length_constraint", (("length_error", "length_error.csv"),),
                config=("length", "resolution")),
 )
+
+@dataclass(frozen=True)
+class AnimationRule:
+    """An animation rule: one run file of a plan group -> a GIF (``ringbuckle animate``)."""
+
+    rule: str
+    stem: str
+    group: str                    # plan group of the run
+    pick: str = "first"           # which run of the group: "first" or "max_pressure"
+    options: tuple = ()           # extra ``ringbuckle animate`` arguments
+
+
+ANIMATION_RULES = (
+    # the Fig. 2 counterpart: the paper's soap-film ring in mm and ms
+    AnimationRule("animate_experiment", "anim_experiment", "experiment",
+                  options=("--units", "physical", "--fps", "12")),
+    # the highest-pressure panel of Fig. 3 (P = 256 at paper resolution), coloured by curvature
+    AnimationRule("animate_zoology", "anim_zoology", "zoology", pick="max_pressure",
+                  options=("--color", "curvature", "--fps", "20")),
+)
+
+
+def animation_run(groups: dict, spec: AnimationRule) -> str:
+    """The run id an animation rule draws."""
+    items = groups[spec.group]
+    if spec.pick == "max_pressure":
+        return max(items, key=lambda item: item[1]["pressure"])[0]
+    return items[0][0]
+
 
 #: the figures and tables (csv) a build makes, derived from the rules
 FIGURES = tuple(f.stem for f in FIGURE_RULES)

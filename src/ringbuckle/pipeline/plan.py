@@ -109,9 +109,13 @@ def plan(cfg) -> dict:
                                            snapshots=m["snapshots"])
                                 for p in m["pressures"] for s in m["seeds"]]
     e = cfg["experiment"]
-    groups["experiment"] = [noise_spec(cfg, experiment_pressure(cfg)["P"], e["seed"],
-                                       sigma_t_end=None, snapshots=e["snapshots"],
-                                       t_end=e["t_end"])]
+    experiment = noise_spec(cfg, experiment_pressure(cfg)["P"], e["seed"], sigma_t_end=None,
+                            snapshots=e["snapshots"], t_end=e["t_end"])
+    # the run is given to `ringbuckle simulate` as the physical ring (same P by the same
+    # formula), so its file carries the units the animation of Fig. 2 is labelled in
+    experiment["physical"] = {k: e[k] for k in ("youngs", "density", "radius", "thickness", "section",
+                                               "tension")}
+    groups["experiment"] = [experiment]
     w = cfg["seeded"]
     seeded = []
     for case in w["modes"]:
@@ -156,7 +160,12 @@ def all_runs(groups: dict) -> dict:
 
 def simulate_argv(spec: dict, cfg_solver: dict) -> list:
     """The ``ringbuckle simulate`` arguments for a run specification (no ``--out``)."""
-    argv = ["simulate", "--pressure", repr(spec["pressure"]), "--nodes", str(spec["nodes"]),
+    if spec.get("physical"):
+        load = [a for k, v in spec["physical"].items()
+                for a in (f"--{k}", v if isinstance(v, str) else repr(float(v)))]
+    else:
+        load = ["--pressure", repr(spec["pressure"])]
+    argv = ["simulate", *load, "--nodes", str(spec["nodes"]),
             "--dt", repr(spec["dt"]), "--t-end", repr(spec["t_end"]),
             "--save-every", str(spec["save_every"]), "--start", spec["start"]]
     if spec["init"] == "noise":

@@ -478,7 +478,7 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
         if last:
             status_text.set_text(_status_line(run.meta, t_ms))
             if run.status == "contact":          # the last snapshot is the contact instant
-                from .contact import DEFAULT_CONTACT_DISTANCE, min_separation
+                from ..model.contact import DEFAULT_CONTACT_DISTANCE, min_separation
 
                 d = run.meta.get("params", {}).get("contact_distance", DEFAULT_CONTACT_DISTANCE)
                 _, i, j = min_separation(x / L, y / L, max(float(d), 1e-3))
