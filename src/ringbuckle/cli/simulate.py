@@ -13,7 +13,8 @@ def register(sub):
                        description="Run the finite-difference solver of Appendix A and save RUN.npz.")
     p.add_argument("--pressure", type=finite_float, help="dimensionless pressure P = p a^3 / B")
     p.add_argument("--nodes", type=int, default=256, help="number of nodes N (default 256)")
-    p.add_argument("--dt", type=finite_float, default=1e-3, help="time step (default 1e-3)")
+    p.add_argument("--dt", type=finite_float, default=1e-3,
+                   help="time step (default 1e-3); with --rtol the first step")
     p.add_argument("--t-end", type=finite_float, help="final time")
     p.add_argument("--init", choices=("noise", "mode"), default="noise",
                    help="noise on the radius (eq:Init_Conditions) or the WNA seed (eq:WNA_IC)")
@@ -22,6 +23,13 @@ def register(sub):
     p.add_argument("--mode", type=int, default=2, help="mode number n of the WNA seed (default 2)")
     p.add_argument("--alpha0", type=finite_float, default=0.01, help="WNA seed amplitude (default 0.01)")
     p.add_argument("--save-every", type=int, default=1, help="save every K-th step (default 1)")
+    p.add_argument("--save-dt", type=finite_float, default=None,
+                   help="save at the multiples of this time (default save-every x dt)")
+    p.add_argument("--rtol", type=finite_float, default=None,
+                   help="error-controlled steps with this relative tolerance of the shape (default: fixed steps)")
+    p.add_argument("--atol", type=finite_float, default=None,
+                   help="absolute position tolerance with --rtol (default 1e-8)")
+    p.add_argument("--dt-max", type=finite_float, default=None, help="largest step with --rtol")
     p.add_argument("--start", choices=("consistent", "paper"), default="consistent",
                    help="project the initial shape on the discrete constraint (default) or use it as printed")
     p.add_argument("--continue-after-contact", action="store_true",
@@ -72,6 +80,9 @@ def handle(args) -> int:
         kw["contact_distance"] = args.contact_distance
     if args.max_newton_iter is not None:
         kw["max_newton_iter"] = args.max_newton_iter
+    for name in ("save_dt", "rtol", "atol", "dt_max"):
+        if getattr(args, name) is not None:
+            kw[name] = getattr(args, name)
     params = RunParams(**kw)
     try:
         params.validate()
@@ -89,6 +100,10 @@ def _report(result, out) -> int:
     line = (f"ringbuckle simulate: {m['status']} at t={m['t_reached']:.6g} "
             f"({nw['steps']} steps, {nw['mean_iterations']:.2f} Newton it/step, "
             f"{nw['factorizations']} LU, {m['wall_time']:.2f} s) -> {out}")
+    st = m.get("steps") or {}
+    if m["params"].get("rtol") is not None and st:
+        line += (f"\n  {st['accepted']} accepted, {st['rejected']} rejected steps, "
+                 f"dt in [{st['h_min']:.3g}, {st['h_max']:.3g}]")
     if m.get("message"):
         line += f"\n  {m['message']}"
     print(line, file=sys.stderr)

@@ -1,15 +1,27 @@
-"""What every time scheme of the ring shares: state, Newton, retry on failure.
+"""What every time scheme of the ring shares: state, Newton, retry on failure, step control.
 
 A scheme (:mod:`ringbuckle.integrate.bdf2`, …) turns one step of length ``h``
 into the nonlinear system of :class:`~ringbuckle.integrate.newton.BandedNewton`
 by saying how the new acceleration depends on the new positions
-(``_coefficients``), where Newton starts (``_predict``) and what it keeps once
-the step is accepted (``_accept``), and how its history is saved
-(``_history_state`` / ``_set_history``). The public :meth:`TimeStepper.step`
-(scipy's ``OdeSolver.step``) owns ``t``, the counters and the retry: a step
-whose Newton iteration fails (too many iterations, divergence, NaN, singular
-factorisation) is retried as two half-steps, recursively, at most
-``MAX_HALVINGS`` times.
+(``_coefficients``), where Newton starts (``_predict``), what it keeps once
+the step is accepted (``_accept``), its local error estimate (``_local_error``)
+and how its history is saved (``_history_state`` / ``_set_history``).
+
+Two public ways to step (scipy's ``OdeSolver.step`` role: they own ``t``, the
+counters and the retries):
+
+* :meth:`TimeStepper.step` (fixed steps): one macro step ``dt``. A step whose
+  Newton iteration fails (too many iterations, divergence, NaN, singular
+  factorisation) is retried at half the size, down to ``dt / 2**MAX_HALVINGS``;
+  afterwards the step grows back by at most ``RETRY_GROW = 2`` per accepted
+  step (< 1 + √2, BDF2's zero-stability bound), landing on the macro-step
+  times. (Growth 1.5 cannot return onto the Δt grid: after (Δt/2, Δt/2) a
+  macro step would need a last sub-step ≥ 2Δt/3 after ones summing to ≤ Δt/3.)
+  Until issue 10 the step after a retry returned to full size at once, a ratio
+  of up to 16. A run without failures takes exactly the steps it took before.
+* :meth:`TimeStepper.step_adaptive` (error control, :mod:`.control`): one
+  accepted step towards a target time, rejected and retried while the local
+  error exceeds the tolerance.
 """
 
 from __future__ import annotations
@@ -17,9 +29,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.loads import ConstantPressure
+from . import control
 from .newton import NEWTON_MAXITER, BandedNewton, ConvergenceError, NewtonStats
 
-MAX_HALVINGS = 4         # a failed step is retried as 2, 4, 8, 16 sub-steps
+MAX_HALVINGS = 4         # a failed fixed step is retried down to dt / 16
 
 
 class TimeStepper:
@@ -59,6 +72,8 @@ class TimeStepper:
         self.load = load if load is not None else ConstantPressure(ring.pressure)
         self.newton = BandedNewton(ring, max_iter=max_iter, stats=self.stats, compiled=compiled)
         self.compiled = self.newton.compiled
+        self.h_next = self.dt          # the size of the next attempt (controller state)
+        self.log = control.StepLog()
         self._init_history()
 
     # -- the scheme's part -------------------------------------------------------
@@ -73,6 +88,10 @@ class TimeStepper:
         raise NotImplementedError
 
     def _accept(self, z, h):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _local_error(self, z, guess, h):  # pragma: no cover - abstract
+        """(2, N) local error of the new positions, or None while the history is too short."""
         raise NotImplementedError
 
     def _history_state(self) -> dict:  # pragma: no cover - abstract
@@ -92,49 +111,113 @@ class TimeStepper:
     # -- checkpoint / resume -------------------------------------------------------
     def get_state(self) -> dict:
         """Everything needed to continue bit for bit (arrays only)."""
-        state = {"t": np.array(self.t), **self._history_state()}
+        state = {"t": np.array(self.t), **self._history_state(), "h_next": np.array(self.h_next)}
+        state.update(self.log.get_state())
         state.update(self.newton.get_state())
         return state
 
     def set_state(self, state: dict) -> None:
         self.t = float(state["t"])
         self._set_history(state)
+        self.h_next = float(state["h_next"]) if "h_next" in state else self.dt
+        self.log.set_state(state)
         self.newton.set_state(state)
 
     # -- stepping -------------------------------------------------------------------
-    def _attempt(self, h):
+    def _attempt(self, h, control_norm=None):
+        """One attempt of size h. Returns (ok, message, scaled error or None).
+
+        With ``control_norm`` the step is only kept if its scaled local error is
+        <= 1; otherwise nothing is changed (the caller restores the snapshot).
+        """
         a_coef, hx, hy = self._coefficients(h)
+        guess = self._predict(h)
         try:
-            ok, z, nit, msg = self.newton.solve_step(self._predict(h), a_coef, hx, hy,
+            ok, z, nit, msg = self.newton.solve_step(guess, a_coef, hx, hy,
                                                      float(self.load(self.t + h)))
         except np.linalg.LinAlgError as exc:
-            return False, str(exc)
+            return False, str(exc), None
         if not ok:
-            return False, msg
+            return False, msg, None
+        err = None
+        if control_norm is not None:
+            est = self._local_error(z, guess, h)
+            err = 0.0 if est is None else control_norm(est, z[:2])
+            if err > 1.0:
+                return True, "", err
         self.stats.steps += 1
         self.stats.max_iterations = max(self.stats.max_iterations, nit)
         self._accept(z, h)
+        self.log.accept(h)
         self.t += h
-        return True, ""
-
-    def _advance(self, h, depth):
-        saved = self._snapshot()
-        ok, msg = self._attempt(h)
-        if ok:
-            return
-        if depth >= MAX_HALVINGS:
-            raise ConvergenceError(f"step at t={self.t:.6g} failed with dt={h:.3g}: {msg}")
-        self._restore(saved)
-        self.stats.retries += 1
-        self._advance(0.5 * h, depth + 1)
-        self._advance(0.5 * h, depth + 1)
+        return True, "", err
 
     def step(self, t_target=None):
-        """Advance by one macro step ``dt`` (sub-stepping on failure).
+        """Advance by one macro step ``dt`` (smaller sub-steps after a Newton failure).
 
         ``t_target`` (optional) is the exact time to land on, to avoid drift of
-        ``t`` by rounding; it does not change the step size used.
+        ``t`` by rounding; it does not change the step size of a normal step.
         """
-        self._advance(self.dt, 0)
-        if t_target is not None:
-            self.t = float(t_target)
+        t_goal = self.t + self.dt if t_target is None else float(t_target)
+        if self.h_next == self.dt:                    # the normal case: one step of dt
+            saved = self._snapshot()
+            ok, msg, _ = self._attempt(self.dt)
+            if ok:
+                self.t = t_goal
+                return
+            self._restore(saved)
+            self._fail(self.dt, msg)
+        h_floor = self.dt / 2 ** MAX_HALVINGS
+        while True:
+            remaining = t_goal - self.t
+            h = control.land(self.h_next, remaining)
+            saved = self._snapshot()
+            ok, msg, _ = self._attempt(h)
+            if not ok:
+                self._restore(saved)
+                if 0.5 * h < h_floor * (1.0 - 1e-12):
+                    raise ConvergenceError(f"step at t={self.t:.6g} failed with dt={h:.3g}: {msg}")
+                self._fail(h, msg)
+                continue
+            self.h_next = min(self.dt, control.RETRY_GROW * h)
+            if h == remaining:
+                self.t = t_goal
+                return
+
+    def _fail(self, h, msg):
+        self.stats.retries += 1
+        self.log.newton_failures += 1
+        self.h_next = 0.5 * h
+
+    def step_adaptive(self, t_target: float, ctl) -> None:
+        """One accepted error-controlled step towards ``t_target`` (never past it).
+
+        ``ctl`` is a :class:`~ringbuckle.integrate.control.ErrorControl`. The
+        step lands exactly on ``t_target`` when it reaches it.
+        """
+        rejected = False
+        for _ in range(control.MAX_REJECTIONS):
+            remaining = t_target - self.t
+            h = control.land(min(self.h_next, ctl.dt_max), remaining)
+            saved = self._snapshot()
+            ok, msg, err = self._attempt(h, ctl.norm)
+            if not ok:                                 # Newton failed: halve, like a rejection
+                self._restore(saved)
+                self._fail(h, msg)
+                rejected = True
+                continue
+            if err > 1.0:
+                self._restore(saved)
+                self.log.rejected += 1
+                self.h_next = h * ctl.factor(err)
+                rejected = True
+                continue
+            # the proposal is a ratio of the step just taken, so the bound holds
+            # whatever landing did; no growth right after a rejection
+            f = ctl.factor(err)
+            self.h_next = min(h * (min(f, 1.0) if rejected else f), ctl.dt_max)
+            if h == remaining:
+                self.t = float(t_target)
+            return
+        raise ConvergenceError(f"step at t={self.t:.6g}: {control.MAX_REJECTIONS} rejections in a row "
+                               f"(last dt={h:.3g}{': ' + msg if msg else ''})")

@@ -9,9 +9,9 @@ Appendix A (`eq:vxdef`, `eq:vydef`, and its second application in `eq:z`):
     a^j = \frac{3v^j - 4v^{j-1} + v^{j-2}}{2\Delta t},
 
 so :math:`a^j = a_{\rm coef}\, x^j + h` with :math:`a_{\rm coef} = 9/(4\Delta t^2)`
-and ``h`` built from the history. Steps of unequal length (only used when a step is retried
-with sub-steps) use the variable-step BDF2 coefficients with
-:math:`\omega = h_j/h_{j-1}`:
+and ``h`` built from the history. Steps of unequal length (error-controlled runs,
+:mod:`ringbuckle.integrate.control`, and the sub-steps after a Newton failure)
+use the variable-step BDF2 coefficients with :math:`\omega = h_j/h_{j-1}`:
 :math:`v^j = [\tfrac{1+2\omega}{1+\omega}x^j - (1+\omega)x^{j-1}
 + \tfrac{\omega^2}{1+\omega}x^{j-2}]/h_j`.
 
@@ -20,6 +20,11 @@ first step is a backward-Euler (BDF1) step, :math:`v^1 = (x^1-x^0)/\Delta t`,
 :math:`a^1 = (v^1 - v^0)/\Delta t` with :math:`v^0 = 0`; its local error is
 O(Δt²), so the scheme stays second order globally. BDF2 is used from the
 second step on.
+
+Newton's first guess is the extrapolant of the last three states (the quadratic
+through them at the new time, Lagrange weights for unequal steps; linear, then
+constant, while the history is shorter); its difference from the converged
+positions is the local error estimate (Milne's device, :mod:`.control`).
 
 Newton (:mod:`ringbuckle.integrate.newton`) and the retry of a failed step
 (:mod:`ringbuckle.integrate.base`) are shared with every scheme.
@@ -30,6 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.physics import X, Y
+from . import control
 from .base import TimeStepper
 
 
@@ -44,10 +50,12 @@ class BDF2Stepper(TimeStepper):
         self._vh = [self.v.copy()]
         self._zh = [self.z.copy()]                    # states for the predictor
         self._h_prev = None
+        self._h_prev2 = None                          # the step before (predictor, error estimate)
 
     def _history_state(self) -> dict:
         return {"xh": np.array(self._xh), "vh": np.array(self._vh), "zh": np.array(self._zh),
                 "h_prev": np.array(np.nan if self._h_prev is None else self._h_prev),
+                "h_prev2": np.array(np.nan if self._h_prev2 is None else self._h_prev2),
                 "nhist": np.array(len(self._xh))}
 
     def _set_history(self, state: dict) -> None:
@@ -58,13 +66,16 @@ class BDF2Stepper(TimeStepper):
         self.v = self._vh[0].copy()
         h = float(state["h_prev"])
         self._h_prev = None if np.isnan(h) else h
+        # runs saved before issue 10 had equal steps (or no history) behind them
+        h2 = float(state["h_prev2"]) if "h_prev2" in state else h
+        self._h_prev2 = None if np.isnan(h2) or len(self._zh) < 3 else h2
 
     def _snapshot(self):
         # the lists are replaced, never mutated, on acceptance: references suffice
-        return (self._xh, self._vh, self._zh, self._h_prev, self.z, self.v), self.t
+        return (self._xh, self._vh, self._zh, self._h_prev, self._h_prev2, self.z, self.v), self.t
 
     def _restore(self, saved):
-        (self._xh, self._vh, self._zh, self._h_prev, self.z, self.v), self.t = saved
+        (self._xh, self._vh, self._zh, self._h_prev, self._h_prev2, self.z, self.v), self.t = saved
 
     def _bdf(self, h):
         """(beta0, gx, gv) so that v = beta0*x + gx and a = beta0*v + gv."""
@@ -87,12 +98,32 @@ class BDF2Stepper(TimeStepper):
         return b0 * b0, hxy[0], hxy[1]
 
     def _predict(self, h):
-        zh = self._zh
-        if len(zh) >= 3 and self._h_prev == h:
-            return 3.0 * zh[0] - 3.0 * zh[1] + zh[2]
-        if len(zh) >= 2 and self._h_prev == h:
+        """Extrapolant of the last three states at t + h (the Newton guess)."""
+        zh, h1, h2 = self._zh, self._h_prev, self._h_prev2
+        if len(zh) >= 3 and h2 is not None:
+            if h1 == h and h2 == h:                  # equal steps (the fixed-step formula)
+                return 3.0 * zh[0] - 3.0 * zh[1] + zh[2]
+            # Lagrange weights of the quadratic through t - h1 - h2, t - h1, t, at t + h
+            l0 = (h + h1) * (h + h1 + h2) / (h1 * (h1 + h2))
+            l1 = -h * (h + h1 + h2) / (h1 * h2)
+            l2 = h * (h + h1) / ((h1 + h2) * h2)
+            return l0 * zh[0] + l1 * zh[1] + l2 * zh[2]
+        if len(zh) >= 2 and h1 == h:
             return 2.0 * zh[0] - zh[1]
+        if len(zh) >= 2:
+            return zh[0] + (h / h1) * (zh[0] - zh[1])
         return zh[0].copy()
+
+    def _local_error(self, z, guess, h):
+        """Local error of the new positions, ``c (x_n - x_pred)`` (:func:`control.error_constant`).
+
+        None for the first two steps (no quadratic predictor yet): they are
+        taken at the given first step ``dt`` without control.
+        """
+        if len(self._zh) < 3 or self._h_prev2 is None:
+            return None
+        c = control.error_constant(h, self._h_prev, self._h_prev2)
+        return c * (z[X:Y + 1] - guess[X:Y + 1])
 
     def _accept(self, z, h):
         b0, gx, _ = self._bdf(h)
@@ -100,5 +131,6 @@ class BDF2Stepper(TimeStepper):
         self._xh = [z[X:Y + 1].copy()] + self._xh[:1]
         self._vh = [v] + self._vh[:1]
         self._zh = [z] + self._zh[:2]
+        self._h_prev2 = self._h_prev
         self._h_prev = h
         self.z, self.v = z, v

@@ -1,8 +1,10 @@
 """Run control: parameters, the time loop, snapshots, contact, interruption, resume.
 
 :func:`simulate` owns everything around the stepper (py-pde's ``Controller``
-role): validation of parameters, the initial state, saving every
-``save_every``-th step, stopping at self-contact, periodic checkpoints, clean
+role): validation of parameters, the initial state, saving at the multiples of
+``save_dt`` (default ``save_every * dt``), fixed steps or error-controlled ones
+(``rtol``, :mod:`ringbuckle.integrate.control`: the steps land on the save
+times), stopping at self-contact, periodic checkpoints, clean
 interruption on SIGINT/SIGTERM, and a :class:`~ringbuckle.io.RunResult` with
 provenance and cost. A run that stops early (``interrupted``) carries the
 solver's history in ``state`` so that :func:`resume` continues it bit for bit.
@@ -23,6 +25,7 @@ from ..model import contact as contact_mod
 from ..model.initial import equilibrium_force, initial_state
 from ..model.physics import DiscreteRing
 from .bdf2 import BDF2Stepper
+from .control import ErrorControl
 from .newton import NEWTON_MAXITER, ConvergenceError
 
 MIN_NODES = 8   # below this the interleaved band has fewer than two blocks per side
@@ -47,6 +50,11 @@ class RunParams:
     contact_distance: float = contact_mod.DEFAULT_CONTACT_DISTANCE
     max_newton_iter: int = NEWTON_MAXITER
     checkpoint_seconds: float = 60.0
+    # issue 10 (None = off; left out of params_hash when None, so older hashes hold)
+    save_dt: float | None = None     # snapshot interval (default save_every * dt)
+    rtol: float | None = None        # error-controlled steps (dt = the first step)
+    atol: float | None = None        # absolute position tolerance (default control.DEFAULT_ATOL)
+    dt_max: float | None = None      # largest step under error control
 
     def validate(self) -> "RunParams":
         """Raise ``ValueError`` with a one-line message for the first bad value."""
@@ -88,7 +96,52 @@ class RunParams:
             bad(f"contact_distance must be >= 0, got {self.contact_distance}")
         if self.max_newton_iter < 1:
             bad(f"max_newton_iter must be >= 1, got {self.max_newton_iter}")
+        for name in ("save_dt", "rtol", "atol", "dt_max"):
+            v = getattr(self, name)
+            if v is None:
+                continue
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v <= 0:
+                bad(f"{name} must be a finite number > 0, got {v!r}")
+        if self.rtol is None:
+            for name in ("atol", "dt_max"):
+                if getattr(self, name) is not None:
+                    bad(f"{name} needs rtol (error-controlled steps)")
+            if self.save_dt is not None:
+                k = self.save_dt / self.dt
+                if round(k) < 1 or abs(k - round(k)) > 1e-9 * k:
+                    bad(f"save_dt ({self.save_dt}) must be a multiple of dt ({self.dt}) with fixed steps")
+        else:
+            if self.rtol >= 1:
+                bad(f"rtol must be < 1, got {self.rtol}")
+            if self.dt_max is not None and self.dt_max < self.dt:
+                bad(f"dt_max ({self.dt_max}) must be >= the first step dt ({self.dt})")
+            if self.start == "paper":
+                # the printed shape violates the discrete constraint: the first step
+                # projects it with an impulse ~ 1/dt^2, so the answer depends on the
+                # first step by construction and no tolerance can be honoured
+                bad("rtol needs start 'consistent' (the paper start's first-step impulse depends on dt)")
         return self
+
+    @property
+    def adaptive(self) -> bool:
+        return self.rtol is not None
+
+    @property
+    def save_interval(self) -> float:
+        return self.save_dt if self.save_dt is not None else self.save_every * self.dt
+
+    @property
+    def fixed_save_every(self) -> int:
+        """Steps between snapshots of a fixed-step run."""
+        return self.save_every if self.save_dt is None else int(round(self.save_dt / self.dt))
+
+    def hash_dict(self) -> dict:
+        """The parameters that enter ``params_hash``: the issue-10 ones only when set."""
+        d = asdict(self)
+        for name in ("save_dt", "rtol", "atol", "dt_max"):
+            if d[name] is None:
+                del d[name]
+        return d
 
     @property
     def n_steps(self) -> int:
@@ -197,7 +250,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         wall_before = float(prev.meta.get("wall_time", 0.0))
         contact_time = prev.meta.get("contact_time")
 
-    base_meta = {"params": asdict(params), "params_hash": stable_hash(asdict(params)),
+    base_meta = {"params": asdict(params), "params_hash": stable_hash(params.hash_dict()),
                  **provenance(), "ds": ring.ds,
                  "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
                  "start_up": "first step backward Euler from rest, BDF2 after"}
@@ -205,23 +258,54 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     status, message = "completed", ""
     t_start = time.perf_counter()
     last_ckpt = t_start
-    bar = _Progress(n_steps - j0, enabled=progress)
+    adaptive = params.adaptive
+    if adaptive:
+        ctl = ErrorControl(params.nodes, params.pressure, params.rtol, params.atol, params.dt_max)
+        save_dt = params.save_interval
+        n_saves = max(1, math.ceil(params.t_end / save_dt * (1.0 - 1e-12)))
+        k_save = int(_resume.state["save_index"]) if _resume is not None else 1
+        bar = _Progress(params.t_end, enabled=progress)
+    else:
+        save_every = params.fixed_save_every
+        bar = _Progress(n_steps - j0, enabled=progress)
+    base_meta["stepping"] = (f"error-controlled BDF2, rtol={params.rtol}, snapshots by stepping onto "
+                             f"the multiples of save_dt={params.save_interval:g}" if adaptive else
+                             f"fixed steps dt={params.dt:g}")
 
     def meta_now(status, message, j):
         return {**base_meta, "status": status, "message": message, "contact_time": contact_time,
-                "steps_done": j, "t_reached": j * params.dt, "newton": stepper.stats.as_dict(),
+                "steps_done": j, "t_reached": stepper.t if adaptive else j * params.dt,
+                "newton": stepper.stats.as_dict(), "steps": stepper.log.as_dict(),
                 "wall_time": wall_before + time.perf_counter() - t_start}
 
     def partial(j, status, message):
         state = {k: v for k, v in stepper.get_state().items()}
         state["step"] = np.array(j)
+        if adaptive:
+            state["save_index"] = np.array(k_save)
         return rec.result(ring, meta_now(status, message, j), state)
+
+    def advance():
+        """One (fixed or accepted adaptive) step; True if its state is a snapshot."""
+        nonlocal k_save
+        if not adaptive:
+            stepper.step(t_target=(j + 1) * params.dt)
+            return (j + 1) % save_every == 0 or j + 1 == n_steps
+        target = params.t_end if k_save >= n_saves else k_save * save_dt
+        stepper.step_adaptive(target, ctl)
+        if stepper.t == target:
+            k_save += 1
+            return True
+        return False
+
+    def running():
+        return stepper.t < params.t_end if adaptive else j < n_steps
 
     j = j0
     with _Interrupt() as intr:
         try:
-            while j < n_steps:
-                stepper.step(t_target=(j + 1) * params.dt)
+            while running():
+                snap = advance()
                 j += 1
                 hit = False
                 if contact_time is None:
@@ -229,12 +313,12 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
                     if contact_mod.in_contact(x, y, params.contact_distance):
                         contact_time = stepper.t
                         hit = True
-                if j % params.save_every == 0 or j == n_steps or hit:
+                if snap or hit:
                     rec.add(stepper.t, stepper.z)
                 if hit and not params.continue_after_contact:
                     status, message = "contact", f"self-contact at t={contact_time:.6g}"
                     break
-                bar.update(j - j0, stepper.t)
+                bar.update(stepper.t if adaptive else j - j0, stepper.t)
                 if intr.signal is not None:
                     status, message = "interrupted", f"stopped by {intr.signal} at t={stepper.t:.6g}"
                     break
