@@ -8,6 +8,7 @@ solver:                   # options of every `ringbuckle simulate` call
   start: consistent       # project the initial shape onto the discrete constraint (no force spike at t = 0)
   continue_after_contact: false  # stop each run at the first self-contact (the model has no contact force)
   contact_distance: null  # self-contact tolerance; null = the solver's default
+  rtol: null              # error-controlled steps (relative tolerance of the shape); null = fixed dt
   quiet: true             # no progress bar in the logs
 
 resolution:               # grid and time step of every run unless a section says otherwise

@@ -9,6 +9,7 @@ solver:                   # options of every `ringbuckle simulate` call
   start: consistent       # consistent start, as in the paper build
   continue_after_contact: false  # stop at the first self-contact
   contact_distance: null  # the solver's default tolerance
+  rtol: null              # error-controlled steps (relative tolerance of the shape); null = fixed dt
   quiet: true             # no progress bar in the logs
 
 resolution:               # coarse grid and step

@@ -78,6 +78,15 @@ properties:
         exclusiveMinimum: 0
         default: null
         description: self-contact tolerance (null = the solver's default)
+      rtol:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: null
+        description: >
+          error-controlled steps with this relative tolerance of the shape
+          (`ringbuckle simulate --rtol`, resolution dt = the first step);
+          null = fixed steps of the resolution's dt
       quiet:
         type: boolean
         default: true

@@ -52,7 +52,9 @@ The controller (:class:`ErrorControl`)
 --------------------------------------
 :math:`h_{\rm new} = h \min(\rho_{\max}, \max(\rho_{\min}, 0.9\,e^{-1/3}))`
 (the error is O(h³)), capped at ``dt_max``; no growth on the step after a
-rejection. Step ratios: the variable-step BDF2 is zero-stable for
+rejection; a proposed growth below ``HOLD`` keeps the step as it is, so that
+Newton's factorisation (which depends on h through :math:`a_{\rm coef}`) is
+reused (RADAU5's rule). Step ratios: the variable-step BDF2 is zero-stable for
 :math:`\omega < 1 + \sqrt 2` (Grigorieff 1983), where its parasitic root
 :math:`\omega^2/(1+2\omega)` reaches 1. ``GROW_MAX = 1.5`` keeps that root at
 0.56 and inside Becker's bound (2 + √13)/3 ≈ 1.87 for which the error
@@ -75,6 +77,7 @@ import numpy as np
 GROW_MAX = 1.5        # largest ratio h_new / h_old from the error controller
 SHRINK_MIN = 0.2      # smallest ratio (on rejection)
 SAFETY = 0.9
+HOLD = 1.25           # keep h (and Newton's factorisation) when the proposed growth is below this
 RETRY_GROW = 2.0      # growth back to Δt after a failed fixed step (see base.py), < 1 + √2
 DEFAULT_ATOL = 1e-8   # absolute floor of the position error (units of the radius)
 MAX_REJECTIONS = 30   # consecutive rejections / Newton failures before giving up
@@ -178,4 +181,5 @@ class ErrorControl:
         """Step ratio proposed after a step with scaled error ``err``."""
         if err <= 0.0:
             return GROW_MAX
-        return min(GROW_MAX, max(SHRINK_MIN, SAFETY * err ** (-1.0 / 3.0)))
+        f = min(GROW_MAX, max(SHRINK_MIN, SAFETY * err ** (-1.0 / 3.0)))
+        return 1.0 if 1.0 <= f < HOLD else f

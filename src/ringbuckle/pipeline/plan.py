@@ -43,6 +43,8 @@ def run_id(spec: dict) -> str:
     else:
         parts += [f"n{spec['mode']}", f"a{_fmt(spec['alpha0'])}"]
     parts += [f"k{spec['save_every']}", spec["start"]]
+    if spec.get("rtol") is not None:            # fixed-step runs keep their ids
+        parts.append(f"rtol{_fmt(spec['rtol'])}")
     return "_".join(parts)
 
 
@@ -65,6 +67,8 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
         spec.update(eps=float(eps), seed=int(seed))
     else:
         spec.update(mode=int(mode), alpha0=float(alpha0))
+    if cfg["solver"].get("rtol") is not None:   # only when set: fixed-step specs are unchanged
+        spec["rtol"] = float(cfg["solver"]["rtol"])
     return spec
 
 
@@ -171,6 +175,8 @@ def simulate_argv(spec: dict, cfg_solver: dict) -> list:
         argv += ["--init", "noise", "--eps", repr(spec["eps"]), "--seed", str(spec["seed"])]
     else:
         argv += ["--init", "mode", "--mode", str(spec["mode"]), "--alpha0", repr(spec["alpha0"])]
+    if spec.get("rtol") is not None:
+        argv += ["--rtol", repr(spec["rtol"])]
     if cfg_solver.get("continue_after_contact"):
         argv.append("--continue-after-contact")
     if cfg_solver.get("contact_distance") is not None:
