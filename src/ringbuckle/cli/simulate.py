@@ -28,7 +28,7 @@ def register(sub):
     p.add_argument("--rtol", type=finite_float, default=None,
                    help="error-controlled steps with this relative tolerance of the shape (default: fixed steps)")
     p.add_argument("--atol", type=finite_float, default=None,
-                   help="absolute position tolerance with --rtol (default 1e-8)")
+                   help="absolute position tolerance with --rtol (default 1e-6 x rtol)")
     p.add_argument("--dt-max", type=finite_float, default=None, help="largest step with --rtol")
     p.add_argument("--start", choices=("consistent", "paper"), default="consistent",
                    help="project the initial shape on the discrete constraint (default) or use it as printed")

@@ -42,8 +42,9 @@ The error norm (:class:`ErrorNorm`)
   RMS amplitude of the modes 2 … k_c of the new positions (the deviation from
   the circle: k = 0, 1 in x, y are translation, rotation and the circle
   itself). A seed of amplitude 1e-4 is thus controlled to ``rtol`` of itself,
-  not of the ring's radius; ``atol`` (default ``DEFAULT_ATOL``, in units of the
-  radius) is the floor for a ring that is a circle.
+  not of the ring's radius; ``atol`` (in units of the radius; default
+  ``ATOL_PER_RTOL * rtol``, i.e. a shape below 1e-6 of the radius counts as
+  a circle) is the floor for a ring that is a circle.
 
 The norm is the RMS (Parseval, from ``numpy.fft.rfft``) of the filtered error
 divided by the scale; a step is accepted when it is ≤ 1.
@@ -79,7 +80,7 @@ SHRINK_MIN = 0.2      # smallest ratio (on rejection)
 SAFETY = 0.9
 HOLD = 1.25           # keep h (and Newton's factorisation) when the proposed growth is below this
 RETRY_GROW = 2.0      # growth back to Δt after a failed fixed step (see base.py), < 1 + √2
-DEFAULT_ATOL = 1e-8   # absolute floor of the position error (units of the radius)
+ATOL_PER_RTOL = 1e-6  # default atol = this * rtol (units of the radius)
 MAX_REJECTIONS = 30   # consecutive rejections / Newton failures before giving up
 ZERO_STABILITY_BOUND = 1.0 + math.sqrt(2.0)
 
@@ -109,7 +110,7 @@ def land(h_want: float, remaining: float) -> float:
 class ErrorNorm:
     """Low-pass, shape-relative RMS norm of a position error (module docstring)."""
 
-    def __init__(self, nodes: int, pressure: float, rtol: float, atol: float = DEFAULT_ATOL):
+    def __init__(self, nodes: int, pressure: float, rtol: float, atol: float):
         self.nodes = int(nodes)
         self.k_c = cutoff(pressure, nodes)
         self.rtol, self.atol = float(rtol), float(atol)
@@ -174,7 +175,7 @@ class ErrorControl:
 
     def __init__(self, nodes: int, pressure: float, rtol: float, atol: float | None = None,
                  dt_max: float | None = None):
-        self.norm = ErrorNorm(nodes, pressure, rtol, DEFAULT_ATOL if atol is None else atol)
+        self.norm = ErrorNorm(nodes, pressure, rtol, ATOL_PER_RTOL * rtol if atol is None else atol)
         self.dt_max = math.inf if dt_max is None else float(dt_max)
 
     def factor(self, err: float) -> float:

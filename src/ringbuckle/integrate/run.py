@@ -53,7 +53,7 @@ class RunParams:
     # issue 10 (None = off; left out of params_hash when None, so older hashes hold)
     save_dt: float | None = None     # snapshot interval (default save_every * dt)
     rtol: float | None = None        # error-controlled steps (dt = the first step)
-    atol: float | None = None        # absolute position tolerance (default control.DEFAULT_ATOL)
+    atol: float | None = None        # absolute position tolerance (default control.ATOL_PER_RTOL * rtol)
     dt_max: float | None = None      # largest step under error control
 
     def validate(self) -> "RunParams":

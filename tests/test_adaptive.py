@@ -1,0 +1,235 @@
+"""Error-controlled variable-step BDF2 and the retry after a Newton failure (issue 10)."""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from ringbuckle import pipeline
+from ringbuckle.analysis import diagnostics as dg
+from ringbuckle.cli import main as cli_main
+from ringbuckle.integrate import base, control, run as run_mod
+from ringbuckle.integrate.newton import BandedNewton
+from ringbuckle.integrate.run import RunParams, resume, simulate
+from ringbuckle.io import load_run
+
+FIELDS = ("x", "y", "theta", "kappa", "Fx", "Fy", "lam")
+BOUND = 1.0 + math.sqrt(2.0)       # zero-stability bound of variable-step BDF2 (Grigorieff)
+NOISE = dict(pressure=32.0, nodes=64, dt=1e-3, t_end=0.15, eps=5e-3, seed=3, save_every=10)
+
+
+def sim(**kw):
+    return simulate(RunParams(**kw), progress=False)
+
+
+@pytest.fixture
+def step_sizes(monkeypatch):
+    """Every accepted step size, logged independently of the stepper's own StepLog."""
+    from ringbuckle.integrate.bdf2 import BDF2Stepper
+
+    hs = []
+    orig = BDF2Stepper._accept
+
+    def accept(self, z, h):
+        hs.append(h)
+        return orig(self, z, h)
+
+    monkeypatch.setattr(BDF2Stepper, "_accept", accept)
+    return hs
+
+
+def ratios(hs):
+    h = np.asarray(hs)
+    return h[1:] / h[:-1]
+
+
+# -- order -----------------------------------------------------------------------------
+
+def test_variable_step_scheme_is_second_order():
+    # N = 32 fixes the spatial error; self-convergence against rtol = 1e-10 isolates
+    # the time error. Local error control gives h ~ rtol^(1/3) and a global error
+    # ~ (number of steps) * rtol ~ rtol^(2/3) ~ h^2: slopes 2/3 in rtol and 2 in the
+    # mean step t_end / steps. atol tiny so that rtol alone sets the tolerance.
+    def alpha_end(rtol):
+        r = sim(pressure=8.7, nodes=32, dt=1e-4, t_end=1.0, init="mode", mode=3, alpha0=1e-2,
+                save_dt=1.0, rtol=rtol, atol=1e-16)
+        return dg.alpha_num(r.x[-1], r.y[-1], r.s, 3), 1.0 / r.meta["steps"]["accepted"]
+
+    ref, _ = alpha_end(1e-10)
+    out = np.array([(rt, *alpha_end(rt)) for rt in (1e-6, 1e-7, 1e-8)])
+    err = np.abs(out[:, 1] - ref)
+    slope_rtol = np.polyfit(np.log(out[:, 0]), np.log(err), 1)[0]
+    slope_h = np.polyfit(np.log(out[:, 2]), np.log(err), 1)[0]
+    # margins: the step count is an integer and the first two (uncontrolled) steps and
+    # the reference's own error (~rtol_ref^(2/3), 1/20 of the smallest error) bias the fit
+    print(f"slopes: {slope_rtol:.3f} in rtol, {slope_h:.3f} in the mean step")
+    assert 0.55 < slope_rtol < 0.8, slope_rtol
+    assert 1.7 < slope_h < 2.5, slope_h
+
+
+# -- the step-ratio bound and the meta ---------------------------------------------------
+
+def test_step_ratio_bound_and_counts_over_a_noise_run(step_sizes, monkeypatch):
+    rejected = []
+    orig = base.TimeStepper._attempt
+
+    def attempt(self, h, control_norm=None):
+        ok, msg, err = orig(self, h, control_norm)
+        if ok and err is not None and err > 1.0:
+            rejected.append(h)
+        return ok, msg, err
+
+    monkeypatch.setattr(base.TimeStepper, "_attempt", attempt)
+    r = sim(**NOISE, rtol=1e-3)
+    st = r.meta["steps"]
+    w = ratios(step_sizes)
+    # the controller's own limit, with rounding of h * 1.5; well inside 1 + sqrt(2)
+    assert w.max() <= control.GROW_MAX * (1 + 1e-12) < BOUND
+    assert st["accepted"] == len(step_sizes) == r.meta["newton"]["steps"]
+    assert st["rejected"] == len(rejected) > 0            # the noise start makes it reject
+    assert st["h_min"] == min(step_sizes) and st["h_max"] == max(step_sizes)
+    # snapshots at the multiples of save_every * dt, reached by stepping onto them
+    assert np.array_equal(r.t, np.round(r.t / 0.01) * 0.01) and r.t[-1] == NOISE["t_end"]
+
+
+def test_fixed_steps_are_unchanged_by_the_new_options():
+    # save_dt = save_every * dt is the same run, bit for bit (and the same steps)
+    a = sim(**NOISE)
+    b = sim(**{**NOISE, "save_every": 1, "save_dt": 0.01})
+    for k in FIELDS:
+        assert np.array_equal(getattr(a, k), getattr(b, k)), k
+    assert a.meta["params_hash"] != b.meta["params_hash"]
+    assert a.meta["steps"]["accepted"] == 150 and a.meta["steps"]["h_max"] == 1e-3
+
+
+# -- Newton failure and the retry --------------------------------------------------------
+
+def _fail_calls(monkeypatch, calls):
+    """Make the Newton solves number ``calls`` (0-based) fail."""
+    orig = BandedNewton.solve_step
+    count = [0]
+
+    def solve_step(self, z, *a):
+        k = count[0]
+        count[0] += 1
+        if k in calls:
+            return False, z, 1, "forced failure"
+        return orig(self, z, *a)
+
+    monkeypatch.setattr(BandedNewton, "solve_step", solve_step)
+
+
+@pytest.mark.parametrize("calls", [{20}, {20, 21, 22}])
+def test_forced_newton_failure_retries_and_grows_back_within_bound(monkeypatch, step_sizes, calls):
+    ref = sim(**NOISE)
+    del step_sizes[:]
+    _fail_calls(monkeypatch, calls)
+    r = sim(**NOISE)
+    assert r.status == "completed"
+    assert r.meta["newton"]["retries"] == len(calls) == r.meta["steps"]["newton_failures"]
+    dt = NOISE["dt"]
+    h = np.array(step_sizes)
+    depth = len(calls)
+    assert h.min() == dt / 2 ** depth                     # halved once per failure
+    w = ratios(h)
+    assert w.max() <= control.RETRY_GROW < BOUND          # was 2**depth before issue 10
+    assert h[-1] == dt and np.sum(h < dt) <= 2 * depth + 2   # back to dt within a few steps
+    # same snapshot times; a few steps of dt/2 change the run by less than halving
+    # every step does (the whole run's time discretisation error, a brute-force bound)
+    assert np.array_equal(r.t, ref.t)
+    half = sim(**{**NOISE, "dt": dt / 2, "save_every": 2 * NOISE["save_every"]})
+    assert np.max(np.abs(r.x - ref.x)) < np.max(np.abs(half.x - ref.x))
+
+
+def test_forced_newton_failure_under_error_control(monkeypatch, step_sizes):
+    _fail_calls(monkeypatch, {30})
+    r = sim(**NOISE, rtol=1e-3)
+    assert r.status == "completed" and r.meta["steps"]["newton_failures"] == 1
+    assert ratios(step_sizes).max() <= control.GROW_MAX * (1 + 1e-12)
+
+
+# -- determinism and resume --------------------------------------------------------------
+
+class _StopAfter:
+    """Stands in for run._Interrupt: 'receives SIGTERM' after k checks of the flag."""
+
+    def __init__(self, k):
+        self.k = k
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    @property
+    def signal(self):
+        self.k -= 1
+        return "SIGTERM" if self.k < 0 else None
+
+
+def test_adaptive_resume_is_bit_identical(tmp_path, monkeypatch):
+    kw = {**NOISE, "rtol": 1e-3}
+    ref = sim(**kw)
+    again = sim(**kw)
+    for k in FIELDS:
+        assert np.array_equal(getattr(ref, k), getattr(again, k)), k   # deterministic
+    monkeypatch.setattr(run_mod, "_Interrupt", lambda: _StopAfter(37))
+    out = tmp_path / "cut.npz"
+    cut = simulate(RunParams(**kw), out=out, progress=False)
+    assert cut.status == "interrupted" and 0 < cut.meta["t_reached"] < kw["t_end"]
+    monkeypatch.setattr(run_mod, "_Interrupt", lambda: _StopAfter(10 ** 9))
+    done = resume(out, progress=False)
+    assert done.status == "completed"
+    assert np.array_equal(done.t, ref.t)
+    for k in FIELDS:
+        assert np.array_equal(getattr(done, k), getattr(ref, k)), k
+    assert done.meta["steps"] == ref.meta["steps"]
+    assert load_run(out).meta["steps"] == ref.meta["steps"]
+
+
+# -- bad input ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("extra,needle", [
+    (["--rtol", "0"], "rtol"),
+    (["--rtol", "-1e-3"], "rtol"),
+    (["--rtol", "nan"], "finite"),
+    (["--rtol", "1.5"], "rtol"),
+    (["--rtol", "1e-3", "--dt-max", "1e-4"], "dt_max"),
+    (["--rtol", "1e-3", "--start", "paper"], "start"),
+    (["--atol", "1e-9"], "needs rtol"),
+    (["--dt-max", "0.1"], "needs rtol"),
+    (["--save-dt", "0.0015"], "multiple of dt"),
+    (["--rtol", "1e-3", "--save-dt", "0"], "save_dt"),
+])
+def test_bad_adaptive_input_is_one_line_exit_2(tmp_path, capsys, extra, needle):
+    args = ["simulate", "--pressure", "8", "--t-end", "0.1", "--out", str(tmp_path / "r.npz"), *extra]
+    try:
+        rc = cli_main(args)
+    except SystemExit as exc:            # argparse's own errors
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert needle in err
+    assert not (tmp_path / "r.npz").exists()
+
+
+# -- the pipeline key --------------------------------------------------------------------
+
+def test_pipeline_rtol_key_changes_ids_only_when_set():
+    import yaml
+    from pathlib import Path
+
+    smoke = yaml.safe_load((Path(__file__).resolve().parents[1] / "workflow/config/smoke.yaml").read_text())
+    assert smoke["solver"]["rtol"] is None
+    spec = pipeline.noise_spec(smoke, 32.0, 1, sigma_t_end=12, snapshots=100)
+    assert "rtol" not in spec and "rtol" not in pipeline.run_id(spec)
+    assert "--rtol" not in pipeline.simulate_argv(spec, smoke["solver"])
+    cfg = copy.deepcopy(smoke)
+    cfg["solver"]["rtol"] = 1e-3
+    spec2 = pipeline.noise_spec(cfg, 32.0, 1, sigma_t_end=12, snapshots=100)
+    assert pipeline.run_id(spec2) == pipeline.run_id(spec) + "_rtol0.001"
+    argv = pipeline.simulate_argv(spec2, cfg["solver"])
+    assert argv[argv.index("--rtol") + 1] == "0.001"
