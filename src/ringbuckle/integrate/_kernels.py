@@ -93,3 +93,35 @@ def band_solve(ab, kl, ku, ipiv, b):
         if bj != 0.0:
             for i in range(max(0, j - kv), j):
                 b[i] -= ab[kv + i - j, j] * bj
+
+
+@njit(cache=True)
+def newton_update(ab, kl, ku, ipiv, r, row_index, col_index, z, b, out):
+    """``out = z - J^{-1} r`` for (6, N) fields: the permutation into the band order,
+    :func:`band_solve` and the permutation back fused in one call (the same floating-point
+    operations as ``z - unknowns_from_vector(solve(residual_to_vector(r)))``)."""
+    ne, n = r.shape
+    for e in range(ne):
+        for i in range(n):
+            b[row_index[e, i]] = r[e, i]
+    band_solve(ab, kl, ku, ipiv, b)
+    for e in range(ne):
+        for i in range(n):
+            out[e, i] = z[e, i] - b[col_index[e, i]]
+
+
+@njit(cache=True)
+def row_scales(z, ds, out):
+    """The residual row scales of ``BandedNewton.scales`` into ``out`` (6,)."""
+    n = z.shape[1]
+    mxy = 0.0
+    mt = 0.0
+    mk = 0.0
+    for i in range(n):
+        mxy = max(mxy, abs(z[0, i]), abs(z[1, i]))
+        mt = max(mt, abs(z[2, i]))
+        mk = max(mk, abs(z[3, i]))
+    out[0] = out[1] = (1.0 + mxy) / ds
+    out[2] = (1.0 + mt) / ds
+    out[3] = (1.0 + mk) / ds
+    out[4] = out[5] = 10.0

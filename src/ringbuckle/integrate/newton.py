@@ -96,6 +96,9 @@ class BandedNewton:
         self._ab_flat = self._ab.reshape(-1, order="F")    # a view (Fortran order)
         self._ipiv = np.zeros(ring.size, dtype=np.int64)
         self._r = np.empty((NVAR, ring.nodes))
+        self._b = np.empty(ring.size)
+        self._row_index = np.ascontiguousarray(ring._row_index, dtype=np.int64)
+        self._col_index = np.ascontiguousarray(ring._col_index, dtype=np.int64)
 
     # -- the factorisation, for checkpoint / resume -----------------------------
     def get_state(self) -> dict:
@@ -154,8 +157,21 @@ class BandedNewton:
         err = np.abs(R) / scales
         return float("nan") if np.isnan(err).any() else float(np.max(err))
 
+    def update(self, z, R):
+        """The Newton update ``z - J^{-1} R`` (a new array)."""
+        if self.compiled:
+            out = np.empty_like(z)
+            _kernels.newton_update(self._lu, self.ring.kl, self.ring.ku, self._piv, R,
+                                   self._row_index, self._col_index, z, self._b, out)
+            return out
+        return z - self.solve(R)
+
     def scales(self, z):
         ds = self.ring.ds
+        if self.compiled:
+            sc = np.empty((NVAR, 1))
+            _kernels.row_scales(z, ds, sc.reshape(-1))
+            return sc
         sc = np.empty((NVAR, 1))
         sc[0] = sc[1] = (1.0 + np.max(np.abs(z[X:Y + 1]))) / ds
         sc[2] = (1.0 + np.max(np.abs(z[THETA]))) / ds
@@ -199,6 +215,6 @@ class BandedNewton:
                 elif rate > 1.0:
                     return False, z, k + 1, "Newton diverged"
             r_prev = err
-            z = z - self.solve(R)
+            z = self.update(z, R)
             age += 1
         return False, z, self.max_iter, f"no convergence in {self.max_iter} Newton iterations"
