@@ -9,7 +9,7 @@ Two cases, each judged by its physical answer against the fixed-step run:
     count at first visibility and at contact must agree and the contact time to 1 %.
 
 Writes ``results/benchmarks/adaptive.csv`` (a provenance comment line first).
-Usage: ``python benchmarks/adaptive.py [--rtol 1e-4 3e-4] [--out results/benchmarks/adaptive.csv]``
+Usage: ``python benchmarks/adaptive.py [--rtol-growth 1e-5 ...] [--rtol-noise 1e-2 ...] [--out ...]``
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ from ringbuckle.integrate.run import RunParams, simulate
 from ringbuckle.io import atomic_write, git_commit
 from ringbuckle.theory import linear
 
-GROWTH = dict(pressure=8.7, nodes=256, dt=1e-3, t_end=2.0, init="mode", mode=3, alpha0=1e-4, save_every=10)
-NOISE = dict(pressure=32.0, nodes=256, dt=1e-3, t_end=3.0, init="noise", eps=5e-3, seed=0, save_every=5)
+GROWTH = dict(pressure=8.7, nodes=256, dt=1e-3, t_end=2.0, init="mode", mode=3, alpha0=1e-4, save_every=50)
+NOISE = dict(pressure=32.0, nodes=256, dt=1e-3, t_end=3.0, init="noise", eps=5e-3, seed=0, save_every=10)
 
 
 def run(kw, rtol=None):
@@ -82,10 +82,11 @@ def noise_case(rtols):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rtol", type=float, nargs="+", default=[1e-4, 1e-3])
+    ap.add_argument("--rtol-growth", type=float, nargs="+", default=[1e-4, 1e-5, 1e-6])
+    ap.add_argument("--rtol-noise", type=float, nargs="+", default=[1e-3, 1e-2, 3e-2])
     ap.add_argument("--out", default="results/benchmarks/adaptive.csv")
     args = ap.parse_args()
-    rows = growth_case(args.rtol) + noise_case(args.rtol)
+    rows = growth_case(args.rtol_growth) + noise_case(args.rtol_noise)
     keys = ["case", "rtol", "answer", "vs_fixed", "vs_theory", "equal", "cpu_s", "t_reached", "cpu_per_unit_t",
             "steps", "rejected", "h_min", "h_max", "ratio_max", "newton_it_per_step", "lu_per_step"]
     out = Path(args.out)

@@ -233,3 +233,28 @@ def test_pipeline_rtol_key_changes_ids_only_when_set():
     assert pipeline.run_id(spec2) == pipeline.run_id(spec) + "_rtol0.001"
     argv = pipeline.simulate_argv(spec2, cfg["solver"])
     assert argv[argv.index("--rtol") + 1] == "0.001"
+
+
+# -- the contact watch -------------------------------------------------------------------
+
+def test_contact_watch_answers_as_a_sweep_every_step():
+    # brute-force reference: in_contact on every state of a run that reaches contact
+    from ringbuckle.integrate.bdf2 import BDF2Stepper
+    from ringbuckle.model import contact
+    from ringbuckle.model.initial import equilibrium_force, initial_state
+    from ringbuckle.model.physics import DiscreteRing
+
+    ring = DiscreteRing(64, 128.0)
+    z0 = initial_state(ring, "noise", eps=5e-3, seed=0)
+    z0[4:] = equilibrium_force(z0[2], ring.pressure, ring.nodes)
+    st = BDF2Stepper(ring, z0, 2e-3)
+    watch = contact.ContactWatch()
+    ref, got = [], []
+    for _ in range(400):
+        st.step()
+        ref.append(contact.in_contact(st.z[0], st.z[1]))
+        got.append(watch(st.z[0], st.z[1]))
+        if ref[-1]:
+            break
+    assert ref[-1] and got == ref
+    assert watch.sweeps < len(ref)                      # it did skip some sweeps

@@ -301,6 +301,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     def running():
         return stepper.t < params.t_end if adaptive else j < n_steps
 
+    watch = contact_mod.ContactWatch(params.contact_distance)
     j = j0
     with _Interrupt() as intr:
         try:
@@ -310,7 +311,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
                 hit = False
                 if contact_time is None:
                     x, y = stepper.z[0], stepper.z[1]
-                    if contact_mod.in_contact(x, y, params.contact_distance):
+                    if watch(x, y):
                         contact_time = stepper.t
                         hit = True
                 if snap or hit:

@@ -138,3 +138,14 @@ def min_separation(x, y, radius, min_sep):
                         bi = sa
                         bj = sb
     return best, bi, bj
+
+
+@njit(cache=True)
+def max_displacement(x, y, xp, yp):
+    """max_i |r_i - rp_i| (Euclidean), the largest node motion between two states."""
+    best = 0.0
+    for i in range(x.size):
+        dx = x[i] - xp[i]
+        dy = y[i] - yp[i]
+        best = max(best, dx * dx + dy * dy)
+    return np.sqrt(best)

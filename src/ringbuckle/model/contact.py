@@ -51,21 +51,24 @@ def _segment_distance(p1, p2, q1, q2):
     return np.sqrt(np.einsum("ij,ij->i", diff, diff))
 
 
-def min_separation(x, y, distance=DEFAULT_CONTACT_DISTANCE):
+def min_separation(x, y, distance=DEFAULT_CONTACT_DISTANCE, radius=None):
     """Smallest distance between non-neighbouring segments closer than ``distance + Δs``.
 
     Returns ``(dmin, i, j)``; ``dmin = inf`` (and i = j = −1) if no candidate pair exists.
+    ``radius`` (default ``distance + Δs``) widens the search for candidate node pairs
+    without changing which segment pairs count (:class:`ContactWatch`).
     """
     n = x.size
     ds = 2.0 * np.pi / n
+    radius = distance + ds if radius is None else float(radius)
     # segments a and b, sep indices apart, have nearest end points (sep - 1) ds apart
     # along the ring: require that arc gap to be at least 2d (and never count neighbours)
     min_sep = max(2, 1 + int(np.ceil(2.0 * distance / ds)))
     if _kernels.AVAILABLE:
         return _kernels.min_separation(np.ascontiguousarray(x, dtype=float),
-                                       np.ascontiguousarray(y, dtype=float), distance + ds, min_sep)
+                                       np.ascontiguousarray(y, dtype=float), radius, min_sep)
     pts = np.column_stack([x, y])
-    pairs = cKDTree(pts).query_pairs(distance + ds, output_type="ndarray")
+    pairs = cKDTree(pts).query_pairs(radius, output_type="ndarray")
     if pairs.size == 0:
         return np.inf, -1, -1
     # every segment starting at a node of a close pair, and the one ending there
@@ -87,3 +90,45 @@ def in_contact(x, y, distance=DEFAULT_CONTACT_DISTANCE) -> bool:
     """True if two non-neighbouring parts of the ring are closer than ``distance`` or cross."""
     dmin, _, _ = min_separation(x, y, distance)
     return dmin < max(distance, CROSSING_TOL)
+
+
+class ContactWatch:
+    r""":func:`in_contact` after every step, with the sweep skipped while provably useless.
+
+    A sweep with the candidate radius :math:`R = d + 2\Delta s` bounds the distance of
+    every counted segment pair from below by :math:`D = \min(d_{\min}, R - \Delta s)`:
+    a pair none of whose four end-point pairs is within R (Chebyshev, hence
+    Euclidean) is at least :math:`R - \Delta s` apart, since every point of a
+    segment of length Δs is within Δs/2 of an end point; every other pair is
+    measured. Between two states the distance of two segments falls by at most
+    twice the largest node motion :math:`\max_i |r_i - r_i'|` (points of a segment
+    move by the interpolated motion of its end points). So until the accumulated
+    :math:`2\sum \max_i |\Delta r_i|` reaches :math:`D - d` no pair can be closer
+    than d, and the sweep is skipped; the answer (contact or not, step by step)
+    is exactly that of calling :func:`in_contact` every step.
+    """
+
+    def __init__(self, distance=DEFAULT_CONTACT_DISTANCE):
+        self.distance = float(distance)
+        self.budget = -1.0
+        self._prev = None
+        self.sweeps = 0
+
+    def __call__(self, x, y) -> bool:
+        if self._prev is not None and self.budget > 0.0:
+            xp, yp = self._prev
+            if _kernels.AVAILABLE:
+                move = _kernels.max_displacement(x, y, xp, yp)
+            else:
+                move = float(np.sqrt(np.max((x - xp) ** 2 + (y - yp) ** 2)))
+            self.budget -= 2.0 * move
+        self._prev = (np.array(x, dtype=float), np.array(y, dtype=float))
+        if self.budget > 0.0:
+            return False
+        ds = 2.0 * np.pi / x.size
+        radius = self.distance + 2.0 * ds
+        dmin, _, _ = min_separation(x, y, self.distance, radius=radius)
+        self.sweeps += 1
+        hit = dmin < max(self.distance, CROSSING_TOL)
+        self.budget = min(dmin, radius - ds) - self.distance
+        return hit
