@@ -23,6 +23,39 @@ by a fixed 10, so their tolerance, in units of force per length, is
 An iteration that stalls at the rounding floor (contraction rate ≥ 0.5 and the
 scaled residual below ``NEWTON_STALL_RTOL``) is accepted and counted in
 :attr:`NewtonStats.stalled`, so that a run file says how often this happened.
+
+Why the iterations rise with Δt (issue 10; N = 256, measured over whole runs)
+---------------------------------------------------------------------------
+* Growth case (mode-3 seed α0 = 1e-4, P = 8.7, T = 2): at Δt = 1e-3, 2.0 → 2.75
+  iterations per step from the first to the last quarter of the run and at most
+  0.07 factorisations per step; at Δt = 1e-2, 2.8 → 4.0 iterations and
+  0.04 → 1.0 factorisations per step. Noise case (P = 32): 5.5, 5.0, 4.8, 4.6
+  iterations and 1.0 factorisation per step at Δt = 1, 2, 5, 10 × 1e-3.
+* The factorisation goes stale. Simplified Newton contracts at about
+  :math:`\|J^{-1}\,\Delta J\|`, ΔJ the change of the Jacobian since it was
+  factorised: through cos, sin of the midpoint angle (Δθ ≈ Δt θ_t) and through
+  the normal force :math:`F\cdot n` (entry ``d3``), the index-3 multiplier.
+  Both change per step in proportion to Δt and to the amplitude (θ_t ∝ σα),
+  so at Δt = 1e-2 the LU is refreshed every step once α has grown. In the
+  noise runs the multiplier carries the grid-scale modes (ω_k ≈ k², k ≤ 32,
+  ω Δt ≈ 1 at Δt = 1e-3): the normal force changes by O(itself) per step at
+  any Δt, hence one factorisation per step whatever Δt.
+* The guess error sets how many contractions are needed to reach
+  ``NEWTON_RTOL`` (the rounding floor): log(e_0/NEWTON_RTOL)/log(1/rate). The
+  extrapolant's position error is O(Δt³ x'''), but a position defect δx costs
+  a force correction ``a_coef`` δx ∝ δx/Δt² in the momentum rows (the
+  multiplier's sensitivity grows like Δt⁻²), so e_0 in the force rows falls
+  only like Δt, not Δt³; with a fresh LU the rate is small, with a stale one
+  it is the ΔJ above. Changing ``NEWTON_RATE`` from 0.2 to 0.6 changes
+  nothing measurable: the remaining-iterations prediction fires first.
+* Done: the first guess is the extrapolant for unequal steps too (Lagrange
+  weights in :meth:`BDF2Stepper._predict`; before, any change of h fell back
+  to the previous state, an O(h v) guess); the error controller holds h when
+  it would grow by less than ``control.HOLD`` so that ``a_coef`` and the LU
+  survive; the update (permutation, band solve, permutation back) is one
+  compiled call. Not done: a Newton tolerance tied to ``rtol`` (≈ 2
+  iterations instead of 5 in the noise runs, but it loosens the 1e-12
+  inextensibility and changes every fixed-step bit).
 """
 
 from __future__ import annotations
