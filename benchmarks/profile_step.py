@@ -51,11 +51,11 @@ def main():
         st.step()
     it0, lu0, s0 = st.stats.iterations, st.stats.factorizations, st.stats.steps
     times = np.empty(args.steps)
+    watch = contact.ContactWatch()
     for k in range(args.steps):
         t0 = time.perf_counter()
         st.step()
-        x, y = st.z[0], st.z[1]
-        contact.in_contact(x, y)                 # the run loop's check, part of a step's cost
+        watch(st.z[0], st.z[1])                  # the run loop's contact check, part of a step
         times[k] = time.perf_counter() - t0
     n = st.stats.steps - s0
     it_per = (st.stats.iterations - it0) / n
@@ -98,11 +98,13 @@ def main():
         ("update z = z - dz", per_call(lambda: z - R), it_per - 1),
         ("row scales (scales)", per_call(lambda: nw.scales(z)), 1.0),
         ("history: coefficients + predictor", per_call(lambda: (st._coefficients(args.dt), st._predict(args.dt))), 1.0),
-        ("contact sweep (in_contact)", per_call(lambda: contact.in_contact(z[0], z[1]), reps=500), 1.0),
+        ("contact sweep (in_contact)", per_call(lambda: contact.in_contact(z[0], z[1]), reps=500),
+         watch.sweeps / args.steps),
+        ("contact watch: node motion bound", per_call(lambda: mk.max_displacement(z[0], z[1], z[0], z[1])), 1.0),
     ]
     total_measured = float(np.median(times))
     print(f"N={args.nodes} P={args.pressure:g} dt={args.dt:g}: {it_per:.2f} Newton iterations, "
-          f"{lu_per:.3f} factorisations per step")
+          f"{lu_per:.3f} factorisations, {watch.sweeps / args.steps:.2f} contact sweeps per step")
     print(f"{'piece':38s} {'us/call':>9s} {'calls/step':>10s} {'us/step':>9s} {'share':>6s}")
     acc = 0.0
     for name, t, c in rows:

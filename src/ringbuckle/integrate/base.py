@@ -139,11 +139,11 @@ class TimeStepper:
             return False, str(exc), None
         if not ok:
             return False, msg, None
-        err = None
+        err = None                     # None: no estimate (start-up steps, or no control)
         if control_norm is not None:
             est = self._local_error(z, guess, h)
-            err = 0.0 if est is None else control_norm(est, z[:2])
-            if err > 1.0:
+            err = None if est is None else control_norm(est, z[:2])
+            if err is not None and err > 1.0:
                 return True, "", err
         self.stats.steps += 1
         self.stats.max_iterations = max(self.stats.max_iterations, nit)
@@ -206,15 +206,16 @@ class TimeStepper:
                 self._fail(h, msg)
                 rejected = True
                 continue
-            if err > 1.0:
+            if err is not None and err > 1.0:
                 self._restore(saved)
                 self.log.rejected += 1
                 self.h_next = h * ctl.factor(err)
                 rejected = True
                 continue
             # the proposal is a ratio of the step just taken, so the bound holds
-            # whatever landing did; no growth right after a rejection
-            f = ctl.factor(err)
+            # whatever landing did; no growth right after a rejection; the start-up
+            # steps (no estimate yet) keep the given first step
+            f = 1.0 if err is None else ctl.factor(err)
             self.h_next = min(h * (min(f, 1.0) if rejected else f), ctl.dt_max)
             if h == remaining:
                 self.t = float(t_target)
