@@ -89,8 +89,9 @@ def test_step_ratio_bound_and_counts_over_a_noise_run(step_sizes, monkeypatch):
     assert st["accepted"] == len(step_sizes) == r.meta["newton"]["steps"]
     assert st["rejected"] == len(rejected) > 0            # the noise start makes it reject
     assert st["h_min"] == min(step_sizes) and st["h_max"] == max(step_sizes)
-    # snapshots at the multiples of save_every * dt, reached by stepping onto them
-    assert np.array_equal(r.t, np.round(r.t / 0.01) * 0.01) and r.t[-1] == NOISE["t_end"]
+    # snapshots at the multiples of save_every * dt, reached by stepping onto them: the
+    # very times of the fixed-step run (and its t_end)
+    assert np.array_equal(r.t, sim(**NOISE).t)
 
 
 def test_fixed_steps_are_unchanged_by_the_new_options():

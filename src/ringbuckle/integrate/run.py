@@ -262,9 +262,12 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     if adaptive:
         ctl = ErrorControl(params.nodes, params.pressure, params.rtol, params.atol, params.dt_max)
         save_dt = params.save_interval
-        n_saves = max(1, math.ceil(params.t_end / save_dt * (1.0 - 1e-12)))
+        # the end time of the fixed-step run, n_steps * dt (the same number), so that
+        # fixed and adaptive runs of one spec have the same snapshot times
+        t_final = n_steps * params.dt
+        n_saves = max(1, math.ceil(t_final / save_dt * (1.0 - 1e-12)))
         k_save = int(_resume.state["save_index"]) if _resume is not None else 1
-        bar = _Progress(params.t_end, enabled=progress)
+        bar = _Progress(t_final, enabled=progress)
     else:
         save_every = params.fixed_save_every
         bar = _Progress(n_steps - j0, enabled=progress)
@@ -291,7 +294,12 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         if not adaptive:
             stepper.step(t_target=(j + 1) * params.dt)
             return (j + 1) % save_every == 0 or j + 1 == n_steps
-        target = params.t_end if k_save >= n_saves else k_save * save_dt
+        if k_save >= n_saves:
+            target = t_final
+        elif params.save_dt is None:     # the very numbers j * dt of the fixed-step run
+            target = (k_save * params.save_every) * params.dt
+        else:
+            target = k_save * save_dt
         stepper.step_adaptive(target, ctl)
         if stepper.t == target:
             k_save += 1
@@ -299,7 +307,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         return False
 
     def running():
-        return stepper.t < params.t_end if adaptive else j < n_steps
+        return stepper.t < t_final if adaptive else j < n_steps
 
     watch = contact_mod.ContactWatch(params.contact_distance)
     j = j0
