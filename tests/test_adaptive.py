@@ -259,3 +259,16 @@ def test_contact_watch_answers_as_a_sweep_every_step():
             break
     assert ref[-1] and got == ref
     assert watch.sweeps < len(ref)                      # it did skip some sweeps
+
+
+def test_adaptive_contact_time_is_resolved_to_dt():
+    # a contact inside a long step is timed again with steps <= dt: both runs then
+    # resolve the contact to one step dt, so they agree within two steps
+    kw = dict(pressure=128.0, nodes=64, dt=1e-3, t_end=1.0, eps=5e-3, seed=0, save_every=10)
+    fixed = sim(**kw)
+    adaptive = sim(**kw, rtol=1e-2)
+    assert fixed.status == adaptive.status == "contact"
+    assert adaptive.meta["steps"]["contact_redone"] == 1
+    assert adaptive.meta["steps"]["h_max"] > 2 * kw["dt"]       # the steps were long
+    assert abs(adaptive.meta["contact_time"] - fixed.meta["contact_time"]) <= 2 * kw["dt"]
+    assert adaptive.t[-1] == adaptive.meta["contact_time"]

@@ -136,12 +136,13 @@ class ErrorNorm:
 class StepLog:
     """Accepted / rejected steps and the extreme step sizes (recorded in the run meta)."""
 
-    FIELDS = ("accepted", "rejected", "newton_failures", "h_min", "h_max", "ratio_max")
+    FIELDS = ("accepted", "rejected", "newton_failures", "contact_redone", "h_min", "h_max", "ratio_max")
 
     def __init__(self):
         self.accepted = 0
         self.rejected = 0          # error estimate above tolerance
         self.newton_failures = 0   # Newton did not converge: retried with a smaller step
+        self.contact_redone = 0    # accepted steps redone with steps <= dt to time a contact
         self.h_min = math.inf
         self.h_max = 0.0
         self.ratio_max = 0.0       # largest h_j / h_{j-1} over accepted steps
@@ -167,7 +168,8 @@ class StepLog:
         for k in self.FIELDS + ("h_last",):
             if f"log_{k}" in state:
                 v = state[f"log_{k}"].item()
-                setattr(self, k, int(v) if k in ("accepted", "rejected", "newton_failures") else float(v))
+                setattr(self, k, int(v) if k in ("accepted", "rejected", "newton_failures", "contact_redone")
+                        else float(v))
 
 
 class ErrorControl:

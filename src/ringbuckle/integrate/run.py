@@ -4,7 +4,10 @@
 role): validation of parameters, the initial state, saving at the multiples of
 ``save_dt`` (default ``save_every * dt``), fixed steps or error-controlled ones
 (``rtol``, :mod:`ringbuckle.integrate.control`: the steps land on the save
-times), stopping at self-contact, periodic checkpoints, clean
+times, and a step longer than ``dt`` that ends in contact is redone with steps
+≤ ``dt``, so the contact time is resolved as in the fixed-step run), stopping
+at self-contact (:class:`~ringbuckle.model.contact.ContactWatch`), periodic
+checkpoints, clean
 interruption on SIGINT/SIGTERM, and a :class:`~ringbuckle.io.RunResult` with
 provenance and cost. A run that stops early (``interrupted``) carries the
 solver's history in ``state`` so that :func:`resume` continues it bit for bit.
@@ -259,6 +262,8 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     t_start = time.perf_counter()
     last_ckpt = t_start
     adaptive = params.adaptive
+    refining = None              # while a contact step is redone: the dt_max to go back to
+    pre = None                   # the stepper before the last adaptive step
     if adaptive:
         ctl = ErrorControl(params.nodes, params.pressure, params.rtol, params.atol, params.dt_max)
         save_dt = params.save_interval
@@ -267,6 +272,11 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         t_final = n_steps * params.dt
         n_saves = max(1, math.ceil(t_final / save_dt * (1.0 - 1e-12)))
         k_save = int(_resume.state["save_index"]) if _resume is not None else 1
+        # contact inside a step longer than dt: that step is redone with steps <= dt, so
+        # the contact time is resolved as finely as in the fixed-step run
+        if _resume is not None and "refine_dt_max" in _resume.state:
+            refining = float(_resume.state["refine_dt_max"])
+            ctl.dt_max = min(ctl.dt_max, params.dt)
         bar = _Progress(t_final, enabled=progress)
     else:
         save_every = params.fixed_save_every
@@ -286,11 +296,13 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         state["step"] = np.array(j)
         if adaptive:
             state["save_index"] = np.array(k_save)
+            if refining is not None:
+                state["refine_dt_max"] = np.array(refining)
         return rec.result(ring, meta_now(status, message, j), state)
 
     def advance():
         """One (fixed or accepted adaptive) step; True if its state is a snapshot."""
-        nonlocal k_save
+        nonlocal k_save, pre
         if not adaptive:
             stepper.step(t_target=(j + 1) * params.dt)
             return (j + 1) % save_every == 0 or j + 1 == n_steps
@@ -300,6 +312,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
             target = (k_save * params.save_every) * params.dt
         else:
             target = k_save * save_dt
+        pre = (stepper._snapshot(), stepper.h_next, k_save)
         stepper.step_adaptive(target, ctl)
         if stepper.t == target:
             k_save += 1
@@ -320,8 +333,18 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
                 if contact_time is None:
                     x, y = stepper.z[0], stepper.z[1]
                     if watch(x, y):
+                        if adaptive and refining is None and stepper.log.h_last > params.dt * (1 + 1e-9):
+                            saved, h_next, k_save = pre
+                            stepper._restore(saved)
+                            stepper.h_next = min(h_next, params.dt)
+                            refining, ctl.dt_max = ctl.dt_max, min(ctl.dt_max, params.dt)
+                            stepper.log.contact_redone += 1
+                            j -= 1
+                            continue
                         contact_time = stepper.t
                         hit = True
+                        if refining is not None:
+                            ctl.dt_max, refining = refining, None
                 if snap or hit:
                     rec.add(stepper.t, stepper.z)
                 if hit and not params.continue_after_contact:
