@@ -1,6 +1,6 @@
 """Peer benchmark: ringbuckle vs PyElastica on the growth of a seeded mode-3 ring.
 
-The case: mode-3 seed ``alpha0 = 1e-4`` (`eq:WNA_IC`) at ``P = 8.7``, released from rest and run
+The case: mode-3 seed ``alpha0 = 1e-4`` (`eqn:WNA_IC`) at ``P = 8.7``, released from rest and run
 to ``T = 2``.  Both codes get the same initial node positions (ringbuckle's seeded shape) and
 the same diagnostics, computed here with ringbuckle's functions on the sampled node positions
 (one sample every 0.01 time units on both sides):

@@ -238,7 +238,7 @@ def test_plot_writes(tiny_run, tmp_path, capsys, suffix):
 
 
 def test_plot_selected_mode_and_energy(tmp_path):
-    # a pure mode-3 seed (eq:WNA_IC) at P = 12: the highlighted mode is the seeded one
+    # a pure mode-3 seed (eqn:WNA_IC) at P = 12: the highlighted mode is the seeded one
     path = tmp_path / "m3.npz"
     res = ringbuckle.simulate(pressure=12.0, nodes=32, dt=0.01, t_end=0.1, init="mode", mode=3, out=path)
     # add energy arrays as the energy engineer will: they must appear in panel (d)

@@ -23,6 +23,8 @@ is converted once, ``t_end = t_end_ms * 1e-3 / t_*``.
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 import os
 from pathlib import Path
@@ -123,7 +125,7 @@ def simulate(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps
              alpha0=0.01, save_every=1, start="consistent", continue_after_contact=False,
              contact_distance=None, max_newton_iter=None, checkpoint_seconds=60.0,
              youngs=None, density=None, radius=None, thickness=None, section=None, tension=None,
-             pressure_load=None, t_end_ms=None, out=None, progress=False):
+             pressure_load=None, t_end_ms=None, out=None, progress=False, **options):
     """Run the nonlinear solver of Appendix A and return the run.
 
     The keywords are the options of ``ringbuckle simulate`` (see
@@ -145,6 +147,9 @@ def simulate(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps
         Also save the run there (atomically, with checkpoints).
     progress : bool
         Progress line on stderr (default off in the API).
+    **options
+        Any other field of :class:`ringbuckle.integrate.run.RunParams` (e.g. ``rtol``,
+        ``atol``, ``dt_max``, ``save_dt``); an unknown keyword is a ``ValueError``.
 
     Returns
     -------
@@ -170,6 +175,11 @@ def simulate(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps
         kw["contact_distance"] = contact_distance
     if max_newton_iter is not None:
         kw["max_newton_iter"] = max_newton_iter
+    known = {f.name for f in dataclasses.fields(RunParams)}
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise ValueError(f"unknown option(s): {', '.join(unknown)}")
+    kw.update(options)
     params = RunParams(**kw).validate()
     if out is not None:
         out = _check_out(out)

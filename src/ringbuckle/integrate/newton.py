@@ -23,6 +23,39 @@ by a fixed 10, so their tolerance, in units of force per length, is
 An iteration that stalls at the rounding floor (contraction rate ≥ 0.5 and the
 scaled residual below ``NEWTON_STALL_RTOL``) is accepted and counted in
 :attr:`NewtonStats.stalled`, so that a run file says how often this happened.
+
+Why the iterations rise with Δt (issue 10; N = 256, measured over whole runs)
+---------------------------------------------------------------------------
+* Growth case (mode-3 seed α0 = 1e-4, P = 8.7, T = 2): at Δt = 1e-3, 2.0 → 2.75
+  iterations per step from the first to the last quarter of the run and at most
+  0.07 factorisations per step; at Δt = 1e-2, 2.8 → 4.0 iterations and
+  0.04 → 1.0 factorisations per step. Noise case (P = 32): 5.5, 5.0, 4.8, 4.6
+  iterations and 1.0 factorisation per step at Δt = 1, 2, 5, 10 × 1e-3.
+* The factorisation goes stale. Simplified Newton contracts at about
+  :math:`\|J^{-1}\,\Delta J\|`, ΔJ the change of the Jacobian since it was
+  factorised: through cos, sin of the midpoint angle (Δθ ≈ Δt θ_t) and through
+  the normal force :math:`F\cdot n` (entry ``d3``), the index-3 multiplier.
+  Both change per step in proportion to Δt and to the amplitude (θ_t ∝ σα),
+  so at Δt = 1e-2 the LU is refreshed every step once α has grown. In the
+  noise runs the multiplier carries the grid-scale modes (ω_k ≈ k², k ≤ 32,
+  ω Δt ≈ 1 at Δt = 1e-3): the normal force changes by O(itself) per step at
+  any Δt, hence one factorisation per step whatever Δt.
+* The guess error sets how many contractions are needed to reach
+  ``NEWTON_RTOL`` (the rounding floor): log(e_0/NEWTON_RTOL)/log(1/rate). The
+  extrapolant's position error is O(Δt³ x'''), but a position defect δx costs
+  a force correction ``a_coef`` δx ∝ δx/Δt² in the momentum rows (the
+  multiplier's sensitivity grows like Δt⁻²), so e_0 in the force rows falls
+  only like Δt, not Δt³; with a fresh LU the rate is small, with a stale one
+  it is the ΔJ above. Changing ``NEWTON_RATE`` from 0.2 to 0.6 changes
+  nothing measurable: the remaining-iterations prediction fires first.
+* Done: the first guess is the extrapolant for unequal steps too (Lagrange
+  weights in :meth:`BDF2Stepper._predict`; before, any change of h fell back
+  to the previous state, an O(h v) guess); the error controller holds h when
+  it would grow by less than ``control.HOLD`` so that ``a_coef`` and the LU
+  survive; the update (permutation, band solve, permutation back) is one
+  compiled call. Not done: a Newton tolerance tied to ``rtol`` (≈ 2
+  iterations instead of 5 in the noise runs, but it loosens the 1e-12
+  inextensibility and changes every fixed-step bit).
 """
 
 from __future__ import annotations
@@ -96,6 +129,9 @@ class BandedNewton:
         self._ab_flat = self._ab.reshape(-1, order="F")    # a view (Fortran order)
         self._ipiv = np.zeros(ring.size, dtype=np.int64)
         self._r = np.empty((NVAR, ring.nodes))
+        self._b = np.empty(ring.size)
+        self._row_index = np.ascontiguousarray(ring._row_index, dtype=np.int64)
+        self._col_index = np.ascontiguousarray(ring._col_index, dtype=np.int64)
 
     # -- the factorisation, for checkpoint / resume -----------------------------
     def get_state(self) -> dict:
@@ -154,8 +190,21 @@ class BandedNewton:
         err = np.abs(R) / scales
         return float("nan") if np.isnan(err).any() else float(np.max(err))
 
+    def update(self, z, R):
+        """The Newton update ``z - J^{-1} R`` (a new array)."""
+        if self.compiled:
+            out = np.empty_like(z)
+            _kernels.newton_update(self._lu, self.ring.kl, self.ring.ku, self._piv, R,
+                                   self._row_index, self._col_index, z, self._b, out)
+            return out
+        return z - self.solve(R)
+
     def scales(self, z):
         ds = self.ring.ds
+        if self.compiled:
+            sc = np.empty((NVAR, 1))
+            _kernels.row_scales(z, ds, sc.reshape(-1))
+            return sc
         sc = np.empty((NVAR, 1))
         sc[0] = sc[1] = (1.0 + np.max(np.abs(z[X:Y + 1]))) / ds
         sc[2] = (1.0 + np.max(np.abs(z[THETA]))) / ds
@@ -199,6 +248,6 @@ class BandedNewton:
                 elif rate > 1.0:
                     return False, z, k + 1, "Newton diverged"
             r_prev = err
-            z = z - self.solve(R)
+            z = self.update(z, R)
             age += 1
         return False, z, self.max_iter, f"no convergence in {self.max_iter} Newton iterations"
