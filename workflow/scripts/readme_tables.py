@@ -67,6 +67,23 @@ def main() -> int:
             f"N = {int(r.N)}: {r.median_ms:.0f} ms, {r.speedup_vs_ours:.0f}x slower than ours, "
             f"max |difference| {r.max_diff_vs_ours:.1e}" for r in fs.itertuples()) + ".")
         text = replace(text, "speed", "\n".join(lines))
+    adaptive = ROOT / "results" / "benchmarks" / "adaptive.csv"
+    if adaptive.exists() and "<!-- BEGIN adaptive -->" in text:
+        a = pd.read_csv(adaptive, comment="#")
+        cols = ["case", "rtol", "answer", "vs_fixed", "equal", "cpu_per_unit_t", "steps", "rejected", "h_max"]
+        a = a[cols].copy()
+        a["cpu_per_unit_t"] = a["cpu_per_unit_t"].map(lambda v: f"{v:.3g}")
+        text = replace(text, "adaptive", md_table(a))
+    peer = ROOT / "results" / "benchmarks" / "peer.csv"
+    if peer.exists() and "<!-- BEGIN peer -->" in text:
+        q = pd.read_csv(peer, comment="#")
+        q = q[["code", "version", "N", "dt", "sigma_measured", "rel_error", "max_length_error",
+               "wall_per_t", "wall_ms_per_step", "wall_ratio"]].copy()
+        for c in ("rel_error", "max_length_error"):
+            q[c] = q[c].map(lambda v: f"{v:.2e}")
+        for c in ("wall_per_t", "wall_ms_per_step", "wall_ratio"):
+            q[c] = q[c].map(lambda v: f"{v:.3g}")
+        text = replace(text, "peer", md_table(q))
     if (ROOT / "logs" / "benchmarks").is_dir() and "<!-- BEGIN timing -->" in text:
         from ringbuckle.pipeline import timing
 
