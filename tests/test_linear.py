@@ -28,9 +28,9 @@ def test_hoppe_frequencies_and_critical_pressure(n):
 def test_stable_ring_has_no_mode():
     assert linear.most_unstable_mode(3.0) == (0, 0.0)
     assert linear.most_unstable_mode(-5.0) == (0, 0.0)
-    assert linear.unstable_modes(3.0) == []
-    assert linear.unstable_modes(3.0001) == [2]
-    assert linear.unstable_modes(24.5) == [2, 3, 4, 5]  # 5^2-1 = 24 < 24.5 < 35
+    assert list(linear.unstable_modes(3.0)) == []
+    assert list(linear.unstable_modes(3.0001)) == [2]
+    assert list(linear.unstable_modes(24.5)) == [2, 3, 4, 5]  # 5^2-1 = 24 < 24.5 < 35
 
 
 @pytest.mark.parametrize("P", [6.0, 10.0, 30.0, 105.0, 256.0, 1e4])

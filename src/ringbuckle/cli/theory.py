@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
+
 from ..theory import linear, units
 from . import UsageError, finite_float
 
@@ -13,13 +15,26 @@ def _finite_or_none(x):
     return x if (isinstance(x, (int, float)) and math.isfinite(x)) else None
 
 
+#: ``theory --json`` lists the unstable modes one by one up to this many (and gives the range always)
+MAX_LISTED_MODES = 1000
+
+
 def theory_summary(pressure):
-    """Linear-theory predictions at dimensionless pressure ``P`` as a JSON-able dict."""
+    """Linear-theory predictions at dimensionless pressure ``P`` as a JSON-able dict.
+
+    O(1) in ``P`` (``linear.unstable_modes`` is a range, the switch pressures
+    next to ``P`` are those around ``n*``); raises ``ValueError`` for ``P``
+    beyond ``linear.MAX_PRESSURE``.
+    """
     P = float(pressure)
     n_star, sigma_max = linear.most_unstable_mode(P)
-    sw = linear.switch_pressures(max(int(math.sqrt(max(P, 0.0) / 2.0)) + 4, 3))
+    modes = linear.unstable_modes(P)
+    # the switch pressures next to P are those of the transitions around n* (or 2 -> 3 below 10.5)
+    n_lo = max(int(n_star), 2)
+    sw = linear.switch_pressure(np.arange(max(n_lo - 2, 2), n_lo + 2))
     below = [float(p) for p in sw if p <= P]
     above = [float(p) for p in sw if p > P]
+    top_stable = int(math.floor(math.sqrt(max(P, 0.0) + 1.0))) + 1
     return {
         "P": P,
         "n_star": int(n_star),
@@ -28,8 +43,9 @@ def theory_summary(pressure):
         "n_c": float(linear.continuous_mode(P)) if P > 0 else None,
         "n_asymptotic": float(linear.asymptotic_mode(P)) if P > 0 else None,
         "sigma_asymptotic": float(linear.asymptotic_sigma_max(P)),
-        "unstable_modes": linear.unstable_modes(P),
-        "critical_pressure_next": float(linear.critical_pressure(int(math.floor(math.sqrt(max(P, 0) + 1))) + 1)),
+        "unstable_modes": list(modes) if len(modes) <= MAX_LISTED_MODES else None,
+        "unstable_mode_range": [modes.start, modes.stop - 1] if len(modes) else None,
+        "critical_pressure_next": float(linear.critical_pressure(top_stable)),
         "switch_pressure_below": below[-1] if below else None,
         "switch_pressure_above": above[0] if above else None,
     }
@@ -40,7 +56,10 @@ def _print_json(d):
 
 
 def _theory(args):
-    d = theory_summary(args.pressure)
+    try:
+        d = theory_summary(args.pressure)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     if args.json:
         _print_json(d)
         return 0
@@ -51,7 +70,8 @@ def _theory(args):
     else:
         print(f"most unstable mode  n* = {d['n_star']}   sigma_max = {d['sigma_max']:.6g}"
               f"   growth time 1/sigma = {d['growth_time']:.6g} t*")
-        print(f"unstable modes      {d['unstable_modes']}")
+        lo, hi = d["unstable_mode_range"]
+        print(f"unstable modes      {d['unstable_modes'] if d['unstable_modes'] else f'{lo} .. {hi}'}")
         lo = d["switch_pressure_below"] if d["switch_pressure_below"] is not None else 3.0
         print(f"n* = {d['n_star']} for {lo:.6g} < P < {d['switch_pressure_above']:.6g}")
     if d["n_c"] is not None:

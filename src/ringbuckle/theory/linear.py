@@ -8,6 +8,8 @@ return dimensionless rates (time unit ``t_*``, see :mod:`ringbuckle.units`).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -59,32 +61,73 @@ def critical_pressure(n):
     return n**2 - 1.0
 
 
+#: Largest pressure accepted by the scalar functions: the terms ``n**4 ~ P**2`` of
+#: `eq:Sigma` at the fastest mode stay far below the float overflow (1.8e308).
+MAX_PRESSURE = 1e100
+
+
 def _scalar_pressure(pressure):
     P = float(pressure)
     if not np.isfinite(P):
         raise ValueError(f"pressure must be finite, got {pressure!r}")
+    if P > MAX_PRESSURE:
+        raise ValueError(f"pressure must be at most {MAX_PRESSURE:g} (eq:Sigma overflows beyond), got {P:g}")
     return P
+
+
+def _top_unstable(P):
+    """Largest integer n with n**2 - 1 < P, as `eq:Sigma` evaluates it in floats (O(1) in P)."""
+    top = int(math.floor(math.sqrt(P + 1.0)))
+    # the float square root can be off by one either way; beyond ~1e30 a step of one in n
+    # no longer changes n**2 - 1 in floats, so a bounded correction is all there is to do
+    for _ in range(2):
+        if top > 2 and not float(top) ** 2 - 1.0 < P:
+            top -= 1
+        elif float(top + 1) ** 2 - 1.0 < P:
+            top += 1
+    return top
 
 
 def unstable_modes(pressure):
     r"""Integer modes :math:`n\ge2` with :math:`\sigma^2>0`, i.e. :math:`n^2-1<P`.
 
-    Returns an empty list for ``P <= 3``.
+    Returns ``range(2, n_top + 1)``, empty for ``P <= 3``; a ``range`` rather
+    than a list so that the cost is O(1) in ``P`` (at ``P = 1e20`` there are
+    1e10 unstable modes). ``list(unstable_modes(P))`` gives the list.
     """
     P = _scalar_pressure(pressure)
     if P <= 3.0:
-        return []
-    top = int(np.floor(np.sqrt(P + 1.0))) + 1
-    return [n for n in range(2, top + 1) if sigma2(n, P) > 0]
+        return range(2, 2)
+    return range(2, _top_unstable(P) + 1)
 
 
 def _most_unstable_scalar(P):
-    modes = unstable_modes(P)
-    if not modes:
+    r"""O(1) in ``P``: only :math:`\lfloor n_c\rfloor` and :math:`\lfloor n_c\rfloor+1` can win.
+
+    Proof of the window. With :math:`x=n^2`, `eq:Sigma` is
+    :math:`f(x)=x(x-1)(P+1-x)/(x+1)`, and differentiating,
+    :math:`f'(x)=-g(x)/(x+1)^2` with
+    :math:`g(x)=2x^3+(1-P)x^2-(4+2P)x+(1+P)`, the cubic of
+    `eq:ModeSelection`. :math:`g(1)=-2P<0` and :math:`g\to+\infty`, and
+    :math:`g` has one root in ``(0, 1)`` and one negative root
+    (:func:`continuous_mode`), so it has exactly one root :math:`x_c>1`:
+    :math:`f` increases on :math:`(1,x_c)` and decreases on :math:`(x_c,\infty)`.
+    Since :math:`x=n^2` is increasing in :math:`n>0`, :math:`\sigma^2(n)` is
+    unimodal in real :math:`n>1` with its maximum at :math:`n_c=\sqrt{x_c}`;
+    over the integers the maximum is at :math:`\lfloor n_c\rfloor` or
+    :math:`\lfloor n_c\rfloor+1`. We evaluate the window
+    :math:`\lfloor n_c\rfloor-1,\dots,\lfloor n_c\rfloor+2` (clipped to the
+    unstable band :math:`2\le n\le n_{top}`): the extra integer on each side
+    absorbs the rounding of the root finder, which is O(1) in ``P`` too.
+    """
+    if P <= 3.0:
         return 0, 0.0
-    s2 = sigma2(np.array(modes), P)
-    k = int(np.argmax(s2))  # first maximum: ties (switch pressures) go to the lower n
-    return modes[k], float(np.sqrt(s2[k]))
+    top = _top_unstable(P)
+    k = int(math.floor(_continuous_scalar(P)))
+    modes = np.arange(max(2, k - 1), min(top, k + 2) + 1)
+    s2 = sigma2(modes, P)
+    i = int(np.argmax(s2))  # first maximum: ties (switch pressures) go to the lower n
+    return int(modes[i]), float(np.sqrt(s2[i]))
 
 
 def most_unstable_mode(pressure):
@@ -105,8 +148,8 @@ def most_unstable_mode(pressure):
     """
     P = np.asarray(pressure, dtype=float)
     if P.ndim == 0:
-        return _most_unstable_scalar(float(P))
-    out = [_most_unstable_scalar(p) for p in P.ravel()]
+        return _most_unstable_scalar(_scalar_pressure(P))
+    out = [_most_unstable_scalar(_scalar_pressure(p)) for p in P.ravel()]
     n_star = np.array([o[0] for o in out], dtype=int).reshape(P.shape)
     sig = np.array([o[1] for o in out], dtype=float).reshape(P.shape)
     return n_star, sig
@@ -129,6 +172,10 @@ def mode_selection_rhs(n):
 def _continuous_scalar(P):
     if not np.isfinite(P) or P <= 0:
         raise ValueError(f"continuous_mode needs a finite P > 0, got {P!r}")
+    if P > MAX_PRESSURE:
+        raise ValueError(f"pressure must be at most {MAX_PRESSURE:g} (eq:Sigma overflows beyond), got {P:g}")
+    if 1.0 + P == 1.0:  # bracket (1, 1 + P) collapses: n_c -> 1 as P -> 0 (g(1 + e) = 0 gives n_c^2 = 1 + P/2 + O(P^2))
+        return float(np.sqrt(1.0 + P / 2.0))
     # x = n^2 in (1, P+1): rhs(1) = 0 < P and rhs(P+1) > P (see docstring)
     x = brentq(lambda x: mode_selection_rhs(np.sqrt(x)) - P, 1.0, P + 1.0, xtol=1e-14, rtol=1e-15)
     return float(np.sqrt(x))

@@ -95,10 +95,23 @@ def ring_parameters(youngs, density, radius, section, thickness, tension=None, p
     if (tension is None) == (pressure_load is None):
         raise ValueError("give exactly one of tension and pressure_load")
     line_load = _positive("tension", tension) if tension is not None else _positive("pressure_load", pressure_load) * h
-    A, I = section_properties(section, h)
-    B = E * I
-    t_star = a**2 * math.sqrt(rho * A / B)
-    P = line_load * a**3 / B
+    inputs = f"E={E:g} Pa, rho={rho:g} kg/m^3, a={a:g} m, h={h:g} m, p={line_load:g} N/m"
+    try:
+        A, I = section_properties(section, h)
+        B = E * I
+        t_star = a**2 * math.sqrt(rho * A / B)
+        P = line_load * a**3 / B
+    except (OverflowError, ZeroDivisionError):
+        raise ValueError(f"{inputs}: out of the range of double precision (a quantity overflows or "
+                         "underflows); use SI units of a physical ring") from None
+    for name, value in (("cross-section area A", A), ("second moment I", I), ("bending stiffness B", B),
+                        ("time scale t*", t_star), ("dimensionless pressure P", P)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{inputs}: {name} = {value:g} is out of the range of double precision; "
+                             "use SI units of a physical ring")
+    if P > linear.MAX_PRESSURE:
+        raise ValueError(f"{inputs}: P = p a^3 / B = {P:g} is beyond {linear.MAX_PRESSURE:g}, "
+                         "where eq:Sigma overflows")
     n_star, sigma_max = linear.most_unstable_mode(P)
     return {
         "P": P,
