@@ -21,9 +21,11 @@ leaves a truncated file under the final name.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import hashlib
 import json
 import os
+import re
 import subprocess
 import tempfile
 import zipfile
@@ -42,14 +44,35 @@ class RunFileError(ValueError):
     """A run file that is missing, truncated or not a ringbuckle run."""
 
 
+class OutputError(OSError):
+    """A file could not be written (full disk, read-only directory, ...): one line naming it."""
+
+    def __str__(self):
+        return self.strerror
+
+
+class OutputLockedError(RunFileError):
+    """Another process holds the lock of the output file."""
+
+
+def _output_error(path, exc) -> OutputError:
+    reason = exc.strerror or exc.__class__.__name__
+    return OutputError(exc.errno, f"cannot write {path}: {reason}", str(path))
+
+
 @contextlib.contextmanager
 def atomic_write(path, mode="wb"):
     """Open a temporary file beside ``path``; rename it over ``path`` on success.
 
-    On any exception the temporary file is removed and ``path`` is untouched.
+    On any exception the temporary file is removed and ``path`` is untouched;
+    an ``OSError`` (full disk, read-only directory) becomes an
+    :class:`OutputError` whose message is one line naming ``path``.
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise _output_error(path, exc) from None
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)            # mkstemp makes 0600; give the usual mode
@@ -59,10 +82,75 @@ def atomic_write(path, mode="wb"):
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and not isinstance(exc, OutputError):
+            raise _output_error(path, exc) from None
         raise
+
+
+def _temporaries(path: Path):
+    """The temporary files :func:`atomic_write` makes for ``path`` (mkstemp: 8 random characters)."""
+    pattern = re.compile(rf"\.{re.escape(path.name)}\.[A-Za-z0-9_]{{8}}\.tmp")
+    with contextlib.suppress(OSError):
+        for entry in os.scandir(path.parent):
+            if pattern.fullmatch(entry.name):
+                yield Path(entry.path)
+
+
+def lock_path(path) -> Path:
+    """The lock file of an output: ``.NAME.lock`` beside it."""
+    path = Path(path)
+    return path.with_name(f".{path.name}.lock")
+
+
+@contextlib.contextmanager
+def output_lock(path, wait=False, on_wait=None):
+    """Hold an exclusive lock on the output ``path`` (``flock`` on :func:`lock_path`).
+
+    One writer per output: a second process raises :class:`OutputLockedError`
+    (or, with ``wait=True``, blocks until the first is done, calling
+    ``on_wait()`` once). The kernel releases the lock when its holder dies,
+    even by SIGKILL, so a lock is never stale. Under the lock, temporaries of
+    ``path`` left by a killed writer are removed (no live writer can own
+    them). The lock file is removed on release; a waiter that finds it gone
+    or replaced locks the new one.
+    """
+    path = Path(path)
+    lock = lock_path(path)
+    while True:
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError as exc:
+            raise _output_error(lock, exc) from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            if not wait:
+                os.close(fd)
+                raise OutputLockedError(f"{path}: another process is writing it (it holds {lock}); "
+                                        "wait for it to finish or stop it") from None
+            if on_wait is not None:
+                on_wait()
+                on_wait = None
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        try:
+            same = os.stat(lock).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)                 # the previous holder removed this lock file: take the new one
+    try:
+        for tmp in _temporaries(path):
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
+        yield lock
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(lock)
+        os.close(fd)
 
 
 def write_text_atomic(path, text: str) -> None:
@@ -158,6 +246,13 @@ def load_run(path) -> RunResult:
     path = Path(path)
     if not path.is_file():
         raise RunFileError(f"{path}: no such run file")
+    try:
+        with open(path, "rb") as fh:
+            magic = fh.read(4)
+    except OSError as exc:
+        raise RunFileError(f"{path}: cannot read ({exc.strerror})") from None
+    if magic != b"PK\x03\x04":
+        raise RunFileError(f"{path}: not a ringbuckle run file (not an .npz archive)")
     try:
         with np.load(path, allow_pickle=False) as data:
             missing = [k for k in ("t", "s", "meta") + FIELDS if k not in data.files]

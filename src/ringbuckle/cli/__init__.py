@@ -12,6 +12,7 @@ import argparse
 import importlib
 import math
 import os
+import re
 import sys
 
 # One BLAS thread: the banded solves are too small to gain from threads, and a
@@ -26,7 +27,17 @@ class UsageError(Exception):
     """Bad input from the user: reported as one line, exit status 2."""
 
 
+#: what argparse should read as a (negative) number, not an option: ``-1e-3``, ``-inf``, ``-nan``
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        # argparse's own pattern misses exponents and inf, so "--dt -1e-3" would read "-1e-3"
+        # as an option ("expected one argument"); with this, it is a value (rejected if bad)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
     def error(self, message):  # one line, no usage dump
         self.exit(2, f"{self.prog}: error: {message}\n")
 
@@ -62,6 +73,11 @@ def main(argv=None) -> int:
     except UsageError as exc:
         print(f"ringbuckle {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except (OSError, MemoryError) as exc:   # full disk, lost directory, ...: one line, status 1
+        from ..io import OutputError
+        text = str(exc) if isinstance(exc, OutputError) else f"{exc.__class__.__name__}: {exc}"
+        print(f"ringbuckle {args.command}: error: {text}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("ringbuckle: interrupted", file=sys.stderr)
         return 130

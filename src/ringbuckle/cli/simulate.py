@@ -8,76 +8,122 @@ from pathlib import Path
 from . import UsageError, finite_float
 
 
+#: the run flags and their defaults (those of RunParams); None in argparse means "not given",
+#: so that conflicting flags can be told apart from defaults
+DEFAULTS = dict(nodes=256, dt=1e-3, init="noise", eps=5e-3, seed=0, mode=2, alpha0=0.01, save_every=1,
+                start="consistent", checkpoint_seconds=60.0)
+NOISE_ONLY = ("eps", "seed")
+MODE_ONLY = ("mode", "alpha0")
+#: flags that make no sense with --resume (the run file holds every parameter, and is the output)
+RUN_FLAGS = ("pressure", "nodes", "dt", "t_end", "init", "eps", "seed", "mode", "alpha0", "save_every",
+             "start", "continue_after_contact", "contact_distance", "max_newton_iter",
+             "checkpoint_seconds", "out")
+
+
+def _flag(name):
+    return "--" + name.replace("_", "-")
+
+
 def register(sub):
     p = sub.add_parser("simulate", help="run the nonlinear ring solver",
-                       description="Run the finite-difference solver of Appendix A and save RUN.npz.")
+                       description="Run the finite-difference solver of Appendix A and save RUN.npz. "
+                                   "Negative values need no '=' (--dt -1e-3 is read as a value).")
     p.add_argument("--pressure", type=finite_float, help="dimensionless pressure P = p a^3 / B")
-    p.add_argument("--nodes", type=int, default=256, help="number of nodes N (default 256)")
-    p.add_argument("--dt", type=finite_float, default=1e-3, help="time step (default 1e-3)")
+    p.add_argument("--nodes", type=int, help="number of nodes N (default 256)")
+    p.add_argument("--dt", type=finite_float, help="time step (default 1e-3)")
     p.add_argument("--t-end", type=finite_float, help="final time")
-    p.add_argument("--init", choices=("noise", "mode"), default="noise",
-                   help="noise on the radius (eq:Init_Conditions) or the WNA seed (eq:WNA_IC)")
-    p.add_argument("--eps", type=finite_float, default=5e-3, help="noise amplitude (default 5e-3)")
-    p.add_argument("--seed", type=int, default=0, help="integer seed of the noise (default 0)")
-    p.add_argument("--mode", type=int, default=2, help="mode number n of the WNA seed (default 2)")
-    p.add_argument("--alpha0", type=finite_float, default=0.01, help="WNA seed amplitude (default 0.01)")
-    p.add_argument("--save-every", type=int, default=1, help="save every K-th step (default 1)")
-    p.add_argument("--start", choices=("consistent", "paper"), default="consistent",
+    p.add_argument("--init", choices=("noise", "mode"),
+                   help="noise on the radius (eq:Init_Conditions, default) or the WNA seed (eq:WNA_IC)")
+    p.add_argument("--eps", type=finite_float, help="noise amplitude (default 5e-3; --init noise)")
+    p.add_argument("--seed", type=int, help="integer seed of the noise (default 0; --init noise)")
+    p.add_argument("--mode", type=int, help="mode number n of the WNA seed (default 2; --init mode)")
+    p.add_argument("--alpha0", type=finite_float, help="WNA seed amplitude (default 0.01; --init mode)")
+    p.add_argument("--save-every", type=int, help="save every K-th step (default 1)")
+    p.add_argument("--start", choices=("consistent", "paper"),
                    help="project the initial shape on the discrete constraint (default) or use it as printed")
-    p.add_argument("--continue-after-contact", action="store_true",
+    p.add_argument("--continue-after-contact", action="store_true", default=None,
                    help="record the first self-contact but run on to t_end")
     p.add_argument("--contact-distance", type=finite_float, default=None,
-                   help="contact when non-neighbouring parts come closer than this (default 0.01)")
+                   help="contact when non-neighbouring parts come closer than this (default 0.01, at most 0.5)")
     p.add_argument("--max-newton-iter", type=int, default=None, help="Newton iterations per attempt")
-    p.add_argument("--checkpoint-seconds", type=finite_float, default=60.0,
+    p.add_argument("--checkpoint-seconds", type=finite_float,
                    help="write the run so far every this many seconds (default 60)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--resume", metavar="RUN.npz", help="continue an interrupted run to its t_end")
+    p.add_argument("--resume", metavar="RUN.npz",
+                   help="continue an interrupted run to its t_end, with its own parameters, into the same file "
+                        "(only --quiet may be combined with it)")
     p.add_argument("--out", metavar="RUN.npz", help="output file")
     p.set_defaults(handler=handle)
 
 
 def _check_out(path):
     out = Path(path)
-    if out.is_dir():
-        raise UsageError(f"--out {path} is a directory")
-    if not out.parent.exists():
-        raise UsageError(f"--out {path}: directory {out.parent} does not exist")
-    if not os.access(out.parent, os.W_OK):
-        raise UsageError(f"--out {path}: directory {out.parent} is not writable")
+    if path.endswith(("/", os.sep)) or out.is_dir():
+        raise UsageError(f"--out {path} is a directory; give a file name such as {path.rstrip('/')}/run.npz")
+    parent = out.parent
+    if parent.exists() and not parent.is_dir():
+        raise UsageError(f"--out {path}: {parent} is not a directory")
+    if not parent.exists():
+        raise UsageError(f"--out {path}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UsageError(f"--out {path}: directory {parent} is not writable")
     return out
 
 
-def handle(args) -> int:
-    from ..io import RunFileError
-    from ..integrate.run import RunParams, resume, simulate
+def _given(args, names):
+    return [_flag(n) for n in names if getattr(args, n) is not None]
 
-    if args.resume:
-        try:
-            result = resume(args.resume, progress=not args.quiet)
-        except (RunFileError, ValueError) as exc:
-            raise UsageError(str(exc)) from None
-        return _report(result, args.resume)
+
+def params_from_args(args):
+    """The :class:`RunParams` of parsed ``simulate`` flags (``UsageError`` on conflicts or bad values)."""
+    from ..integrate.run import RunParams
+
     missing = [flag for flag, v in (("--pressure", args.pressure), ("--t-end", args.t_end),
                                     ("--out", args.out)) if v is None]
     if missing:
         raise UsageError(f"missing {', '.join(missing)} (or use --resume RUN.npz)")
-    out = _check_out(args.out)
-    kw = dict(pressure=args.pressure, nodes=args.nodes, dt=args.dt, t_end=args.t_end, init=args.init,
-              eps=args.eps, seed=args.seed, mode=args.mode, alpha0=args.alpha0,
-              save_every=args.save_every, start=args.start,
-              continue_after_contact=args.continue_after_contact,
-              checkpoint_seconds=args.checkpoint_seconds)
-    if args.contact_distance is not None:
-        kw["contact_distance"] = args.contact_distance
-    if args.max_newton_iter is not None:
-        kw["max_newton_iter"] = args.max_newton_iter
+    init = args.init or DEFAULTS["init"]
+    wrong = _given(args, MODE_ONLY if init == "noise" else NOISE_ONLY)
+    if wrong:
+        raise UsageError(f"{', '.join(wrong)} cannot be combined with --init {init} "
+                         f"(--eps/--seed belong to --init noise, --mode/--alpha0 to --init mode)")
+    kw = {k: (getattr(args, k) if getattr(args, k) is not None else d) for k, d in DEFAULTS.items()}
+    kw.update(pressure=args.pressure, t_end=args.t_end,
+              continue_after_contact=bool(args.continue_after_contact))
+    for name in ("contact_distance", "max_newton_iter"):
+        if getattr(args, name) is not None:
+            kw[name] = getattr(args, name)
     params = RunParams(**kw)
     try:
         params.validate()
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    result = simulate(params, out=out, progress=not args.quiet)
+    if params.checkpoint_seconds <= 0:
+        raise UsageError(f"checkpoint_seconds must be > 0, got {params.checkpoint_seconds}")
+    return params
+
+
+def handle(args) -> int:
+    from ..io import RunFileError
+    from ..integrate.run import check_resources, resume, simulate
+
+    if args.resume:
+        extra = _given(args, RUN_FLAGS)
+        if extra:
+            raise UsageError(f"--resume continues the run with its own parameters into the same file; "
+                             f"it cannot be combined with {', '.join(extra)}")
+        try:
+            result = resume(args.resume, progress=not args.quiet)
+        except (RunFileError, ValueError) as exc:
+            raise UsageError(str(exc)) from None
+        return _report(result, args.resume)
+    params = params_from_args(args)
+    out = _check_out(args.out)
+    try:
+        check_resources(params)
+        result = simulate(params, out=out, progress=not args.quiet)
+    except (RunFileError, ValueError) as exc:   # the output is locked by another writer, ...
+        raise UsageError(str(exc)) from None
     return _report(result, out)
 
 

@@ -11,21 +11,37 @@ solver's history in ``state`` so that :func:`resume` continues it bit for bit.
 from __future__ import annotations
 
 import math
+import os
+import resource
 import signal
 import sys
 import time
 from dataclasses import asdict, dataclass, fields
+from pathlib import Path
 
 import numpy as np
 
-from ..io import RunResult, load_run, provenance, stable_hash
+from ..io import OutputError, RunResult, load_run, output_lock, provenance, stable_hash
 from ..model import contact as contact_mod
-from ..model.initial import equilibrium_force, initial_state
+from ..model.initial import LOWPASS_KMAX, equilibrium_force, initial_state
+from ..theory import linear
 from ..model.physics import DiscreteRing
 from .bdf2 import BDF2Stepper
 from .newton import NEWTON_MAXITER, ConvergenceError
 
 MIN_NODES = 8   # below this the interleaved band has fewer than two blocks per side
+MAX_STEPS = 10**9            # t_end / dt beyond this is a typo, not a run (and overflows near 1e308)
+MAX_CONTACT_DISTANCE = 0.5   # half the radius: beyond ~pi/2 no segment pair is 2d apart (contact.py)
+MAX_ALPHA0 = 1.0             # eq:WNA_IC is an expansion in alpha0; beyond 1 it is no shape of this ring
+#: warn when dt * sigma_max exceeds this: BDF2 applied twice (eq:vxdef) grows a mode of rate sigma
+#: per step by z = (2 + sqrt(1 + 2h)) / (3 - 2h), h = sigma dt, i.e. at the rate ln(z)/dt, which is
+#: 7 % too fast at h = 0.5, 32 % at h = 1, and for h > 3/2 the growing root falls below 1: no growth
+GROWTH_STEP_WARN = 0.5
+#: memory per node and per saved frame (bytes): 7 fields kept as snapshots, a copy when the
+#: result is assembled, the tension: 13 doubles; per node for the solver (band LU, Jacobian,
+#: history, work arrays): about 500 doubles
+_BYTES_PER_NODE_FRAME = 13 * 8
+_BYTES_PER_NODE = 500 * 8
 
 
 @dataclass
@@ -88,11 +104,95 @@ class RunParams:
             bad(f"contact_distance must be >= 0, got {self.contact_distance}")
         if self.max_newton_iter < 1:
             bad(f"max_newton_iter must be >= 1, got {self.max_newton_iter}")
+        if self.t_end / self.dt > MAX_STEPS:
+            bad(f"t_end / dt = {self.t_end / self.dt:.3g} steps is more than {MAX_STEPS:.0e}")
+        if self.contact_distance > MAX_CONTACT_DISTANCE:
+            bad(f"contact_distance must be <= {MAX_CONTACT_DISTANCE} (the ring has radius 1), "
+                f"got {self.contact_distance}")
+        if self.init == "noise" and self.eps >= 1:
+            bad(f"eps must be < 1 (the radius 1 + U(-eps, eps) must stay positive), got {self.eps}")
+        if self.init == "mode":
+            if self.alpha0 > MAX_ALPHA0:
+                bad(f"alpha0 must be <= {MAX_ALPHA0} (eq:WNA_IC is an expansion in alpha0), got {self.alpha0}")
+            # the consistent start keeps |k| <= min(N/4, 32) (initial.LOWPASS_KMAX): a higher
+            # seed would be filtered away and the run would start from a circle
+            kmax = min(self.nodes // 4, LOWPASS_KMAX) if self.start == "consistent" else self.nodes // 2 - 1
+            if self.mode > kmax:
+                why = ("the consistent start keeps modes |k| <= min(N/4, 32)" if self.start == "consistent"
+                       else "N nodes resolve modes below N/2")
+                bad(f"mode {self.mode} is not resolved with nodes={self.nodes} ({why}: at most {kmax}); "
+                    "use more nodes")
         return self
 
     @property
     def n_steps(self) -> int:
         return max(1, int(round(self.t_end / self.dt)))
+
+    def memory_bytes(self) -> int:
+        """Estimated peak memory of the run (snapshots and solver), in bytes."""
+        frames = self.n_steps // self.save_every + 2
+        return self.nodes * (frames * _BYTES_PER_NODE_FRAME + _BYTES_PER_NODE)
+
+    def result_hash(self) -> str:
+        """:func:`~ringbuckle.io.stable_hash` of every parameter that changes the result.
+
+        ``checkpoint_seconds`` only decides when the run is written, not what it computes.
+        """
+        d = asdict(self)
+        d.pop("checkpoint_seconds")
+        return stable_hash(d)
+
+    def warnings(self) -> list:
+        """Legal but doubtful choices, recorded in ``meta['warnings']`` and printed on stderr."""
+        out = []
+        h = self.dt * linear.sigma_max(self.pressure)
+        if h > GROWTH_STEP_WARN:
+            out.append(f"dt * sigma_max = {h:.3g} > {GROWTH_STEP_WARN}: the step does not resolve the "
+                       f"fastest growth (eq:Sigma, sigma_max = {h / self.dt:.4g}); "
+                       + ("BDF2 suppresses it entirely above 1.5" if h > 1.5 else
+                          "BDF2 overestimates it by 7 % or more") + "; use a smaller dt")
+        return out
+
+
+def available_memory() -> int:
+    """Bytes this process may use: the least of physical memory, RLIMIT_AS and the cgroup limit."""
+    limits = []
+    with _suppress():
+        limits.append(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+    if soft != resource.RLIM_INFINITY:
+        limits.append(soft)
+    for f in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
+        with _suppress():
+            text = Path(f).read_text().strip()
+            if text.isdigit():
+                limits.append(int(text))
+    return min(limits) if limits else 2**62
+
+
+class _suppress:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, typ, exc, tb):
+        return typ is not None and issubclass(typ, (OSError, ValueError))
+
+
+def check_resources(params: RunParams) -> None:
+    """Raise ``ValueError`` if the run cannot fit in memory (refuse before computing)."""
+    need, have = params.memory_bytes(), available_memory()
+    if need > 0.8 * have:
+        raise ValueError(f"the run needs about {need / 2**30:.3g} GiB of memory ({params.nodes} nodes, "
+                         f"{params.n_steps // params.save_every + 1} saved frames), more than the "
+                         f"{have / 2**30:.3g} GiB available; use fewer --nodes or a larger --save-every")
+
+
+def check_writable(path) -> None:
+    """Raise :class:`~ringbuckle.io.OutputError` unless ``path`` can be (re)written atomically."""
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(13, f"cannot write {path}: directory {parent} is not writable", str(path))
 
 
 class _Interrupt:
@@ -167,13 +267,26 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     """Run the solver; save to ``out`` (atomically, also at checkpoints) if given.
 
     Returns the :class:`RunResult`; its ``meta['status']`` is ``completed``,
-    ``contact``, ``failed`` or ``interrupted``.
+    ``contact``, ``failed`` or ``interrupted``. With ``out``, the run holds
+    :func:`~ringbuckle.io.output_lock` on it from start to final save (a
+    second writer raises :class:`~ringbuckle.io.OutputLockedError`), and
+    SIGINT/SIGTERM during the final save only let the save finish.
     """
     params.validate()
+    if out is None:
+        return _simulate(params, None, progress, _resume)
+    with output_lock(out):
+        return _simulate(params, out, progress, _resume)
+
+
+def _simulate(params, out, progress, _resume):
     ring = DiscreteRing(params.nodes, params.pressure)
     rec = _Recorder()
     wall_before = 0.0
     contact_time = None
+    warnings = params.warnings()
+    for w in warnings:
+        print(f"ringbuckle: warning: {w}", file=sys.stderr)
     if _resume is None:
         kw = dict(eps=params.eps, seed=params.seed, mode=params.mode, alpha0=params.alpha0,
                   start=params.start)
@@ -183,6 +296,8 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         stepper = BDF2Stepper(ring, guess, params.dt, max_iter=params.max_newton_iter)
         rec.add(0.0, z0)
         j0 = 0
+        if contact_mod.in_contact(z0[0], z0[1], params.contact_distance):
+            contact_time = 0.0           # a self-intersecting (or too close) initial shape
     else:
         prev = _resume
         stepper = BDF2Stepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter)
@@ -198,11 +313,13 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         contact_time = prev.meta.get("contact_time")
 
     base_meta = {"params": asdict(params), "params_hash": stable_hash(asdict(params)),
-                 **provenance(), "ds": ring.ds,
+                 **provenance(), "ds": ring.ds, "warnings": warnings,
                  "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
                  "start_up": "first step backward Euler from rest, BDF2 after"}
     n_steps = params.n_steps
     status, message = "completed", ""
+    if contact_time == 0.0 and j0 == 0 and not params.continue_after_contact:
+        status, message = "contact", "self-contact at t=0 (the initial shape)"
     t_start = time.perf_counter()
     last_ckpt = t_start
     bar = _Progress(n_steps - j0, enabled=progress)
@@ -218,9 +335,10 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         return rec.result(ring, meta_now(status, message, j), state)
 
     j = j0
+    # the handlers stay installed through the final save: a signal there only sets the flag
     with _Interrupt() as intr:
         try:
-            while j < n_steps:
+            while j < n_steps and status == "completed":
                 stepper.step(t_target=(j + 1) * params.dt)
                 j += 1
                 hit = False
@@ -239,36 +357,48 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
                     status, message = "interrupted", f"stopped by {intr.signal} at t={stepper.t:.6g}"
                     break
                 if out is not None and time.perf_counter() - last_ckpt > params.checkpoint_seconds:
-                    partial(j, "interrupted", f"checkpoint at t={stepper.t:.6g} (run in progress)").save(out)
+                    try:
+                        partial(j, "interrupted", f"checkpoint at t={stepper.t:.6g} (run in progress)").save(out)
+                    except OutputError as exc:   # a checkpoint is insurance: warn, go on
+                        print(f"ringbuckle: warning: checkpoint not written: {exc}", file=sys.stderr)
                     last_ckpt = time.perf_counter()
         except ConvergenceError as exc:
             status, message = "failed", str(exc)
         finally:
             bar.close()
-    if status == "interrupted":
-        extra = rec.t[-1] != stepper.t       # show the last state; dropped again on resume
-        if extra:
-            rec.add(stepper.t, stepper.z)
-        result = partial(j, status, message)
-        result.state["extra_snapshot"] = np.array(extra)
-    else:
-        result = rec.result(ring, meta_now(status, message, j))
-        if status == "completed" and contact_time is not None:
-            result.meta["message"] = f"ran on after self-contact at t={contact_time:.6g}"
-    if out is not None:
-        result.save(out)
+        if status == "interrupted":
+            extra = rec.t[-1] != stepper.t       # show the last state; dropped again on resume
+            if extra:
+                rec.add(stepper.t, stepper.z)
+            result = partial(j, status, message)
+            result.state["extra_snapshot"] = np.array(extra)
+        else:
+            result = rec.result(ring, meta_now(status, message, j))
+            if status == "completed" and contact_time is not None:
+                result.meta["message"] = f"ran on after self-contact at t={contact_time:.6g}"
+        if out is not None:
+            result.save(out)
+        if intr.signal is not None and status != "interrupted":
+            print(f"ringbuckle: {intr.signal} received after the run ended; it was saved first",
+                  file=sys.stderr)
     return result
 
 
 def resume(path, progress=True) -> RunResult:
-    """Continue an interrupted run file to its ``t_end``; rewrite it as one run from t = 0."""
-    prev = load_run(path)
-    if prev.status != "interrupted" or "step" not in prev.state:
-        raise ValueError(f"{path}: status is {prev.status!r}; only interrupted runs can be resumed")
-    names = {f.name for f in fields(RunParams)}
-    params = RunParams(**{k: v for k, v in prev.params.items() if k in names})
-    if bool(prev.state.get("extra_snapshot", False)):
-        keep = slice(0, prev.t.size - 1)
-        for k in ("t", "x", "y", "theta", "kappa", "Fx", "Fy", "lam"):
-            setattr(prev, k, getattr(prev, k)[keep])
-    return simulate(params, out=path, progress=progress, _resume=prev)
+    """Continue an interrupted run file to its ``t_end``; rewrite it as one run from t = 0.
+
+    Checks that ``path`` can be rewritten before computing, and holds its lock
+    from loading to the final save.
+    """
+    check_writable(path)
+    with output_lock(path):
+        prev = load_run(path)
+        if prev.status != "interrupted" or "step" not in prev.state:
+            raise ValueError(f"{path}: status is {prev.status!r}; only interrupted runs can be resumed")
+        names = {f.name for f in fields(RunParams)}
+        params = RunParams(**{k: v for k, v in prev.params.items() if k in names}).validate()
+        if bool(prev.state.get("extra_snapshot", False)):
+            keep = slice(0, prev.t.size - 1)
+            for k in ("t", "x", "y", "theta", "kappa", "Fx", "Fy", "lam"):
+                setattr(prev, k, getattr(prev, k)[keep])
+        return _simulate(params, path, progress, prev)
