@@ -111,10 +111,18 @@ def tiny_spec():
 def _patch_cli(monkeypatch, status, code, calls):
     from ringbuckle import cli
 
+    from dataclasses import asdict
+
+    from ringbuckle.cli.simulate import params_from_argv
+
     def fake_main(argv):
         calls.append(list(argv))
-        out = argv[argv.index("--out") + 1] if "--out" in argv else argv[argv.index("--resume") + 1]
-        _fake_run(out, status, params={"pressure": 3.5, "nodes": 16, "dt": 0.01, "t_end": 1.0})
+        if "--out" in argv:       # every parameter, as the real run records them (execute._same_params)
+            out, params = argv[argv.index("--out") + 1], asdict(params_from_argv(argv))
+        else:
+            out = argv[argv.index("--resume") + 1]
+            params = io.load_run(out).params
+        _fake_run(out, status, params=params)
         return code
 
     monkeypatch.setattr(cli, "main", fake_main)

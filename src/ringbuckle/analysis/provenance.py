@@ -1,4 +1,10 @@
-"""Provenance of a build: config and its hash, code version, per-run status and cost."""
+"""Provenance of a build: config and its hash, code version, per-run status and cost.
+
+Everything in ``provenance.json`` is a function of the config and the code, so
+two rebuilds from the same commit write the same file. Timings are not: the
+wall time of each run stays in its run file (``meta['wall_time']``) and the
+per-job times in ``logs/benchmarks/`` (``python -m ringbuckle.pipeline timing``).
+"""
 
 from __future__ import annotations
 
@@ -13,7 +19,11 @@ import pandas as pd
 from .. import io
 
 def write_provenance(runs, config, tables):
-    """provenance.json: config and its hash, code version, per-run status and cost, table hashes."""
+    """provenance.json: config and its hash, code version, per-run status and cost, table hashes.
+
+    The cost is the deterministic one (Newton statistics); wall times are left
+    out so that identical rebuilds give identical files.
+    """
     import scipy
     import snakemake
 
@@ -25,7 +35,7 @@ def write_provenance(runs, config, tables):
         m = run.result.meta
         prov["runs"][run.rid] = {
             "status": m.get("status"), "message": m.get("message"), "contact_time": m.get("contact_time"),
-            "t_reached": m.get("t_reached"), "wall_time": m.get("wall_time"), "newton": m.get("newton"),
+            "t_reached": m.get("t_reached"), "newton": m.get("newton"), "warnings": m.get("warnings", []),
             "package_version": m.get("package_version"), "git_commit": m.get("git_commit"),
             "params": m.get("params")}
     for path in tables:

@@ -103,6 +103,31 @@ def params_from_args(args):
     return params
 
 
+_PARSER = None
+
+
+def params_from_argv(argv):
+    """The :class:`RunParams` that ``ringbuckle simulate ARGV`` would run (``UsageError`` if it would refuse).
+
+    The pipeline uses it to validate every planned run up front and to compare a partial
+    run's parameters with those a spec implies.
+    """
+    import contextlib
+    import io
+
+    from . import build_parser
+
+    global _PARSER
+    _PARSER = _PARSER or build_parser()     # built once: the pipeline checks ~100 runs at parse time
+    err = io.StringIO()
+    try:
+        with contextlib.redirect_stderr(err):
+            args = _PARSER.parse_args(list(argv))
+    except SystemExit:
+        raise UsageError(err.getvalue().strip().splitlines()[-1] if err.getvalue().strip() else "bad arguments") from None
+    return params_from_args(args)
+
+
 def handle(args) -> int:
     from ..io import RunFileError
     from ..integrate.run import check_resources, resume, simulate

@@ -78,6 +78,8 @@ class RunParams:
                 bad(f"{name} must be an integer, got {v!r}")
         if self.pressure < 0:
             bad(f"pressure must be >= 0 (external pressure), got {self.pressure}")
+        if self.pressure > linear.MAX_PRESSURE:
+            bad(f"pressure must be <= {linear.MAX_PRESSURE:g}, got {self.pressure}")
         if self.nodes < MIN_NODES:
             bad(f"nodes must be >= {MIN_NODES}, got {self.nodes}")
         if self.dt <= 0:
@@ -138,8 +140,9 @@ class RunParams:
 
         ``checkpoint_seconds`` only decides when the run is written, not what it computes.
         """
-        d = asdict(self)
-        d.pop("checkpoint_seconds")
+        cast = {"float": float, "int": int, "bool": bool, "str": str}
+        # 5 and 5.0 are the same pressure: hash the values as their declared types
+        d = {f.name: cast[f.type](getattr(self, f.name)) for f in fields(self) if f.name != "checkpoint_seconds"}
         return stable_hash(d)
 
     def warnings(self) -> list:

@@ -9,11 +9,11 @@
 The names the Snakefile and the workflow scripts use are re-exported here.
 """
 
-from .config import check_finite
+from .config import check_config, check_finite, parse_config_strings
 from .execute import logged, partial_path, simulate, timing
 from .layout import FIGURES, TABLES, Layout, table_key
 from .plan import SPEC_KEYS, all_runs, experiment_pressure, mode_spec, noise_spec, plan, run_id, simulate_argv
 
-__all__ = ["FIGURES", "TABLES", "SPEC_KEYS", "Layout", "all_runs", "check_finite", "experiment_pressure",
+__all__ = ["FIGURES", "TABLES", "SPEC_KEYS", "Layout", "all_runs", "check_config", "check_finite", "parse_config_strings", "experiment_pressure",
            "logged", "mode_spec", "noise_spec", "partial_path", "plan", "run_id", "simulate",
            "simulate_argv", "table_key", "timing"]

@@ -19,3 +19,96 @@ def check_finite(cfg, path="config"):
             check_finite(value, f"{path}[{i}]")
     elif isinstance(cfg, float) and not math.isfinite(cfg):
         raise ValueError(f"invalid config: {path} is {cfg!r}; every number must be finite")
+
+
+def _bad(path, msg):
+    raise ValueError(f"invalid config: {path}: {msg}")
+
+
+def check_keys(cfg):
+    """Cross-key checks that need no plan; raise ``ValueError`` naming the key.
+
+    * every pressure of a noise run that ends after ``sigma_t_end`` growth
+      times (``zoology``, ``mode_selection``, ``length``) is above p_2 = 3:
+      below, no mode grows (`eq:Sigma`) and ``t_end = sigma_t_end / sigma_max``
+      would be unbounded;
+    * every ``growth.cases`` mode is unstable at its pressure (n^2 - 1 < P);
+    * ``seeded.lambda_mode`` is one of the ``seeded.modes``.
+    """
+    from ..theory import linear
+
+    for group in ("zoology", "mode_selection", "length"):
+        pressures = [(f"config['{group}']['pressures'][{i}]", p) for i, p in enumerate(cfg[group]["pressures"])]
+        if group == "length":
+            pressures.append(("config['length']['resolution_pressure']", cfg["length"]["resolution_pressure"]))
+        for path, p in pressures:
+            if linear.sigma_max(p) <= 0:
+                _bad(path, f"pressure {p} <= p_2 = 3: no mode is unstable (eq:Sigma), so the run's "
+                           f"t_end = {group}.sigma_t_end / sigma_max would never come")
+    for i, case in enumerate(cfg["growth"]["cases"]):
+        n, p = case["n"], case["pressure"]
+        if linear.sigma2(n, p) <= 0:
+            _bad(f"config['growth']['cases'][{i}]", f"mode n = {n} is not unstable at pressure {p} "
+                 f"(p_{n} = n^2 - 1 = {n * n - 1}; eq:Sigma needs pressure > p_n)")
+    seeded = [case["n"] for case in cfg["seeded"]["modes"]]
+    if cfg["seeded"]["lambda_mode"] not in seeded:
+        _bad("config['seeded']['lambda_mode']", f"{cfg['seeded']['lambda_mode']} is not among the "
+             f"seeded modes {seeded} (config['seeded']['modes'][*]['n'])")
+
+
+#: which keys set the runs of each plan group (for the error message of a bad run)
+GROUP_KEYS = {"zoology": "zoology.*, resolution.*", "mode_selection": "mode_selection.*, resolution.*",
+              "experiment": "experiment.*, resolution.*", "seeded": "seeded.modes, seeded.alpha0, resolution.*",
+              "area_check": "seeded.area_check_nodes, seeded.modes", "growth": "growth.cases, growth.resolutions",
+              "length": "length.*, resolution.*"}
+
+
+def check_runs(groups, cfg_solver):
+    """Validate every run of a plan as ``ringbuckle simulate`` would, before any job starts.
+
+    Catches a step larger than a run (``resolution.dt`` vs a short ``t_end``),
+    a mode the grid cannot carry (``seeded.area_check_nodes`` too small for
+    ``n``), too many steps, ...; raises ``ValueError`` naming the group's keys.
+    """
+    from ..cli import UsageError
+    from ..cli.simulate import params_from_argv
+    from .plan import simulate_argv
+
+    for group, items in groups.items():
+        for rid, spec in items:
+            try:
+                params_from_argv(simulate_argv(spec, cfg_solver) + ["--out", "x.npz"])
+            except (ValueError, UsageError) as exc:
+                _bad(f"run {rid} of group '{group}' (keys {GROUP_KEYS.get(group, group)})", str(exc))
+
+
+def check_config(cfg):
+    """Every check beyond the schema: finite numbers, cross-key checks, every planned run valid."""
+    from .plan import plan
+
+    check_finite(cfg)
+    plan(cfg)   # plan runs check_keys first and check_runs last
+
+
+def parse_config_strings(cfg):
+    """Turn YAML text that ``snakemake --config key=...`` passes as strings into data (before validation).
+
+    ``--config 'noise={eps: 0.005}'`` reaches the Snakefile as ``{'eps': '0.005'}``;
+    this maps every string leaf that YAML reads as a number, boolean, list or
+    mapping to that value, in place (other strings stay strings).
+    """
+    import yaml
+
+    items = cfg.items() if isinstance(cfg, dict) else enumerate(cfg) if isinstance(cfg, list) else ()
+    for key, value in list(items):
+        if isinstance(value, str):
+            parsed = yaml.safe_load(value) if value.strip() else value
+            if isinstance(parsed, str):        # PyYAML reads 1e-3 (no dot) as text
+                try:
+                    parsed = float(parsed)
+                except ValueError:
+                    pass
+            cfg[key] = parsed if isinstance(parsed, (int, float, bool, list, dict)) else value
+        else:
+            parse_config_strings(value)
+    return cfg

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import contextlib
 import logging
-import math
 import os
 import socket
 import sys
@@ -27,13 +26,37 @@ def partial_path(out) -> Path:
     return out.with_name(f".{out.stem}.partial.npz")
 
 
-def _same_params(meta_params: dict, spec: dict) -> bool:
-    keys = {"pressure": "pressure", "nodes": "nodes", "dt": "dt", "t_end": "t_end"}
+def _same_params(meta_params: dict, argv: list) -> bool:
+    """True if a partial run was made with every result-changing parameter that ``argv`` implies.
+
+    Compares :meth:`RunParams.result_hash` (every parameter but
+    ``checkpoint_seconds``: solver options such as ``continue_after_contact``
+    and ``contact_distance`` included) of the partial's ``meta['params']`` and
+    of the :class:`RunParams` that ``ringbuckle simulate ARGV`` would run.
+    """
+    from dataclasses import fields
+
+    from ..cli.simulate import params_from_argv
+    from ..integrate.run import RunParams
+
     try:
-        return all(math.isclose(float(meta_params[k]), float(spec[v]), rel_tol=1e-12)
-                   for k, v in keys.items())
-    except (KeyError, TypeError, ValueError):
+        names = {f.name for f in fields(RunParams)}
+        old = RunParams(**{k: v for k, v in meta_params.items() if k in names})
+        new = params_from_argv(list(argv) + ["--out", "x.npz"])
+    except Exception:                       # an unreadable or old partial is not resumable
         return False
+    return old.result_hash() == new.result_hash()
+
+
+def _finished(out, argv) -> bool:
+    """True if ``out`` already holds a final run of these parameters (written by an orphaned job)."""
+    from .. import io
+
+    try:
+        run = io.load_run(out)
+    except io.RunFileError:
+        return False
+    return run.status in ("completed", "contact", "failed") and _same_params(run.params, argv)
 
 
 def simulate(spec: dict, out, cfg_solver: dict | None = None, log=sys.stderr) -> int:
@@ -43,18 +66,36 @@ def simulate(spec: dict, out, cfg_solver: dict | None = None, log=sys.stderr) ->
     run has a final status (``completed``, ``contact`` or ``failed``). A partial
     file left by an interrupted earlier attempt with the same parameters is
     resumed (``ringbuckle simulate --resume``) instead of starting again.
-    """
-    from .. import cli, io
 
-    cfg_solver = cfg_solver or {}
+    Holds the lock of ``out`` (:func:`ringbuckle.io.output_lock`) throughout,
+    waiting for it if another job has it: after ``kill -9`` of snakemake its
+    jobs run on as orphans, and the rerun's job for the same output waits for
+    the orphan and keeps its result instead of racing it.
+    """
+    from .. import io
+
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
+    argv = simulate_argv(spec, cfg_solver or {})
+
+    def waiting():
+        print(f"pipeline: waiting for another process writing {out} (an orphaned job?)", file=log, flush=True)
+
+    with io.output_lock(out, wait=True, on_wait=waiting):
+        if _finished(out, argv):
+            print(f"pipeline: {out} was completed by another process; kept", file=log)
+            return 0
+        return _simulate_locked(argv, out, cfg_solver or {}, log)
+
+
+def _simulate_locked(argv, out, cfg_solver, log) -> int:
+    from .. import cli, io
+
     partial = partial_path(out)
-    argv = simulate_argv(spec, cfg_solver)
     if partial.exists():
         try:
             old = io.load_run(partial)
-            resumable = old.status == "interrupted" and _same_params(old.params, spec)
+            resumable = old.status == "interrupted" and _same_params(old.params, argv)
         except io.RunFileError as exc:
             print(f"pipeline: ignoring unusable partial file: {exc}", file=log)
             resumable = False

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 
 from ..theory import linear, units
+from .config import check_keys, check_runs
 
 #: keys of a run specification, in the order used by :func:`run_id`
 SPEC_KEYS = ("init", "pressure", "nodes", "dt", "t_end", "eps", "seed", "mode", "alpha0",
@@ -107,7 +108,12 @@ def plan(cfg) -> dict:
     (Fig. 4), ``experiment`` (Fig. 2), ``seeded`` (Figs 6–9), ``area_check``
     (Fig. 8c's N-dependence), ``growth``
     (growth_rates.csv), ``length`` (Fig. 10).
+
+    Raises ``ValueError`` naming the config key if the config implies a run
+    that never ends or that ``ringbuckle simulate`` would refuse
+    (:func:`~ringbuckle.pipeline.config.check_keys`, :func:`~ringbuckle.pipeline.config.check_runs`).
     """
+    check_keys(cfg)
     groups = {}
     z = cfg["zoology"]
     groups["zoology"] = [noise_spec(cfg, p, z["seed"], sigma_t_end=z["sigma_t_end"],
@@ -148,7 +154,9 @@ def plan(cfg) -> dict:
                           snapshots=z["snapshots"], nodes=r["nodes"], dt=r["dt"])
                for r in ln["resolutions"]]
     groups["length"] = length
-    return {name: [(run_id(s), s) for s in specs] for name, specs in groups.items()}
+    groups = {name: [(run_id(s), s) for s in specs] for name, specs in groups.items()}
+    check_runs(groups, cfg["solver"])   # every run valid before any job starts
+    return groups
 
 
 def all_runs(groups: dict) -> dict:

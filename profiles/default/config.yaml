@@ -1,0 +1,12 @@
+# Default workflow profile, found by Snakemake 9 by itself: with no --workflow-profile,
+# `snakemake` searches profiles/default/ beside the Snakefile (and in the current
+# directory); `--workflow-profile none` turns it off. workflow/profiles/default is not
+# searched (the Snakefile is at the top level), so the defaults a user needs live here.
+cores: 2                  # this machine has 2 cores; each simulate_ring job uses one
+keep-going: true          # a failed job does not stop independent ones
+rerun-incomplete: true    # after a kill, redo the jobs left incomplete (their partial runs resume)
+show-failed-logs: true    # print the log of a failed job
+latency-wait: 5           # seconds to wait for output files on slow filesystems
+# Not `nolock: true`: the lock stops a second snakemake in this directory from deleting the
+# outputs the first is writing (rerun-incomplete would). After `kill -9` of snakemake, run
+# `snakemake --unlock` once, then the same command again (README, "Behaviour a user can rely on").
