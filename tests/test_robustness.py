@@ -471,7 +471,8 @@ def test_kill_9_of_snakemake_then_the_readme_commands_finish(tmp_path):
     (repo / "cfg.yaml").write_text(yaml.safe_dump(cfg))
     rid = pipeline.plan(cfg)["zoology"][2][0]        # P = 128, the longest run
     target = pipeline.Layout("smoke").run(rid)
-    snake = [str(Path(sys.executable).with_name("snakemake")), "-j1", "--configfile", "cfg.yaml", target]
+    # the target first: --configfile takes every following word
+    snake = [str(Path(sys.executable).with_name("snakemake")), target, "-j1", "--configfile", "cfg.yaml"]
     env = {**ENV, "PYTHONPATH": str(repo / "src")}
     first = subprocess.Popen(snake, cwd=repo, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     lock = repo / rio.lock_path(target)
@@ -481,7 +482,7 @@ def test_kill_9_of_snakemake_then_the_readme_commands_finish(tmp_path):
     assert lock.exists(), "the simulate_ring job did not start"
     first.send_signal(signal.SIGKILL)                # the job runs on as an orphan
     first.wait()
-    unlock = subprocess.run(snake[:-1] + ["--unlock"], cwd=repo, env=env, capture_output=True, text=True)
+    unlock = subprocess.run(snake + ["--unlock"], cwd=repo, env=env, capture_output=True, text=True)
     assert unlock.returncode == 0, unlock.stderr
     again = subprocess.run(snake, cwd=repo, env=env, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stderr[-3000:]
