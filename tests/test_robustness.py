@@ -490,3 +490,22 @@ def test_kill_9_of_snakemake_then_the_readme_commands_finish(tmp_path):
     assert run.status in ("completed", "contact") and run.params["nodes"] == 256
     done = subprocess.run(snake + ["-n"], cwd=repo, env=env, capture_output=True, text=True)
     assert "Nothing to be done" in done.stdout + done.stderr
+
+
+def test_resume_on_a_read_only_filesystem_refuses_before_computing(tmp_path, interrupted_run):
+    """The probe's EROFS case, on a real read-only mount: one line naming the file, nothing computed."""
+    disk = tmp_path / "ro"
+    ok, why = _tmpfs(disk, size="4m")
+    if not ok:
+        pytest.skip(f"cannot mount a tmpfs here: {why}")
+    try:
+        shutil.copy(interrupted_run, disk / "r.npz")
+        before = (disk / "r.npz").read_bytes()
+        subprocess.run(["mount", "-o", "remount,ro", str(disk)], check=True)
+        p = subprocess.run([sys.executable, "-m", "ringbuckle", "simulate", "--resume", str(disk / "r.npz"),
+                            "--quiet"], env=ENV, capture_output=True, text=True, timeout=120)
+        lines = p.stderr.strip().splitlines()
+        assert p.returncode == 1 and len(lines) == 1 and "r.npz" in lines[0] and "not writable" in lines[0]
+        assert (disk / "r.npz").read_bytes() == before
+    finally:
+        subprocess.run(["umount", str(disk)])
