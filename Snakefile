@@ -10,12 +10,16 @@
 
 from snakemake.utils import min_version, validate
 
+from ringbuckle import pipeline
+
 min_version("9.0")
 
 
 configfile: "workflow/config/paper.yaml"
 
 
+# `--config 'noise={eps: 0.005}'` arrives as text: read it as YAML, then validate
+pipeline.parse_config_strings(config)
 validate(config, schema="workflow/schemas/config.schema.yaml")
 
 

@@ -121,6 +121,43 @@ def _check_out(path):
     return out
 
 
+def run_params(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps=5e-3, seed=0,
+               mode=2, alpha0=0.01, save_every=1, start="consistent", continue_after_contact=False,
+               contact_distance=None, max_newton_iter=None, checkpoint_seconds=60.0,
+               youngs=None, density=None, radius=None, thickness=None, section=None, tension=None,
+               pressure_load=None, t_end_ms=None, **options):
+    """The validated :class:`~ringbuckle.integrate.run.RunParams` of the keywords, and the physical ring.
+
+    One place turns the options of ``ringbuckle simulate`` (or of :func:`simulate`)
+    into the run's parameters, so the command line, the API and the pipeline's
+    up-front checks agree. Returns ``(params, physical)``; ``physical`` is None for
+    a dimensionless run. Raises ``ValueError`` with a one-line message.
+    """
+    from .integrate.run import RunParams
+
+    pressure, t_end, physical = physical_ring(pressure, t_end, t_end_ms, youngs=youngs, density=density,
+                                              radius=radius, thickness=thickness, section=section,
+                                              tension=tension, pressure_load=pressure_load)
+    if t_end is None:
+        raise ValueError("give t_end (dimensionless)" + (" or t_end_ms" if physical else ""))
+    kw = dict(pressure=pressure, nodes=nodes, dt=dt, t_end=t_end, init=init, eps=eps, seed=seed,
+              mode=mode, alpha0=alpha0, save_every=save_every, start=start,
+              continue_after_contact=bool(continue_after_contact), checkpoint_seconds=checkpoint_seconds)
+    if contact_distance is not None:
+        kw["contact_distance"] = contact_distance
+    if max_newton_iter is not None:
+        kw["max_newton_iter"] = max_newton_iter
+    known = {f.name for f in dataclasses.fields(RunParams)}
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise ValueError(f"unknown option(s): {', '.join(unknown)}")
+    kw.update(options)
+    params = RunParams(**kw).validate()
+    if params.checkpoint_seconds <= 0:
+        raise ValueError(f"checkpoint_seconds must be > 0, got {params.checkpoint_seconds}")
+    return params, physical
+
+
 def simulate(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps=5e-3, seed=0, mode=2,
              alpha0=0.01, save_every=1, start="consistent", continue_after_contact=False,
              contact_distance=None, max_newton_iter=None, checkpoint_seconds=60.0,
@@ -160,28 +197,18 @@ def simulate(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps
     ValueError
         A one-line message for the first bad keyword value.
     """
-    from .integrate.run import RunParams
+    from .integrate.run import check_resources
     from .integrate.run import simulate as _simulate
 
-    pressure, t_end, physical = physical_ring(pressure, t_end, t_end_ms, youngs=youngs, density=density,
-                                              radius=radius, thickness=thickness, section=section,
-                                              tension=tension, pressure_load=pressure_load)
-    if t_end is None:
-        raise ValueError("give t_end (dimensionless)" + (" or t_end_ms" if physical else ""))
-    kw = dict(pressure=pressure, nodes=nodes, dt=dt, t_end=t_end, init=init, eps=eps, seed=seed,
-              mode=mode, alpha0=alpha0, save_every=save_every, start=start,
-              continue_after_contact=bool(continue_after_contact), checkpoint_seconds=checkpoint_seconds)
-    if contact_distance is not None:
-        kw["contact_distance"] = contact_distance
-    if max_newton_iter is not None:
-        kw["max_newton_iter"] = max_newton_iter
-    known = {f.name for f in dataclasses.fields(RunParams)}
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise ValueError(f"unknown option(s): {', '.join(unknown)}")
-    kw.update(options)
-    params = RunParams(**kw).validate()
+    params, physical = run_params(pressure, nodes, dt, t_end, init=init, eps=eps, seed=seed, mode=mode,
+                                  alpha0=alpha0, save_every=save_every, start=start,
+                                  continue_after_contact=continue_after_contact,
+                                  contact_distance=contact_distance, max_newton_iter=max_newton_iter,
+                                  checkpoint_seconds=checkpoint_seconds, youngs=youngs, density=density,
+                                  radius=radius, thickness=thickness, section=section, tension=tension,
+                                  pressure_load=pressure_load, t_end_ms=t_end_ms, **options)
     if out is not None:
         out = _check_out(out)
+    check_resources(params)
     return _simulate(params, out=out, progress=progress,
                      extra_meta={"physical": physical} if physical else None)
