@@ -31,6 +31,8 @@ def register(sub):
     p.add_argument("--max-newton-iter", type=int, default=None, help="Newton iterations per attempt")
     p.add_argument("--checkpoint-seconds", type=finite_float, default=60.0,
                    help="write the run so far every this many seconds (default 60)")
+    p.add_argument("--ramp-time", type=finite_float, default=0.0, metavar="TAU",
+                   help="ramp the pressure linearly from 0 to P over TAU (default 0: sudden load)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", metavar="RUN.npz", help="continue an interrupted run to its t_end")
     p.add_argument("--out", metavar="RUN.npz", help="output file")
@@ -67,7 +69,7 @@ def handle(args) -> int:
               eps=args.eps, seed=args.seed, mode=args.mode, alpha0=args.alpha0,
               save_every=args.save_every, start=args.start,
               continue_after_contact=args.continue_after_contact,
-              checkpoint_seconds=args.checkpoint_seconds)
+              checkpoint_seconds=args.checkpoint_seconds, ramp_time=args.ramp_time)
     if args.contact_distance is not None:
         kw["contact_distance"] = args.contact_distance
     if args.max_newton_iter is not None:

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..io import RunResult, load_run, provenance, stable_hash
 from ..model import contact as contact_mod
+from ..model.loads import ConstantPressure, RampPressure
 from ..model.initial import equilibrium_force, initial_state
 from ..model.physics import DiscreteRing
 from .bdf2 import BDF2Stepper
@@ -47,12 +48,14 @@ class RunParams:
     contact_distance: float = contact_mod.DEFAULT_CONTACT_DISTANCE
     max_newton_iter: int = NEWTON_MAXITER
     checkpoint_seconds: float = 60.0
+    ramp_time: float = 0.0           # tau of the ramp P(t) = P min(t/tau, 1); 0 = the sudden load
 
     def validate(self) -> "RunParams":
         """Raise ``ValueError`` with a one-line message for the first bad value."""
         def bad(msg):
             raise ValueError(msg)
-        for name in ("pressure", "dt", "t_end", "eps", "alpha0", "contact_distance", "checkpoint_seconds"):
+        for name in ("pressure", "dt", "t_end", "eps", "alpha0", "contact_distance", "checkpoint_seconds",
+                     "ramp_time"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
                 bad(f"{name} must be a finite number, got {v!r}")
@@ -88,7 +91,15 @@ class RunParams:
             bad(f"contact_distance must be >= 0, got {self.contact_distance}")
         if self.max_newton_iter < 1:
             bad(f"max_newton_iter must be >= 1, got {self.max_newton_iter}")
+        if self.ramp_time < 0:
+            bad(f"ramp_time must be >= 0 (0 = sudden load), got {self.ramp_time}")
         return self
+
+    def load(self):
+        """The pressure load: :class:`ConstantPressure` (``ramp_time = 0``) or :class:`RampPressure`."""
+        if self.ramp_time > 0:
+            return RampPressure(self.pressure, self.ramp_time)
+        return ConstantPressure(self.pressure)
 
     @property
     def n_steps(self) -> int:
@@ -171,21 +182,25 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     """
     params.validate()
     ring = DiscreteRing(params.nodes, params.pressure)
+    load = params.load()
     rec = _Recorder()
     wall_before = 0.0
     contact_time = None
     if _resume is None:
         kw = dict(eps=params.eps, seed=params.seed, mode=params.mode, alpha0=params.alpha0,
                   start=params.start)
-        z0 = initial_state(ring, params.init, **kw)                    # reported at t = 0
-        guess = z0.copy()                                               # first Newton guess:
-        guess[4:] = equilibrium_force(z0[2], ring.pressure, ring.nodes)    # the circle's -P R t
-        stepper = BDF2Stepper(ring, guess, params.dt, max_iter=params.max_newton_iter)
+        # the t = 0 state is at rest under P(0) (0 on a ramp); the first Newton guess is the
+        # circle's -P R t at the first step's pressure P(dt), where the stepper evaluates the load
+        z0 = initial_state(ring, params.init, pressure=load(0.0), **kw)   # reported at t = 0
+        guess = z0.copy()
+        guess[4:] = equilibrium_force(z0[2], load(params.dt), ring.nodes)
+        stepper = BDF2Stepper(ring, guess, params.dt, max_iter=params.max_newton_iter, load=load)
         rec.add(0.0, z0)
         j0 = 0
     else:
         prev = _resume
-        stepper = BDF2Stepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter)
+        stepper = BDF2Stepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter,
+                              load=load)
         for k in range(prev.t.size):
             rec.add(prev.t[k], np.array([prev.x[k], prev.y[k], prev.theta[k], prev.kappa[k],
                                          prev.Fx[k], prev.Fy[k]]))
@@ -200,7 +215,14 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     base_meta = {"params": asdict(params), "params_hash": stable_hash(asdict(params)),
                  **provenance(), "ds": ring.ds,
                  "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
-                 "start_up": "first step backward Euler from rest, BDF2 after"}
+                 "start_up": "first step backward Euler from rest, BDF2 after",
+                 "load": load.meta()}
+    if params.ramp_time > params.t_end:
+        base_meta["warnings"] = [f"ramp_time {params.ramp_time:.6g} > t_end {params.t_end:.6g}: the run ends "
+                                 f"during the ramp, at P = {load(params.t_end):.6g} of {params.pressure:.6g}"]
+    if params.ramp_time > 0:
+        base_meta["energy_note"] = ("under a ramp the load does work -∫A dP; not tracked (no energy arrays "
+                                    "in the run file yet)")
     n_steps = params.n_steps
     status, message = "completed", ""
     t_start = time.perf_counter()

@@ -185,7 +185,8 @@ def _spectral_derivative(f, ds):
 
 
 def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3, seed: int = 0,
-                  mode: int = 2, alpha0: float = 0.01, start: str = "consistent") -> np.ndarray:
+                  mode: int = 2, alpha0: float = 0.01, start: str = "consistent",
+                  pressure: float | None = None) -> np.ndarray:
     """The (6, N) initial state (x, y, theta, kappa, Fx, Fy) of a run.
 
     Parameters
@@ -195,6 +196,9 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
     eps, seed : noise amplitude and integer seed (``init="noise"``)
     mode, alpha0 : mode number n and amplitude α(0) (``init="mode"``)
     start : ``"consistent"`` (projected, default) or ``"paper"`` (as printed)
+    pressure : float, optional
+        The pressure at t = 0 that the rest force balances (default ``ring.pressure``;
+        0 for a ramped load, :class:`ringbuckle.model.loads.RampPressure`).
 
     The force is that of the ring at rest (:func:`rest_force`), the physical
     t = 0 state that is reported; run control starts Newton from the
@@ -220,7 +224,7 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
             kappa = 1.0 + _spectral_derivative(theta - s, ring.ds)
     else:
         raise ValueError(f"unknown start {start!r} (expected 'consistent' or 'paper')")
-    fx, fy = rest_force(theta, kappa, ring.pressure)
+    fx, fy = rest_force(theta, kappa, ring.pressure if pressure is None else float(pressure))
     z = np.empty((NVAR, ring.nodes))
     z[:] = x, y, theta, kappa, fx, fy
     return z

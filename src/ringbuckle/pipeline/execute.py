@@ -30,8 +30,9 @@ def partial_path(out) -> Path:
 def _same_params(meta_params: dict, spec: dict) -> bool:
     keys = {"pressure": "pressure", "nodes": "nodes", "dt": "dt", "t_end": "t_end"}
     try:
-        return all(math.isclose(float(meta_params[k]), float(spec[v]), rel_tol=1e-12)
-                   for k, v in keys.items())
+        return (all(math.isclose(float(meta_params[k]), float(spec[v]), rel_tol=1e-12)
+                    for k, v in keys.items())
+                and float(meta_params.get("ramp_time", 0.0)) == float(spec.get("ramp_time", 0.0)))
     except (KeyError, TypeError, ValueError):
         return False
 

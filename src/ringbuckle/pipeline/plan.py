@@ -18,7 +18,7 @@ from ..theory import linear, units
 
 #: keys of a run specification, in the order used by :func:`run_id`
 SPEC_KEYS = ("init", "pressure", "nodes", "dt", "t_end", "eps", "seed", "mode", "alpha0",
-             "save_every", "start")
+             "save_every", "start", "ramp_time")
 
 
 def _fmt(value):
@@ -43,15 +43,18 @@ def run_id(spec: dict) -> str:
     else:
         parts += [f"n{spec['mode']}", f"a{_fmt(spec['alpha0'])}"]
     parts += [f"k{spec['save_every']}", spec["start"]]
+    if spec.get("ramp_time", 0.0) > 0:          # only ramps: the ids of sudden-load runs do not change
+        parts.append(f"ramp{_fmt(spec['ramp_time'])}")
     return "_".join(parts)
 
 
 def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=None,
-          mode=None, alpha0=None):
+          mode=None, alpha0=None, ramp_time=0.0):
     spec = {
         "init": init, "pressure": float(pressure), "nodes": int(nodes), "dt": float(dt),
         "t_end": float(t_end), "eps": None, "seed": None, "mode": None, "alpha0": None,
         "save_every": int(max(1, save_every)), "start": cfg["solver"]["start"],
+        "ramp_time": float(ramp_time),
     }
     if init == "noise":
         spec.update(eps=float(eps), seed=int(seed))
@@ -163,6 +166,8 @@ def simulate_argv(spec: dict, cfg_solver: dict) -> list:
         argv += ["--init", "noise", "--eps", repr(spec["eps"]), "--seed", str(spec["seed"])]
     else:
         argv += ["--init", "mode", "--mode", str(spec["mode"]), "--alpha0", repr(spec["alpha0"])]
+    if spec.get("ramp_time", 0.0) > 0:
+        argv += ["--ramp-time", repr(spec["ramp_time"])]
     if cfg_solver.get("continue_after_contact"):
         argv.append("--continue-after-contact")
     if cfg_solver.get("contact_distance") is not None:
