@@ -149,3 +149,25 @@ def test_run_id_and_argv_carry_the_ramp_only_when_positive():
     argv = simulate_argv(ramp, {})
     assert argv[argv.index("--ramp-time") + 1] == "0.25"
     assert set(SPEC_KEYS) == set(sudden)
+
+
+@pytest.mark.slow
+def test_units_prints_the_sudden_load_time():
+    # reference: t_load = x_c t* / sigma_max (analysis.ramp.sudden_load_time_seconds) with x_c the
+    # crossover of the ramp theory; in seconds, x_c = t_load * (growth rate in 1/s), which must be
+    # the dimensionless crossover recomputed here, and the two definitions ordered first <= last.
+    import json
+
+    from ringbuckle.analysis.ramp import TAU_SIGMA_GRID, crossover
+
+    args = ["units", "--youngs", "42e3", "--density", "1000", "--radius", "0.024", "--section", "square",
+            "--thickness", "1e-3", "--tension", "0.0265"]
+    p = cli(*args, "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    for w in ("first", "last"):
+        x = crossover(d["P"], nodes=128, seeds=range(8), grid=TAU_SIGMA_GRID, which=w)
+        assert d[f"sudden_load_time_{w}"] * d["sigma_max_per_s"] == pytest.approx(x, rel=1e-9)
+    assert 0 < d["sudden_load_time_first"] <= d["sudden_load_time_last"]
+    text = cli(*args).stdout
+    assert f"{1e3 * d['sudden_load_time_first']:.3g} ms" in text

@@ -84,3 +84,16 @@ length:                   # Fig. 10: relative length error, eq:elltj
 amplitude_equation:       # Fig. 5: the rescaled amplitude equation eq:ampEq2 (theory only)
   mu_tilde: [1.0e-3, 1.0e-2, 1.0e-1]  # the paper's three values
   points: 400             # samples per curve
+
+loading_rate:             # Fig. 14 (issue 14): mode selected under a ramp P(t) = P_f min(t/tau, 1)
+  pressures: [32, 128, 256]  # final pressures P_f: n* = 4, 8, 11
+  tau_sigma_min: 0.01     # fastest ramp, tau sigma_max = 1e-2 (the sudden limit)
+  tau_sigma_max: 100      # slowest ramp, tau sigma_max = 1e2 (towards the quasi-static limit n = 2)
+  tau_sigma_count: 13     # 13 log-spaced values, the grid of analysis.ramp.TAU_SIGMA_GRID
+  seeds: [0, 1, 2, 3, 4, 5, 6, 7]  # 8 noise seeds per (P_f, tau): 312 runs
+  nodes: 128              # N = 128: ~0.7 ms/step, the 312 runs cost ~1-2 min of solver time (N = 256 would double it)
+  dt: 1.0e-3              # the paper's time step
+  margin_sigma: 8         # t_end = tau + 8 / sigma_max (visible by tau + 4.6 / sigma_max in the prediction)
+  frame_sigma: 0.1        # a frame every 0.1 growth times (at least every step): visibility interpolated, lobes read on the next frame
+  prediction_seeds: 64    # the prediction's median and quartiles over 64 seeds
+  prediction_points: 25   # on 25 values of tau sigma_max

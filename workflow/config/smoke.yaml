@@ -83,3 +83,16 @@ length:                   # Fig. 10
 amplitude_equation:       # Fig. 5
   mu_tilde: [1.0e-3, 1.0e-2, 1.0e-1]  # the paper's values
   points: 200             # samples per curve
+
+loading_rate:             # Fig. 14 (issue 14): ramped pressure
+  pressures: [32, 128]    # two final pressures
+  tau_sigma_min: 0.01     # fastest ramp
+  tau_sigma_max: 100      # slowest ramp
+  tau_sigma_count: 4      # 4 values, one per 4/3 decade
+  seeds: [0, 1]           # two seeds: 16 runs
+  nodes: 64               # coarse grid
+  dt: 1.0e-3              # the paper's step
+  margin_sigma: 8         # t_end = tau + 8 / sigma_max
+  frame_sigma: 0.1        # frame spacing in growth times
+  prediction_seeds: 8     # prediction over 8 seeds
+  prediction_points: 7    # on 7 values

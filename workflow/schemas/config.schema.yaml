@@ -318,6 +318,60 @@ properties:
         default: [{nodes: 128, dt: 0.005}, {nodes: 128, dt: 0.001}, {nodes: 256, dt: 0.001}]
         description: (N, dt) of panel (b)
 
+  loading_rate:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      Fig. 14 (issue 14) - the mode selected under a ramp P(t) = P_f min(t/tau, 1)
+      (ringbuckle simulate --ramp-time), against tau sigma_max(P_f)
+    properties:
+      pressures:
+        $ref: "#/$defs/pressures"
+        default: [32, 128, 256]
+        description: final pressures P_f (each > 3, so that the ring buckles)
+      tau_sigma_min: {type: number, exclusiveMinimum: 0, default: 0.01, description: smallest tau sigma_max(P_f)}
+      tau_sigma_max: {type: number, exclusiveMinimum: 0, default: 100, description: largest tau sigma_max(P_f)}
+      tau_sigma_count:
+        type: integer
+        minimum: 2
+        maximum: 200
+        default: 13
+        description: values of tau sigma_max, log-spaced from tau_sigma_min to tau_sigma_max
+      seeds:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [0, 1, 2, 3, 4, 5, 6, 7]
+        description: noise seeds per (P_f, tau)
+      nodes: {type: integer, minimum: 8, maximum: 4096, default: 128, description: N of the sweep's runs}
+      dt: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 1.0e-3, description: time step of the sweep's runs}
+      margin_sigma:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 100
+        default: 8
+        description: run to t_end = tau + margin_sigma / sigma_max(P_f) unless self-contact stops it first
+      frame_sigma:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.1
+        description: frame spacing in growth times 1/sigma_max(P_f) (at least one step)
+      prediction_seeds:
+        type: integer
+        minimum: 1
+        maximum: 10000
+        default: 64
+        description: seeds of the linear prediction's median and quartiles (loading_rate_prediction.csv)
+      prediction_points:
+        type: integer
+        minimum: 2
+        maximum: 1000
+        default: 25
+        description: values of tau sigma_max of the prediction, log-spaced over the sweep's range
+
   amplitude_equation:
     type: object
     additionalProperties: false

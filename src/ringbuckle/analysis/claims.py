@@ -333,7 +333,9 @@ CLAIM_BUILDERS = (_claims_length, _claims_growth, _claims_modes, _claims_experim
 
 def claim_builders() -> tuple:
     """Every claim builder: the paper's (:data:`CLAIM_BUILDERS`) and those of the study modules."""
-    return tuple(CLAIM_BUILDERS)
+    from . import loading_rate          # issue 14: the loading-rate study
+
+    return tuple(CLAIM_BUILDERS) + loading_rate.CLAIM_BUILDERS
 
 
 def tabulate_claims(tables, config):

@@ -68,6 +68,7 @@ def _units(args):
         raise UsageError(str(exc)) from None
     d = {k: _finite_or_none(v) if isinstance(v, float) else v for k, v in d.items()}
     d["section"] = args.section
+    d.update(_loading_times(d))
     if args.json:
         _print_json(d)
         return 0
@@ -79,7 +80,28 @@ def _units(args):
               f" growth time {d['growth_time']:.6g} s;  n_c = {d['n_c']:.6g}")
     else:
         print("stable: P <= 3, no mode grows")
+    if d.get("sudden_load_time_first") is not None:
+        print(f"sudden-load mode expected for a loading (ramp) time below {1e3 * d['sudden_load_time_first']:.3g} ms"
+              f" (median mode first down by one; stays down beyond {1e3 * d['sudden_load_time_last']:.3g} ms)")
+        print(f"  linear theory under P(t) = P min(t/tau, 1), {LOADING_SEEDS} noise seeds, N = {LOADING_NODES}"
+              " (ringbuckle.analysis.ramp.sudden_load_time_seconds)")
     return 0
+
+
+# -- issue 14: the loading time below which the sudden-load mode is expected --
+LOADING_NODES = 128      # the loading-rate sweep's N (workflow/config/paper.yaml: loading_rate.nodes)
+LOADING_SEEDS = 8        # and its seeds; ~5 s for both definitions
+
+
+def _loading_times(d) -> dict:
+    """Loading times (s), both crossover definitions of analysis.ramp.crossover (None if stable)."""
+    if not d.get("n_star") or d.get("P") is None or d["P"] <= 3:
+        return {"sudden_load_time_first": None, "sudden_load_time_last": None}
+    from ..analysis.ramp import TAU_SIGMA_GRID, sudden_load_time_seconds
+
+    kw = dict(nodes=LOADING_NODES, seeds=range(LOADING_SEEDS), grid=TAU_SIGMA_GRID)
+    return {f"sudden_load_time_{w}": _finite_or_none(sudden_load_time_seconds(d["P"], d["t_star"], which=w, **kw))
+            for w in ("first", "last")}
 
 
 def register(subparsers):

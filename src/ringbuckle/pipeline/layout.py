@@ -59,7 +59,8 @@ class FigureRule:
     config: tuple = ()            # config sections it reads
 
 
-_CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experiment", "growth")
+_CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experiment", "growth",
+                   "loading_rate")
 
 TABLE_RULES = (
     TableRule("tabulate_runs", (("runs", "runs.csv"),), groups=("*",), captions=("runs",)),
@@ -78,6 +79,12 @@ TABLE_RULES = (
     TableRule("tabulate_length", (("length_error", "length_error.csv"),), groups=("length",), config=("length",)),
     TableRule("tabulate_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),),
               config=("amplitude_equation",)),
+    # -- issue 14: loading rate (analysis.loading_rate) --
+    TableRule("tabulate_loading_rate", (("loading_rate", "loading_rate.csv"),), groups=("loading_rate",),
+              config=("mode_selection",), captions=("loading_rate",)),
+    TableRule("tabulate_loading_prediction", (("loading_rate_prediction", "loading_rate_prediction.csv"),),
+              config=("loading_rate", "noise", "mode_selection")),
+    # --
     TableRule("tabulate_claims", (("claims", "claims.csv"), ("claims_md", "claims.md")), config=_CLAIM_SECTIONS,
               captions=("claims",), reads_tables=True),
 )
@@ -94,6 +101,9 @@ FIGURE_RULES = (
     FigureRule("plot_fig09", "fig09_lambda", (("lam", "lambda.csv"),)),
     FigureRule("plot_fig10", "fig10_length_constraint", (("length_error", "length_error.csv"),),
                config=("length", "resolution")),
+    # -- issue 14: loading rate (plotting.loading_rate) --
+    FigureRule("plot_fig14", "fig14_loading_rate", (("runs", "loading_rate.csv"),
+                                                    ("prediction", "loading_rate_prediction.csv"))),
 )
 
 #: the figures and tables (csv) a build makes, derived from the rules

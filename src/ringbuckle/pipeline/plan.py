@@ -87,6 +87,21 @@ def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None):
                  mode=n, alpha0=alpha0)
 
 
+def loading_rate_specs(cfg) -> list:
+    """Issue 14: noise runs under the ramp P(t) = P_f min(t/tau, 1), tau sigma_max(P_f) on a log grid."""
+    from ..analysis.loading_rate import run_length, tau_sigma_grid
+
+    lr = cfg["loading_rate"]
+    specs = []
+    for p in lr["pressures"]:
+        for x in tau_sigma_grid(lr):
+            tau, t_end, every = run_length(p, x, lr)
+            specs += [_spec(cfg, init="noise", pressure=p, nodes=lr["nodes"], dt=lr["dt"], t_end=t_end,
+                            save_every=every, eps=cfg["noise"]["eps"], seed=s, ramp_time=tau)
+                      for s in lr["seeds"]]
+    return specs
+
+
 def experiment_pressure(cfg) -> dict:
     """P and t* of the paper's physical ring (Fig. 2), from :mod:`ringbuckle.theory.units`."""
     e = cfg["experiment"]
@@ -101,7 +116,7 @@ def plan(cfg) -> dict:
     in several groups. Groups: ``zoology`` (Fig. 3), ``mode_selection``
     (Fig. 4), ``experiment`` (Fig. 2), ``seeded`` (Figs 6–9), ``area_check``
     (Fig. 8c's N-dependence), ``growth``
-    (growth_rates.csv), ``length`` (Fig. 10).
+    (growth_rates.csv), ``length`` (Fig. 10), ``loading_rate`` (Fig. 14, issue 14).
     """
     groups = {}
     z = cfg["zoology"]
@@ -143,6 +158,7 @@ def plan(cfg) -> dict:
                           snapshots=z["snapshots"], nodes=r["nodes"], dt=r["dt"])
                for r in ln["resolutions"]]
     groups["length"] = length
+    groups["loading_rate"] = loading_rate_specs(cfg)
     return {name: [(run_id(s), s) for s in specs] for name, specs in groups.items()}
 
 

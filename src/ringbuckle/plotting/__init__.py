@@ -11,9 +11,10 @@ from __future__ import annotations
 
 def figure_builders() -> dict:
     """rule name -> draw function, over every figure module."""
-    from . import paper
+    from . import loading_rate, paper
 
-    return dict(paper.FIGURES)
+    return {**paper.FIGURES,
+            **loading_rate.FIGURES}
 
 
 def run_rule(rule, inputs, outputs, config):
