@@ -32,8 +32,9 @@ __all__ = ["tau_sigma_grid", "run_length", "frame_times", "grid_crossover", "tab
            "tabulate_loading_prediction", "TABLE_BUILDERS", "CLAIM_BUILDERS"]
 
 #: A crossover read on the sweep grid is known to one grid step; the comparison allows that
-#: step in log10 (1/3 for 13 points per 4 decades) plus this slack for rounding.
-GRID_SLACK = 1e-9
+#: step in log10 (1/3 for 13 points per 4 decades) plus this slack: tau is stored to 6
+#: significant digits (:func:`run_length`), so tau sigma_max is off the grid by up to 5e-6.
+GRID_SLACK = 1e-4
 #: The paper's own accuracy on the selected mode (§III.A: "an error in n of 1" at large n).
 MODE_TOL = 1
 
