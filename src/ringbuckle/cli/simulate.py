@@ -18,10 +18,10 @@ MODE_ONLY = ("mode", "alpha0")
 RUN_FLAGS = ("pressure", "nodes", "dt", "t_end", "init", "eps", "seed", "mode", "alpha0", "save_every",
              "start", "continue_after_contact", "contact_distance", "max_newton_iter",
              "checkpoint_seconds", "out", "youngs", "density", "radius", "thickness", "section", "tension",
-             "pressure_load", "t_end_ms")
+             "pressure_load", "t_end_ms", "save_dt", "rtol", "atol", "dt_max", "ramp_time")
 #: RunParams fields set by flags of their own, passed only when given (a flag left out keeps
 #: the RunParams default, so runs without it keep their parameters and their params hash)
-RUN_OPTIONS = ("save_dt", "rtol", "atol", "dt_max")
+RUN_OPTIONS = ("save_dt", "rtol", "atol", "dt_max", "ramp_time")
 PHYSICAL = ("youngs", "density", "radius", "thickness", "section", "tension", "pressure_load")
 
 
@@ -60,6 +60,8 @@ def register(sub):
     p.add_argument("--max-newton-iter", type=int, default=None, help="Newton iterations per attempt")
     p.add_argument("--checkpoint-seconds", type=finite_float,
                    help="write the run so far every this many seconds (default 60)")
+    p.add_argument("--ramp-time", type=finite_float, default=None, metavar="TAU",
+                   help="ramp the pressure linearly from 0 to P over TAU (default 0: sudden load)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", metavar="RUN.npz",
                    help="continue an interrupted run to its t_end, with its own parameters, into the same file "

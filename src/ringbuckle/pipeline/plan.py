@@ -19,7 +19,7 @@ from .config import check_keys, check_runs
 
 #: keys of a run specification, in the order used by :func:`run_id`
 SPEC_KEYS = ("init", "pressure", "nodes", "dt", "t_end", "eps", "seed", "mode", "alpha0",
-             "save_every", "start")
+             "save_every", "start", "ramp_time")
 
 
 def _fmt(value):
@@ -46,15 +46,18 @@ def run_id(spec: dict) -> str:
     parts += [f"k{spec['save_every']}", spec["start"]]
     if spec.get("rtol") is not None:            # fixed-step runs keep their ids
         parts.append(f"rtol{_fmt(spec['rtol'])}")
+    if spec.get("ramp_time", 0.0) > 0:          # only ramps: the ids of sudden-load runs do not change
+        parts.append(f"ramp{_fmt(spec['ramp_time'])}")
     return "_".join(parts)
 
 
 def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=None,
-          mode=None, alpha0=None):
+          mode=None, alpha0=None, ramp_time=0.0):
     spec = {
         "init": init, "pressure": float(pressure), "nodes": int(nodes), "dt": float(dt),
         "t_end": float(t_end), "eps": None, "seed": None, "mode": None, "alpha0": None,
         "save_every": int(max(1, save_every)), "start": cfg["solver"]["start"],
+        "ramp_time": float(ramp_time),
     }
     if init == "noise":
         spec.update(eps=float(eps), seed=int(seed))
@@ -89,6 +92,21 @@ def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None):
                  mode=n, alpha0=alpha0)
 
 
+def loading_rate_specs(cfg) -> list:
+    """Issue 14: noise runs under the ramp P(t) = P_f min(t/tau, 1), tau sigma_max(P_f) on a log grid."""
+    from ..analysis.loading_rate import run_length, tau_sigma_grid
+
+    lr = cfg["loading_rate"]
+    specs = []
+    for p in lr["pressures"]:
+        for x in tau_sigma_grid(lr):
+            tau, t_end, every = run_length(p, x, lr)
+            specs += [_spec(cfg, init="noise", pressure=p, nodes=lr["nodes"], dt=lr["dt"], t_end=t_end,
+                            save_every=every, eps=cfg["noise"]["eps"], seed=s, ramp_time=tau)
+                      for s in lr["seeds"]]
+    return specs
+
+
 def experiment_pressure(cfg) -> dict:
     """P and t* of the paper's physical ring (Fig. 2), from :mod:`ringbuckle.theory.units`."""
     e = cfg["experiment"]
@@ -103,7 +121,7 @@ def plan(cfg) -> dict:
     in several groups. Groups: ``zoology`` (Fig. 3), ``mode_selection``
     (Fig. 4), ``experiment`` (Fig. 2), ``seeded`` (Figs 6–9), ``area_check``
     (Fig. 8c's N-dependence), ``growth``
-    (growth_rates.csv), ``length`` (Fig. 10).
+    (growth_rates.csv), ``length`` (Fig. 10), ``loading_rate`` (Fig. 14).
 
     Raises ``ValueError`` naming the config key if the config implies a run
     that never ends or that ``ringbuckle simulate`` would refuse
@@ -154,6 +172,7 @@ def plan(cfg) -> dict:
                           snapshots=z["snapshots"], nodes=r["nodes"], dt=r["dt"])
                for r in ln["resolutions"]]
     groups["length"] = length
+    groups["loading_rate"] = loading_rate_specs(cfg)
     groups = {name: [(run_id(s), s) for s in specs] for name, specs in groups.items()}
     check_runs(groups, cfg["solver"])   # every run valid before any job starts
     return groups
@@ -186,6 +205,8 @@ def simulate_argv(spec: dict, cfg_solver: dict) -> list:
         argv += ["--init", "mode", "--mode", str(spec["mode"]), "--alpha0", repr(spec["alpha0"])]
     if spec.get("rtol") is not None:
         argv += ["--rtol", repr(spec["rtol"])]
+    if spec.get("ramp_time", 0.0) > 0:
+        argv += ["--ramp-time", repr(spec["ramp_time"])]
     if cfg_solver.get("continue_after_contact"):
         argv.append("--continue-after-contact")
     if cfg_solver.get("contact_distance") is not None:
