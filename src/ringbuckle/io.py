@@ -5,6 +5,10 @@ A run is stored as one ``.npz`` archive holding
 ``t`` (T,), ``s`` (N,), ``x``, ``y``, ``theta``, ``kappa``, ``Fx``, ``Fy``,
 ``lam`` (T, N)
     the saved snapshots, t = 0 included;
+``kinetic``, ``bending``, ``area``, ``energy`` (T,)
+    the energy of every saved step (:mod:`ringbuckle.model.energy`); absent
+    from run files written before they existed, which still load (the
+    attributes are then ``None``);
 ``meta``
     a JSON string: every parameter, ``status`` (``completed``, ``contact``,
     ``failed``, ``interrupted``), contact time, Newton statistics, wall time,
@@ -35,6 +39,8 @@ import numpy as np
 from . import __version__
 
 FIELDS = ("x", "y", "theta", "kappa", "Fx", "Fy", "lam")
+#: optional (T,) arrays: the energy of every saved step (older run files lack them)
+ENERGY_FIELDS = ("kinetic", "bending", "area", "energy")
 STATUSES = ("completed", "contact", "failed", "interrupted")
 
 
@@ -126,6 +132,10 @@ class RunResult:
     lam: np.ndarray
     meta: dict = field(default_factory=dict)
     state: dict = field(default_factory=dict)
+    kinetic: np.ndarray | None = None
+    bending: np.ndarray | None = None
+    area: np.ndarray | None = None
+    energy: np.ndarray | None = None
 
     @property
     def status(self) -> str:
@@ -138,6 +148,8 @@ class RunResult:
     def save(self, path) -> None:
         """Save atomically to ``path`` (``.npz``)."""
         arrays = {k: np.asarray(getattr(self, k)) for k in ("t", "s") + FIELDS}
+        arrays.update({k: np.asarray(getattr(self, k)) for k in ENERGY_FIELDS
+                       if getattr(self, k) is not None})
         arrays["meta"] = np.array(json.dumps(self.meta, sort_keys=True, default=_json_default))
         for k, v in self.state.items():
             arrays["state_" + k] = np.asarray(v)
@@ -164,6 +176,7 @@ def load_run(path) -> RunResult:
             if missing:
                 raise RunFileError(f"{path}: not a ringbuckle run (missing {', '.join(missing)})")
             arrays = {k: data[k] for k in ("t", "s") + FIELDS}
+            arrays.update({k: data[k] for k in ENERGY_FIELDS if k in data.files})
             meta = json.loads(str(data["meta"]))
             state = {k[len("state_"):]: data[k] for k in data.files if k.startswith("state_")}
     except RunFileError:
@@ -173,5 +186,8 @@ def load_run(path) -> RunResult:
     n_t = arrays["t"].shape[0]
     for k in FIELDS:
         if arrays[k].shape != (n_t, arrays["s"].shape[0]):
+            raise RunFileError(f"{path}: inconsistent array shape for {k}: {arrays[k].shape}")
+    for k in ENERGY_FIELDS:
+        if k in arrays and arrays[k].shape != (n_t,):
             raise RunFileError(f"{path}: inconsistent array shape for {k}: {arrays[k].shape}")
     return RunResult(**arrays, meta=meta, state=state)

@@ -31,6 +31,9 @@ def register(sub):
     p.add_argument("--max-newton-iter", type=int, default=None, help="Newton iterations per attempt")
     p.add_argument("--checkpoint-seconds", type=finite_float, default=60.0,
                    help="write the run so far every this many seconds (default 60)")
+    p.add_argument("--scheme", default=None,
+                   help="time scheme: bdf2 (the paper's, default; damps oscillations) or nondissipative "
+                        "(trapezoidal rule: no numerical damping, integrate/trapezoidal.py)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", metavar="RUN.npz", help="continue an interrupted run to its t_end")
     p.add_argument("--out", metavar="RUN.npz", help="output file")
@@ -53,6 +56,8 @@ def handle(args) -> int:
     from ..integrate.run import RunParams, resume, simulate
 
     if args.resume:
+        if args.scheme is not None:
+            raise UsageError("--scheme does not apply to --resume (the run file records its scheme)")
         try:
             result = resume(args.resume, progress=not args.quiet)
         except (RunFileError, ValueError) as exc:
@@ -72,6 +77,8 @@ def handle(args) -> int:
         kw["contact_distance"] = args.contact_distance
     if args.max_newton_iter is not None:
         kw["max_newton_iter"] = args.max_newton_iter
+    if args.scheme is not None:
+        kw["scheme"] = args.scheme
     params = RunParams(**kw)
     try:
         params.validate()

@@ -20,10 +20,17 @@ import numpy as np
 
 from ..io import RunResult, load_run, provenance, stable_hash
 from ..model import contact as contact_mod
+from ..model import energy as energy_mod
 from ..model.initial import equilibrium_force, initial_state
 from ..model.physics import DiscreteRing
 from .bdf2 import BDF2Stepper
 from .newton import NEWTON_MAXITER, ConvergenceError
+from .trapezoidal import TrapezoidalStepper
+
+#: ``--scheme`` name -> stepper class; the default is the paper's BDF2
+SCHEMES = {"bdf2": BDF2Stepper, "nondissipative": TrapezoidalStepper}
+START_UP = {"bdf2": "first step backward Euler from rest, BDF2 after",
+            "nondissipative": "first step Taylor (x1 = x0 + dt^2/2 a1) from rest, trapezoidal after"}
 
 MIN_NODES = 8   # below this the interleaved band has fewer than two blocks per side
 
@@ -47,6 +54,7 @@ class RunParams:
     contact_distance: float = contact_mod.DEFAULT_CONTACT_DISTANCE
     max_newton_iter: int = NEWTON_MAXITER
     checkpoint_seconds: float = 60.0
+    scheme: str = "bdf2"
 
     def validate(self) -> "RunParams":
         """Raise ``ValueError`` with a one-line message for the first bad value."""
@@ -86,6 +94,8 @@ class RunParams:
             bad(f"start must be 'consistent' or 'paper', got {self.start!r}")
         if self.contact_distance < 0:
             bad(f"contact_distance must be >= 0, got {self.contact_distance}")
+        if self.scheme not in SCHEMES:
+            bad(f"scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}")
         if self.max_newton_iter < 1:
             bad(f"max_newton_iter must be >= 1, got {self.max_newton_iter}")
         return self
@@ -151,16 +161,24 @@ class _Progress:
 class _Recorder:
     def __init__(self):
         self.t, self.z = [], []
+        self.e = {k: [] for k in energy_mod.ENERGY_FIELDS}
 
-    def add(self, t, z):
+    def add(self, t, z, v, work):
+        """A saved level: its state, and its energy from the scheme's own velocity ``v``."""
+        self.add_saved(t, z, energy_mod.energies(z, v, work))
+
+    def add_saved(self, t, z, energies):
         self.t.append(float(t))
         self.z.append(np.array(z))
+        for k in self.e:
+            self.e[k].append(float(energies[k]))
 
     def result(self, ring, meta, state=None):
         Z = np.array(self.z)                  # (T, 6, N)
         lam = DiscreteRing.tension(np.moveaxis(Z, 1, 0))
         return RunResult(t=np.array(self.t), s=ring.s.copy(), x=Z[:, 0], y=Z[:, 1], theta=Z[:, 2],
-                         kappa=Z[:, 3], Fx=Z[:, 4], Fy=Z[:, 5], lam=lam, meta=meta, state=state or {})
+                         kappa=Z[:, 3], Fx=Z[:, 4], Fy=Z[:, 5], lam=lam, meta=meta, state=state or {},
+                         **{k: np.array(v) for k, v in self.e.items()})
 
 
 def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunResult:
@@ -171,6 +189,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     """
     params.validate()
     ring = DiscreteRing(params.nodes, params.pressure)
+    Stepper = SCHEMES[params.scheme]
     rec = _Recorder()
     wall_before = 0.0
     contact_time = None
@@ -180,16 +199,21 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         z0 = initial_state(ring, params.init, **kw)                    # reported at t = 0
         guess = z0.copy()                                               # first Newton guess:
         guess[4:] = equilibrium_force(z0[2], ring.pressure, ring.nodes)    # the circle's -P R t
-        stepper = BDF2Stepper(ring, guess, params.dt, max_iter=params.max_newton_iter)
-        rec.add(0.0, z0)
+        stepper = Stepper(ring, guess, params.dt, max_iter=params.max_newton_iter)
+        work = energy_mod.LoadWork(stepper.load, 0.0, energy_mod.polygon_area(z0[0], z0[1]))
+        rec.add(0.0, z0, np.zeros((2, ring.nodes)), work.work)          # at rest
         j0 = 0
     else:
         prev = _resume
-        stepper = BDF2Stepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter)
+        stepper = Stepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter)
         for k in range(prev.t.size):
-            rec.add(prev.t[k], np.array([prev.x[k], prev.y[k], prev.theta[k], prev.kappa[k],
-                                         prev.Fx[k], prev.Fy[k]]))
+            rec.add_saved(prev.t[k], np.array([prev.x[k], prev.y[k], prev.theta[k], prev.kappa[k],
+                                               prev.Fx[k], prev.Fy[k]]),
+                          {e: np.nan if getattr(prev, e) is None else getattr(prev, e)[k]
+                           for e in energy_mod.ENERGY_FIELDS})
         stepper.set_state(prev.state)
+        work = energy_mod.LoadWork(stepper.load, 0.0, 0.0)
+        work.set_state(prev.state)
         for key, val in prev.meta["newton"].items():
             if hasattr(stepper.stats, key):
                 setattr(stepper.stats, key, val)
@@ -197,10 +221,16 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
         wall_before = float(prev.meta.get("wall_time", 0.0))
         contact_time = prev.meta.get("contact_time")
 
-    base_meta = {"params": asdict(params), "params_hash": stable_hash(asdict(params)),
+    hashed = asdict(params)
+    if params.scheme == "bdf2":
+        del hashed["scheme"]          # BDF2 runs keep the hash they had before schemes existed
+    base_meta = {"params": asdict(params), "params_hash": stable_hash(hashed), "scheme": params.scheme,
                  **provenance(), "ds": ring.ds,
                  "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
-                 "start_up": "first step backward Euler from rest, BDF2 after"}
+                 "start_up": START_UP[params.scheme],
+                 "energy": "model.energy: K = ds/2 sum |v_i|^2 (the scheme's nodal velocity), "
+                           "B = ds/2 sum kappa_i^2, area = shoelace, energy = K + B + W, "
+                           "W = P A (constant load) or P(0)A(0) + sum (P^n+P^n+1)/2 dA (load work)"}
     n_steps = params.n_steps
     status, message = "completed", ""
     t_start = time.perf_counter()
@@ -214,6 +244,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
 
     def partial(j, status, message):
         state = {k: v for k, v in stepper.get_state().items()}
+        state.update(work.get_state())
         state["step"] = np.array(j)
         return rec.result(ring, meta_now(status, message, j), state)
 
@@ -223,6 +254,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
             while j < n_steps:
                 stepper.step(t_target=(j + 1) * params.dt)
                 j += 1
+                w_now = work.advance(stepper.t, stepper.z[0], stepper.z[1])
                 hit = False
                 if contact_time is None:
                     x, y = stepper.z[0], stepper.z[1]
@@ -230,7 +262,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
                         contact_time = stepper.t
                         hit = True
                 if j % params.save_every == 0 or j == n_steps or hit:
-                    rec.add(stepper.t, stepper.z)
+                    rec.add(stepper.t, stepper.z, stepper.v, w_now)
                 if hit and not params.continue_after_contact:
                     status, message = "contact", f"self-contact at t={contact_time:.6g}"
                     break
@@ -248,7 +280,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
     if status == "interrupted":
         extra = rec.t[-1] != stepper.t       # show the last state; dropped again on resume
         if extra:
-            rec.add(stepper.t, stepper.z)
+            rec.add(stepper.t, stepper.z, stepper.v, work.work)
         result = partial(j, status, message)
         result.state["extra_snapshot"] = np.array(extra)
     else:
@@ -269,6 +301,7 @@ def resume(path, progress=True) -> RunResult:
     params = RunParams(**{k: v for k, v in prev.params.items() if k in names})
     if bool(prev.state.get("extra_snapshot", False)):
         keep = slice(0, prev.t.size - 1)
-        for k in ("t", "x", "y", "theta", "kappa", "Fx", "Fy", "lam"):
-            setattr(prev, k, getattr(prev, k)[keep])
+        for k in ("t", "x", "y", "theta", "kappa", "Fx", "Fy", "lam") + energy_mod.ENERGY_FIELDS:
+            if getattr(prev, k) is not None:
+                setattr(prev, k, getattr(prev, k)[keep])
     return simulate(params, out=path, progress=progress, _resume=prev)

@@ -18,7 +18,7 @@ from ..theory import linear, units
 
 #: keys of a run specification, in the order used by :func:`run_id`
 SPEC_KEYS = ("init", "pressure", "nodes", "dt", "t_end", "eps", "seed", "mode", "alpha0",
-             "save_every", "start")
+             "save_every", "start", "scheme")
 
 
 def _fmt(value):
@@ -43,15 +43,17 @@ def run_id(spec: dict) -> str:
     else:
         parts += [f"n{spec['mode']}", f"a{_fmt(spec['alpha0'])}"]
     parts += [f"k{spec['save_every']}", spec["start"]]
+    if spec.get("scheme", "bdf2") != "bdf2":     # BDF2 ids are those from before schemes existed
+        parts.append(spec["scheme"])
     return "_".join(parts)
 
 
 def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=None,
-          mode=None, alpha0=None):
+          mode=None, alpha0=None, scheme="bdf2"):
     spec = {
         "init": init, "pressure": float(pressure), "nodes": int(nodes), "dt": float(dt),
         "t_end": float(t_end), "eps": None, "seed": None, "mode": None, "alpha0": None,
-        "save_every": int(max(1, save_every)), "start": cfg["solver"]["start"],
+        "save_every": int(max(1, save_every)), "start": cfg["solver"]["start"], "scheme": scheme,
     }
     if init == "noise":
         spec.update(eps=float(eps), seed=int(seed))
@@ -77,11 +79,11 @@ def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=No
                  save_every=steps // snapshots, eps=cfg["noise"]["eps"], seed=seed)
 
 
-def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None):
+def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None, scheme="bdf2"):
     """A run seeded with the weakly nonlinear shape of mode n, `eqn:WNA_IC`."""
     return _spec(cfg, init="mode", pressure=pressure, nodes=nodes or cfg["resolution"]["nodes"],
                  dt=dt or cfg["resolution"]["dt"], t_end=t_end, save_every=save_every,
-                 mode=n, alpha0=alpha0)
+                 mode=n, alpha0=alpha0, scheme=scheme)
 
 
 def experiment_pressure(cfg) -> dict:
@@ -163,6 +165,8 @@ def simulate_argv(spec: dict, cfg_solver: dict) -> list:
         argv += ["--init", "noise", "--eps", repr(spec["eps"]), "--seed", str(spec["seed"])]
     else:
         argv += ["--init", "mode", "--mode", str(spec["mode"]), "--alpha0", repr(spec["alpha0"])]
+    if spec.get("scheme", "bdf2") != "bdf2":
+        argv += ["--scheme", spec["scheme"]]
     if cfg_solver.get("continue_after_contact"):
         argv.append("--continue-after-contact")
     if cfg_solver.get("contact_distance") is not None:

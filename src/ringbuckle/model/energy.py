@@ -1,0 +1,130 @@
+r"""Energy of the discrete ring: kinetic, bending, and the potential of the pressure.
+
+Continuous form. Multiplying the momentum equation of `eq:GOE`
+(:math:`\ddot{\bm r} = \mathbf F' - P\bm n`-type balance, `eq:elasticaSystemNonDim_END`)
+by :math:`\dot{\bm r}` and integrating over the closed, inextensible ring
+(the tension :math:`\lambda` does no work since :math:`|\bm r'| = 1`, `eq:a`–`eq:b`)
+gives :math:`dE/dt = 0` with
+
+.. math::
+    E = \underbrace{\tfrac12\oint|\dot{\bm r}|^2\,ds}_{K}
+      + \underbrace{\tfrac12\oint\kappa^2\,ds}_{B}
+      + \underbrace{P\,A}_{\text{pressure}},\qquad
+    A = \tfrac12\oint (x y' - y x')\,ds .
+
+The pressure term has a plus sign: the follower load :math:`P\bm n` (inward
+normal) has power :math:`\oint P\bm n\cdot\dot{\bm r}\,ds = -P\dot A`. With a
+time-dependent load :math:`P(t)` (:class:`~ringbuckle.model.loads.RampPressure`)
+:math:`P A` is no potential; the balance is :math:`d(K + B)/dt = -P\,dA/dt`, so
+the conserved quantity is :math:`K + B + W` with the work potential
+
+.. math:: W(t) = P(0)A(0) + \int_0^t P(t')\,\frac{dA}{dt'}\,dt',
+
+equal to :math:`P A` for a constant load.
+
+Discrete form (nodes :math:`s_i = i\Delta s`, :math:`\Delta s = 2\pi/N`; the
+periodic trapezoid rule, spectrally accurate for smooth periodic fields):
+
+.. math::
+    K_h = \tfrac12\Delta s\sum_i |\bm v_i|^2,\qquad
+    B_h = \tfrac12\Delta s\sum_i \kappa_i^2,\qquad
+    A_h = \tfrac12\sum_i (x_i y_{i+1} - x_{i+1} y_i),
+
+* :math:`\bm v_i` is the time scheme's *own* nodal velocity, the one its
+  history carries: BDF2's `eq:vxdef`–`eq:vydef`, or the trapezoidal rule's
+  :math:`\bm v^{n+1} = \bm v^n + \tfrac{\Delta t}2(\bm a^n + \bm a^{n+1})`
+  (:mod:`ringbuckle.integrate.trapezoidal`), not a finite difference of the saved
+  snapshots;
+* :math:`\kappa_i` is the nodal curvature, the unknown of `eq:c`
+  (:math:`(\theta_{i+1}-\theta_i)/\Delta s = \kappa_{i+1/2}`); on the discrete
+  circle :math:`\kappa_i = 1` exactly, so :math:`B_h = \pi`;
+* :math:`A_h` is the polygon area (shoelace). On the discrete circle (every chord
+  of length :math:`\Delta s`, `eq:a`–`eq:b`) it is the regular N-gon of
+  circumradius :math:`R_N = \Delta s/(2\sin(\Delta s/2))`:
+  :math:`A_h = \tfrac N2 R_N^2\sin\Delta s` (:func:`regular_polygon_area`);
+* :math:`W_h` accumulates :math:`\tfrac12(P^n + P^{n+1})(A_h^{n+1} - A_h^n)`
+  step by step (:class:`LoadWork`), exact for a constant load.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..io import ENERGY_FIELDS  # noqa: F401  (the energy arrays of a run file)
+
+
+def kinetic(vx, vy):
+    r""":math:`K_h = \tfrac12\Delta s\sum_i |\bm v_i|^2`; ``vx``, ``vy`` of shape (..., N)."""
+    vx = np.asarray(vx, dtype=float)
+    vy = np.asarray(vy, dtype=float)
+    return 0.5 * (2.0 * np.pi / vx.shape[-1]) * np.sum(vx * vx + vy * vy, axis=-1)
+
+
+def bending(kappa):
+    r""":math:`B_h = \tfrac12\Delta s\sum_i\kappa_i^2` (nodal curvature of `eq:c`)."""
+    kappa = np.asarray(kappa, dtype=float)
+    return 0.5 * (2.0 * np.pi / kappa.shape[-1]) * np.sum(kappa * kappa, axis=-1)
+
+
+def polygon_area(x, y):
+    r"""Shoelace area :math:`A_h = \tfrac12\sum_i(x_iy_{i+1}-x_{i+1}y_i)`, > 0 counter-clockwise."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    return 0.5 * np.sum(x * np.roll(y, -1, axis=-1) - np.roll(x, -1, axis=-1) * y, axis=-1)
+
+
+def regular_polygon_area(nodes: int) -> float:
+    r"""Area of the discrete circle: the regular N-gon with sides :math:`\Delta s = 2\pi/N`."""
+    ds = 2.0 * np.pi / nodes
+    radius = ds / (2.0 * np.sin(0.5 * ds))
+    return 0.5 * nodes * radius**2 * np.sin(ds)
+
+
+def circle_energy(nodes: int, pressure: float) -> float:
+    r"""E of the discrete circle at rest: :math:`\pi + P A_h` (the reference of the oscillation energy)."""
+    return np.pi + float(pressure) * regular_polygon_area(nodes)
+
+
+class LoadWork:
+    r"""The work potential :math:`W_h` of a (possibly time-dependent) load.
+
+    :math:`W_h^0 = P(0)A_h^0`, then :math:`W_h^{n+1} = W_h^n + \tfrac12(P^n+P^{n+1})
+    (A_h^{n+1}-A_h^n)` every step (trapezoid in time, second order like the
+    schemes). For a constant load :math:`W_h = P A_h` to rounding, so the
+    step-by-step sum is skipped and :math:`P A_h` is used directly.
+    """
+
+    def __init__(self, load, t0: float, area0: float):
+        self.load = load
+        self.constant = getattr(load, "meta", dict)().get("kind") == "constant"
+        self.t = float(t0)
+        self.area = float(area0)
+        self.work = float(load(t0)) * self.area
+
+    def advance(self, t: float, x, y) -> float:
+        """Move to time ``t`` with the new positions; return :math:`W_h(t)`."""
+        if self.constant:
+            self.t, self.area = float(t), float(polygon_area(x, y))
+            self.work = float(self.load(t)) * self.area
+            return self.work
+        a_new = float(polygon_area(x, y))
+        self.work += 0.5 * (float(self.load(self.t)) + float(self.load(t))) * (a_new - self.area)
+        self.t, self.area = float(t), a_new
+        return self.work
+
+    def get_state(self) -> dict:
+        return {"work_t": np.array(self.t), "work_area": np.array(self.area), "work": np.array(self.work)}
+
+    def set_state(self, state: dict) -> None:
+        if "work" in state:
+            self.t = float(state["work_t"])
+            self.area = float(state["work_area"])
+            self.work = float(state["work"])
+
+
+def energies(z, v, work: float) -> dict:
+    """The four recorded values of one level: kinetic, bending, area and E = K + B + W."""
+    k = float(kinetic(v[0], v[1]))
+    b = float(bending(z[3]))
+    a = float(polygon_area(z[0], z[1]))
+    return {"kinetic": k, "bending": b, "area": a, "energy": k + b + float(work)}
