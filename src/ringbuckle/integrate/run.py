@@ -228,8 +228,8 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None) -> RunRes
                  **provenance(), "ds": ring.ds,
                  "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
                  "start_up": START_UP[params.scheme],
-                 "energy": "model.energy: K = ds/2 sum |v_i|^2 (the scheme's nodal velocity), "
-                           "B = ds/2 sum kappa_i^2, area = shoelace, energy = K + B + W, "
+                 "energy": "model.energy: K = ds/2 sum |v_i+1/2|^2 (midpoint averages of the scheme's nodal velocity), "
+                           "B = ds/2 sum kappa_i+1/2^2, area = shoelace, energy = K + B + W, "
                            "W = P A (constant load) or P(0)A(0) + sum (P^n+P^n+1)/2 dA (load work)"}
     n_steps = params.n_steps
     status, message = "completed", ""

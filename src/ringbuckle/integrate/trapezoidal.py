@@ -45,6 +45,14 @@ saved λ of this scheme may therefore carry a step-to-step oscillation (measured
 in ``benchmarks/long_time.py``); :func:`lam_midpoint` reports λ averaged over
 adjacent levels, :math:`\lambda^{n+1/2} = (\lambda^n + \lambda^{n+1})/2`, which
 removes it exactly and is second order at :math:`t_{n+1/2}`. No damping is added.
+
+Limitation (measured, not hidden): nothing damps the unresolved or rough part of
+the solution either. From the paper's noisy circle at P = 128 (N = 128,
+ε = 5e-3 or 1e-3, `eq:Init_Conditions`) the first steps excite modes up to
+k = 32 with O(1) velocities; BDF2 damps them, this scheme keeps them and Newton
+fails within the first 0.01–0.03 time units, at Δt = 1e-3 as at 2.5e-4; with
+ε = 1e-4 it runs to self-contact. It is meant for smooth starts (``--init mode``)
+and long times, where BDF2's damping is the error.
 """
 
 from __future__ import annotations
