@@ -81,10 +81,16 @@ def test_plan_shares_runs_and_ids_are_unique():
 
 def test_paper_plan_fits_the_time_budget():
     """Upper bound on solver steps (runs that hit self-contact stop earlier): about 200 k
-    steps at N <= 256, i.e. under 4 minutes of solver time per core at 2 ms per step."""
-    runs = pipeline.all_runs(pipeline.plan(PAPER))
+    steps at N <= 256, i.e. under 4 minutes of solver time per core at 2 ms per step; the
+    long_time study (issue 13) adds its own ~70 k (about 2 minutes), bounded separately."""
+    groups = pipeline.plan(PAPER)
+    long_time = {rid for rid, _ in groups.pop("long_time")}
+    runs = {k: v for k, v in pipeline.all_runs(groups).items() if k not in long_time}
     steps = sum(s["t_end"] / s["dt"] * s["nodes"] / 256 for s in runs.values())
     assert steps < 2.2e5
+    lt_runs = pipeline.all_runs({"long_time": [(rid, s) for rid, s in pipeline.plan(PAPER)["long_time"]]})
+    assert sum(s["t_end"] / s["dt"] * s["nodes"] / 256 for s in lt_runs.values()) < 7.5e4
+    runs = pipeline.all_runs(pipeline.plan(PAPER))
     frames = sum(s["t_end"] / s["dt"] / s["save_every"] for s in runs.values())
     assert frames < 1e5  # keeps the run files to a few hundred MB at most
 

@@ -84,3 +84,18 @@ length:                   # Fig. 10: relative length error, eq:elltj
 amplitude_equation:       # Fig. 5: the rescaled amplitude equation eq:ampEq2 (theory only)
   mu_tilde: [1.0e-3, 1.0e-2, 1.0e-1]  # the paper's three values
   points: 400             # samples per curve
+
+long_time:                # Fig. 11, long_time.csv: the WNA orbit over many periods, BDF2 vs the nondissipative scheme (issue 13)
+  alpha0: 0.01            # alpha(0), the Figs 6-9 seed (eqn:WNA_IC)
+  orbits: 5               # run for 5 periods T = T~/sigma of the amplitude equation (eq:ampEq)
+  nodes: 128              # N = 128 (the check case is repeated at check_nodes)
+  dt: 5.0e-3              # Delta t; the orbit is slow (sigma < 1), BDF2's loss per step ~ (omega dt)^4 / 4
+  save_every: 10          # saved frames every 0.05
+  schemes: [bdf2, nondissipative]  # the paper's BDF2 and the trapezoidal rule (integrate/trapezoidal.py)
+  cases:                  # (n, P - p_n), seeded as Figs 6-9
+    - {n: 2, delta_pressure: 0.1}   # P = 3.1, alpha_max = 0.28, T = 19.3
+    - {n: 2, delta_pressure: 0.25}  # P = 3.25, alpha_max = 0.44, T = 13.4
+    - {n: 3, delta_pressure: 0.1}   # P = 8.1, alpha_max = 0.096, T = 8.7 (mode 2 is unstable too at this P)
+  check_case: 1           # n = 2, Delta P = 0.25 repeated at check_nodes: the conclusions do not depend on N
+  check_nodes: 256        # N of the check
+  peak_tolerance: 0.05    # BDF2 is faithful while its peak is within 5 % of the nondissipative scheme's

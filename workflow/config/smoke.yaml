@@ -83,3 +83,17 @@ length:                   # Fig. 10
 amplitude_equation:       # Fig. 5
   mu_tilde: [1.0e-3, 1.0e-2, 1.0e-1]  # the paper's values
   points: 200             # samples per curve
+
+long_time:                # Fig. 11, long_time.csv (issue 13), reduced
+  alpha0: 0.01            # alpha(0)
+  orbits: 2               # two orbit periods only
+  nodes: 32               # N = 32
+  dt: 1.0e-2              # Delta t = 1e-2
+  save_every: 5           # saved frames every 0.05
+  schemes: [bdf2, nondissipative]  # both schemes, as in the paper build
+  cases:                  # one n = 2 and the n = 3 case
+    - {n: 2, delta_pressure: 0.25}  # P = 3.25, T = 13.4
+    - {n: 3, delta_pressure: 0.1}   # P = 8.1, T = 8.7
+  check_case: 0           # the n = 2 case again at check_nodes
+  check_nodes: 64         # N of the check
+  peak_tolerance: 0.05    # as in the paper build

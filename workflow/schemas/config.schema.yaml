@@ -331,3 +331,56 @@ properties:
         default: [0.001, 0.01, 0.1]
         description: values of mu~ (eqn:tmuDefn)
       points: {type: integer, minimum: 10, maximum: 100000, default: 400, description: samples per curve}
+
+  long_time:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Fig. 11, long_time.csv - the weakly nonlinear orbit (eq:ampEq) over many periods with both time schemes (issue 13)
+    properties:
+      alpha0:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+        default: 0.01
+        description: initial amplitude alpha(0) of the eqn:WNA_IC seed (Figs 6-9 use 0.01)
+      orbits:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 100
+        default: 5
+        description: run for this many periods T = T~/sigma of the amplitude equation
+      nodes: {$ref: "#/$defs/nodes", default: 128}
+      dt: {$ref: "#/$defs/dt", default: 0.005}
+      save_every: {type: integer, minimum: 1, default: 10, description: save every k-th step}
+      schemes:
+        type: array
+        items: {enum: [bdf2, nondissipative]}
+        minItems: 1
+        uniqueItems: true
+        default: [bdf2, nondissipative]
+        description: time schemes to compare (ringbuckle simulate --scheme)
+      cases:
+        type: array
+        minItems: 1
+        default: [{n: 2, delta_pressure: 0.1}, {n: 2, delta_pressure: 0.25}, {n: 3, delta_pressure: 0.1}]
+        description: (mode, P - p_n) pairs; P - p_n must be > 0 (a periodic orbit of eq:ampEq)
+        items:
+          type: object
+          additionalProperties: false
+          required: [n, delta_pressure]
+          properties:
+            n: {type: integer, minimum: 2, maximum: 64, description: mode number}
+            delta_pressure: {type: number, exclusiveMinimum: 0, maximum: 10, description: "P - p_n, p_n = n^2 - 1"}
+      check_case:
+        type: integer
+        minimum: 0
+        default: 1
+        description: index into cases of the case repeated at check_nodes (N-independence)
+      check_nodes: {$ref: "#/$defs/nodes", default: 256}
+      peak_tolerance:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.05
+        description: BDF2 counts as faithful while its orbit peak is within this fraction of the nondissipative one

@@ -333,7 +333,9 @@ CLAIM_BUILDERS = (_claims_length, _claims_growth, _claims_modes, _claims_experim
 
 def claim_builders() -> tuple:
     """Every claim builder: the paper's (:data:`CLAIM_BUILDERS`) and those of the study modules."""
-    return tuple(CLAIM_BUILDERS)
+    from . import long_time
+
+    return tuple(CLAIM_BUILDERS) + long_time.CLAIM_BUILDERS
 
 
 def tabulate_claims(tables, config):

@@ -163,3 +163,146 @@ def orbit_theory(n, pressure, alpha0):
     sigma = math.sqrt(float(linear.sigma2(n, pressure)))
     mt = float(wna.mu_tilde(n, pressure, alpha0))
     return alpha0 * math.sqrt((1.0 - mt) / mt), float(wna.period_rescaled(mt)) / sigma
+
+
+# ---------------------------------------------------------------------------
+# the pipeline study: long_time.csv, long_time_series.csv, claims
+# ---------------------------------------------------------------------------
+
+#: at most this many frames per run in long_time_series.csv (what Fig. 11 draws)
+SERIES_FRAMES = 2000
+
+
+def _case(run):
+    spec = run.spec
+    n, P = int(spec["mode"]), float(spec["pressure"])
+    return n, P, round(P - (n * n - 1), 10), spec.get("scheme", "bdf2")
+
+
+def tabulate_long_time(runs, config):
+    r"""long_time.csv (one row per orbit peak) and long_time_series.csv (α(t), E(t) − E(0), theory).
+
+    Per run: the peaks of :math:`\alpha_{\rm num}` (`eqn:AlphaNum`, :func:`orbit`), the time
+    between peaks (the first is :math:`2t_1`: the orbit starts at its minimum, at rest), the
+    amplitude equation's :math:`\alpha_{\max}` and :math:`T = \tilde T/\sigma` (`eq:ampEq`), and
+    the energy drift :math:`E(t_k) - E(0)` at each peak (a fixed phase of the orbit, so the
+    bounded exchange within an orbit does not enter), with E from :mod:`ringbuckle.model.energy`.
+    """
+    c = config["long_time"]
+    rows, series = [], []
+    for run in runs:
+        r = run.result
+        n, P, dp, scheme = _case(run)
+        amax, T = orbit_theory(n, P, c["alpha0"])
+        alpha = diagnostics.alpha_num(r.x, r.y, r.s, n)
+        tp, ap = orbit(r.t, alpha, T)
+        energy = r.energy if r.energy is not None else np.full(r.t.shape, np.nan)
+        e_peak = np.interp(tp, r.t, energy) - energy[0] if tp.size else np.array([])
+        base = {**run.base(), "scheme": scheme, "n": n, "delta_pressure": dp, "pressure": P,
+                "nodes": int(run.spec["nodes"]), "dt": float(run.spec["dt"]),
+                "alpha_max_theory": amax, "period_theory": T, "orbits_theory": float(r.t[-1] / T),
+                "energy0": float(energy[0])}
+        if tp.size == 0:
+            rows.append({**base, "orbit": 0, "t_peak": np.nan, "alpha_peak": np.nan, "period": np.nan,
+                         "energy_change": np.nan})
+        periods = np.diff(np.concatenate([[-tp[0]], tp])) if tp.size else []
+        for k in range(tp.size):
+            rows.append({**base, "orbit": k + 1, "t_peak": tp[k], "alpha_peak": ap[k], "period": periods[k],
+                         "energy_change": e_peak[k]})
+        step = max(1, r.t.size // SERIES_FRAMES)
+        tt = r.t[::step]
+        series.append(pd.DataFrame({"run": run.rid, "status": r.status, "scheme": scheme, "n": n,
+                                    "delta_pressure": dp, "nodes": base["nodes"], "t": tt,
+                                    "alpha": alpha[::step],
+                                    "alpha_theory": wna.amplitude(tt, n, P, c["alpha0"]),
+                                    "energy_change": energy[::step] - energy[0]}))
+    df = pd.DataFrame(rows)
+    df["peak_rel_err"] = df["alpha_peak"] / df["alpha_max_theory"] - 1
+    df["period_rel_err"] = df["period"] / df["period_theory"] - 1
+    return {"long_time": df, "long_time_series": pd.concat(series, ignore_index=True)}
+
+
+TABLE_BUILDERS = {"tabulate_long_time": tabulate_long_time}
+
+#: tolerances of the long-time claims, with where they come from
+TOL = {
+    # §III.C: the amplitude equation "captures quantitatively the evolution of the n = 2 mode but only
+    # qualitatively ... n = 3"; read as 10 % (as claims.TOL['amplitude_n2']) for n = 2, and for n = 3
+    # as "the right peak within a factor 1.5"
+    "peak": {2: 0.10, 3: 0.5},
+    "period": {2: 0.10, 3: 0.5},
+    # App. A: BDF2 "will be dissipative"; the trapezoidal rule conserves the box scheme's energy up to
+    # bounded O(dt^2) terms: at the same orbit phase its drift must be below 1 % of BDF2's
+    "energy_ratio": 0.01,
+}
+
+
+def _claim(claim, source, expected, measured, tolerance, holds, note=""):
+    return {"claim": claim, "source": source, "expected": expected,
+            "measured": measured, "tolerance": tolerance, "holds": bool(holds), "note": note}
+
+
+def claims_long_time(tables, config):
+    """Claims of the long-time study: energy drift of each scheme, orbit vs eq:ampEq, BDF2's fidelity."""
+    c = config["long_time"]
+    df = tables["long_time"]
+    df = df[df["nodes"] == c["nodes"]]
+    src_a = "App. A: BDF2 'will be dissipative ... cannot be expected to be accurate at very late time'"
+    rows = []
+    last = df.sort_values("orbit").groupby("run").tail(1)
+    drift = {s: last[last["scheme"] == s] for s in ("bdf2", "nondissipative")}
+    b, nd = drift["bdf2"], drift["nondissipative"]
+    key = ["n", "delta_pressure"]
+    pair = b.merge(nd, on=key, suffixes=("_b", "_nd"))
+    cases = "; ".join(f"n={int(r.n)} dP={r.delta_pressure:g}: {r.energy_change_b:.2e} after {int(r.orbit_b)} peaks"
+                      for r in pair.itertuples())
+    rows.append(_claim("BDF2 loses energy on the WNA orbit: E(t_k) - E(0) < 0 at the orbit's peaks",
+                       src_a, "< 0", cases, 0.0, len(b) > 0 and bool((b["energy_change"] < 0).all()),
+                       "E = K + B + P A (model.energy) at the last alpha peak of each run; same orbit phase"))
+    ratio = (pair["energy_change_nd"].abs() / pair["energy_change_b"].abs()).max() if len(pair) else np.nan
+    cases = "; ".join(f"n={int(r.n)} dP={r.delta_pressure:g}: {r.energy_change_nd:.2e}" for r in pair.itertuples())
+    rows.append(_claim("the nondissipative scheme has no secular energy drift: |dE| < 1 % of BDF2's, same runs",
+                       src_a + " 'might be overcome by a symplectic integrator'", "< 0.01 x |dE_bdf2|",
+                       f"max ratio {ratio:.2e} ({cases})", TOL["energy_ratio"],
+                       bool(np.isfinite(ratio) and ratio < TOL["energy_ratio"]),
+                       "why 1 %: the trapezoidal rule conserves the box scheme's energy exactly for linear "
+                       "oscillations; what remains is bounded O(dt^2) nonlinear exchange and Newton's tolerance"))
+    for (n, dp), g in df[df["scheme"] == "nondissipative"].groupby(["n", "delta_pressure"]):
+        g = g.dropna(subset=["alpha_peak"])
+        if g.empty:
+            continue
+        tol_p, tol_t = TOL["peak"][min(int(n), 3)], TOL["period"][min(int(n), 3)]
+        pe = g["peak_rel_err"].abs().max()
+        rows.append(_claim(f"n={n}, dP={dp:g}: orbit peak alpha = alpha_max of the amplitude equation, every orbit",
+                           "eq:ampEq, §III.C ('captures quantitatively' n = 2, 'qualitatively' n = 3)",
+                           f"{g['alpha_max_theory'].iloc[0]:.4g}",
+                           f"{g['alpha_peak'].min():.4g}-{g['alpha_peak'].max():.4g} ({len(g)} peaks)",
+                           tol_p, pe <= tol_p,
+                           f"nondissipative scheme, N={c['nodes']}, dt={c['dt']}; status {g['status'].iloc[0]}; "
+                           "why: the WNA error grows with alpha_max (O(alpha^2) terms dropped)"))
+        te = g["period_rel_err"].abs().max()
+        rows.append(_claim(f"n={n}, dP={dp:g}: orbit period = T~/sigma of the amplitude equation",
+                           "eq:ampEq, eqn:tmuDefn", f"{g['period_theory'].iloc[0]:.4g}",
+                           f"{g['period'].min():.4g}-{g['period'].max():.4g}", tol_t, te <= tol_t,
+                           "first period = 2 x time of the first peak (the orbit starts at rest at its minimum)"))
+    for (n, dp), g in df.groupby(["n", "delta_pressure"]):
+        gb = g[g["scheme"] == "bdf2"].set_index("orbit")["alpha_peak"]
+        gn = g[g["scheme"] == "nondissipative"].set_index("orbit")["alpha_peak"]
+        common = gb.index.intersection(gn.index)
+        common = common[common > 0]
+        if len(common) == 0:
+            continue
+        rel = (gb[common] / gn[common] - 1).abs()
+        bad = rel > c["peak_tolerance"]
+        stays = int(common[bad.values.argmax()] - 1) if bad.any() else int(common.max())
+        status = ", ".join(sorted(set(g["status"])))
+        rows.append(_claim(f"n={n}, dP={dp:g}: orbits over which BDF2's peak stays within "
+                           f"{100 * c['peak_tolerance']:g} % of the nondissipative scheme's",
+                           src_a, f"all {int(common.max())} orbits run", f"{stays} (max dev {rel.max():.2e})",
+                           c["peak_tolerance"], stays == int(common.max()),
+                           f"dt={c['dt']}: BDF2's loss per oscillation period is ~(omega dt)^4/4 per step "
+                           f"(bdf2_damping); run status {status}"))
+    return rows
+
+
+CLAIM_BUILDERS = (claims_long_time,)

@@ -16,9 +16,10 @@ from .claims import tabulate_claims
 from .provenance import write_provenance
 from .runs import as_list, load_runs
 from .tables import TABLE_BUILDERS as _PAPER_TABLES
+from .long_time import TABLE_BUILDERS as _LONG_TIME_TABLES
 
 #: rule name -> table builder, over every module of builders (one line per study module)
-TABLE_BUILDERS = {**_PAPER_TABLES}
+TABLE_BUILDERS = {**_PAPER_TABLES, **_LONG_TIME_TABLES}
 
 FLOAT_FORMAT = "%.10g"
 #: tables written with every digit (claims are measured from them at that precision)

@@ -59,7 +59,7 @@ class FigureRule:
     config: tuple = ()            # config sections it reads
 
 
-_CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experiment", "growth")
+_CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experiment", "growth", "long_time")
 
 TABLE_RULES = (
     TableRule("tabulate_runs", (("runs", "runs.csv"),), groups=("*",), captions=("runs",)),
@@ -78,6 +78,10 @@ TABLE_RULES = (
     TableRule("tabulate_length", (("length_error", "length_error.csv"),), groups=("length",), config=("length",)),
     TableRule("tabulate_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),),
               config=("amplitude_equation",)),
+    # -- long_time (issue 13) --
+    TableRule("tabulate_long_time", (("long_time", "long_time.csv"), ("long_time_series", "long_time_series.csv")),
+              groups=("long_time",), config=("long_time",), captions=("long_time",)),
+    # --
     TableRule("tabulate_claims", (("claims", "claims.csv"), ("claims_md", "claims.md")), config=_CLAIM_SECTIONS,
               captions=("claims",), reads_tables=True),
 )
@@ -94,6 +98,9 @@ FIGURE_RULES = (
     FigureRule("plot_fig09", "fig09_lambda", (("lam", "lambda.csv"),)),
     FigureRule("plot_fig10", "fig10_length_constraint", (("length_error", "length_error.csv"),),
                config=("length", "resolution")),
+    # -- long_time (issue 13) --
+    FigureRule("plot_fig11", "fig11_long_time", (("long_time", "long_time.csv"),
+                                                 ("series", "long_time_series.csv")), config=("long_time",)),
 )
 
 #: the figures and tables (csv) a build makes, derived from the rules

@@ -100,7 +100,7 @@ def plan(cfg) -> dict:
     in several groups. Groups: ``zoology`` (Fig. 3), ``mode_selection``
     (Fig. 4), ``experiment`` (Fig. 2), ``seeded`` (Figs 6–9), ``area_check``
     (Fig. 8c's N-dependence), ``growth``
-    (growth_rates.csv), ``length`` (Fig. 10).
+    (growth_rates.csv), ``length`` (Fig. 10), ``long_time`` (Fig. 11, both time schemes).
     """
     groups = {}
     z = cfg["zoology"]
@@ -142,7 +142,26 @@ def plan(cfg) -> dict:
                           snapshots=z["snapshots"], nodes=r["nodes"], dt=r["dt"])
                for r in ln["resolutions"]]
     groups["length"] = length
+    # -- long_time (issue 13): the WNA orbit over many periods, both time schemes --------------
+    groups["long_time"] = long_time_specs(cfg)
     return {name: [(run_id(s), s) for s in specs] for name, specs in groups.items()}
+
+
+def long_time_specs(cfg) -> list:
+    """The ``long_time`` group: each case with each scheme for ``orbits`` periods T = T~/sigma
+    of the amplitude equation (`eq:ampEq`), and the ``check_case`` again at ``check_nodes``."""
+    from ..analysis.long_time import orbit_theory
+
+    c = cfg["long_time"]
+    specs = []
+    for i, case in enumerate(c["cases"]):
+        n = case["n"]
+        P = round(n * n - 1 + case["delta_pressure"], 10)
+        t_end = c["orbits"] * orbit_theory(n, P, c["alpha0"])[1]
+        grids = [c["nodes"]] + ([c["check_nodes"]] if i == c["check_case"] else [])
+        specs += [mode_spec(cfg, P, n, c["alpha0"], t_end, c["save_every"], nodes=N, dt=c["dt"], scheme=sch)
+                  for N in grids for sch in c["schemes"]]
+    return specs
 
 
 def all_runs(groups: dict) -> dict:
