@@ -5,7 +5,8 @@
    of the signed mode amplitude vs Hoppe n(n^2-1)/sqrt(n^2+1), relative amplitude change per period
    (log-linear fit of the peaks) vs BDF2's characteristic roots
    (:func:`ringbuckle.analysis.long_time.bdf2_damping`), and the energy: secular drift of
-   E - E_circle (mean over the last period minus mean over the first), and max |E(t) - E(0)|.
+   E - E_circle (mean over the last period minus mean over the first), max |E(t) - E(0)|, the run's
+   status and the time at which |E - E(0)| first exceeds 1e-6.
 2. Frequency error vs dt (mode 2, N = 128, 10 periods, dt = 0.04 ... 0.005, reference dt = 0.00125):
    log-log slope for both schemes, and the trapezoidal error against -(omega dt)^2/12.
 3. lambda at node 0 over a few steps (mode 3, P = 8.7, t ~ 2): the (-1)^n multiplier oscillation of the
@@ -62,7 +63,10 @@ def free_vibration(rows):
             e_osc = r.energy - circle_energy(NODES, 0.0)
             drift = lt.energy_drift(r.t, e_osc, 2 * math.pi / om)
             dev = float(np.max(np.abs(e_osc - e_osc[0])))
+            leave = np.nonzero(np.abs(e_osc - e_osc[0]) > 1e-6)[0]
+            t_leave = float(r.t[leave[0]]) if leave.size else float("nan")
             row = dict(part="free_vibration", n=n, scheme=scheme, nodes=NODES, dt=DT, periods=PERIODS,
+                       status=r.status, t_reached=float(r.t[-1]), t_energy_leaves_1e6=t_leave,
                        omega=om, omega_hoppe=w_h, freq_rel_err=om / w_h - 1,
                        amp_change_per_period=damp, bdf2_theory_per_period=lt.bdf2_damping(om, DT),
                        e_osc0=e_osc[0], e_drift=drift, e_drift_rel=drift / e_osc[0], e_maxdev=dev,
@@ -71,7 +75,8 @@ def free_vibration(rows):
             print(f"  n={n} {scheme:15s} omega={om:.6f} (Hoppe {w_h:.6f}, {om / w_h - 1:+.2e})  "
                   f"amp/period={damp:+.3e} (BDF2 theory {row['bdf2_theory_per_period']:+.3e})  "
                   f"E-Ecirc: E0={e_osc[0]:.4e} drift={drift:+.2e} ({drift / e_osc[0]:+.2e}) "
-                  f"max|E-E0|={dev:.2e}  {wall:.1f} s")
+                  f"max|E-E0|={dev:.2e}  {r.status} at t={r.t[-1]:.4g}, |E-E0|>1e-6 from t={t_leave:.4g}  "
+                  f"{wall:.1f} s")
 
 
 def convergence(rows):

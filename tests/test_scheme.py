@@ -57,6 +57,27 @@ def test_run_id_and_argv_name_the_scheme_only_when_not_bdf2():
     assert argv[argv.index("--scheme") + 1] == "nondissipative"
 
 
+def test_long_time_plan_group_runs_each_case_with_each_scheme():
+    import importlib
+    from pathlib import Path
+
+    import yaml
+
+    from ringbuckle.theory import linear, wna
+
+    plan_mod = importlib.import_module("ringbuckle.pipeline.plan")
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "workflow/config/paper.yaml").read_text())
+    items = plan_mod.plan(cfg)["long_time"]
+    c = cfg["long_time"]
+    assert len(items) == len(c["schemes"]) * (len(c["cases"]) + 1)        # + the N check case
+    assert len({rid for rid, _ in items}) == len(items)
+    for rid, spec in items:
+        n, P = spec["mode"], spec["pressure"]
+        T = wna.period_rescaled(wna.mu_tilde(n, P, c["alpha0"])) / math.sqrt(linear.sigma2(n, P))
+        assert spec["t_end"] == pytest.approx(c["orbits"] * T)            # orbits x T~/sigma (eq:ampEq)
+        assert rid.endswith("_nondissipative") == (spec["scheme"] == "nondissipative")
+
+
 # -- constraints, order ---------------------------------------------------------------------
 
 def test_length_exact_and_recorded_in_meta():

@@ -249,18 +249,25 @@ def claims_long_time(tables, config):
     df = df[df["nodes"] == c["nodes"]]
     src_a = "App. A: BDF2 'will be dissipative ... cannot be expected to be accurate at very late time'"
     rows = []
-    last = df.sort_values("orbit").groupby("run").tail(1)
-    drift = {s: last[last["scheme"] == s] for s in ("bdf2", "nondissipative")}
-    b, nd = drift["bdf2"], drift["nondissipative"]
+    # secular drift: E at the last peak minus E at the first (same orbit phase; the one-time O(dt^3)
+    # error of the start-up step, E(t_1) - E(0), is reported apart in the note)
+    g = df.dropna(subset=["energy_change"]).sort_values("orbit").groupby("run")
+    per = pd.DataFrame({"first": g["energy_change"].first(), "last": g["energy_change"].last(),
+                        "peaks": g["orbit"].max(), "scheme": g["scheme"].first(), "n": g["n"].first(),
+                        "delta_pressure": g["delta_pressure"].first()})
+    per = per[per["peaks"] >= 2]
+    per["drift"] = per["last"] - per["first"]
     key = ["n", "delta_pressure"]
-    pair = b.merge(nd, on=key, suffixes=("_b", "_nd"))
-    cases = "; ".join(f"n={int(r.n)} dP={r.delta_pressure:g}: {r.energy_change_b:.2e} after {int(r.orbit_b)} peaks"
+    pair = per[per["scheme"] == "bdf2"].merge(per[per["scheme"] == "nondissipative"], on=key,
+                                              suffixes=("_b", "_nd"))
+    cases = "; ".join(f"n={int(r.n)} dP={r.delta_pressure:g}: {r.drift_b:.2e} over {int(r.peaks_b) - 1} orbits"
                       for r in pair.itertuples())
-    rows.append(_claim("BDF2 loses energy on the WNA orbit: E(t_k) - E(0) < 0 at the orbit's peaks",
-                       src_a, "< 0", cases, 0.0, len(b) > 0 and bool((b["energy_change"] < 0).all()),
-                       "E = K + B + P A (model.energy) at the last alpha peak of each run; same orbit phase"))
-    ratio = (pair["energy_change_nd"].abs() / pair["energy_change_b"].abs()).max() if len(pair) else np.nan
-    cases = "; ".join(f"n={int(r.n)} dP={r.delta_pressure:g}: {r.energy_change_nd:.2e}" for r in pair.itertuples())
+    rows.append(_claim("BDF2 loses energy on the WNA orbit: E(t_K) - E(t_1) < 0 between its first and last peaks",
+                       src_a, "< 0", cases, 0.0, len(pair) > 0 and bool((pair["drift_b"] < 0).all()),
+                       "E = K + B + P A (model.energy) at the alpha peaks (same orbit phase)"))
+    ratio = (pair["drift_nd"].abs() / pair["drift_b"].abs()).max() if len(pair) else np.nan
+    cases = "; ".join(f"n={int(r.n)} dP={r.delta_pressure:g}: {r.drift_nd:.2e} (start-up step "
+                      f"{r.first_nd:.1e}, BDF2's {r.first_b:.1e})" for r in pair.itertuples())
     rows.append(_claim("the nondissipative scheme has no secular energy drift: |dE| < 1 % of BDF2's, same runs",
                        src_a + " 'might be overcome by a symplectic integrator'", "< 0.01 x |dE_bdf2|",
                        f"max ratio {ratio:.2e} ({cases})", TOL["energy_ratio"],
