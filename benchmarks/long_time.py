@@ -126,15 +126,16 @@ def tension(rows):
         lam0 = r.lam[j, 0]
         smooth = np.polyval(np.polyfit(r.t[j], lam0, 3), r.t[j])
         axes[0].plot(r.t[j], lam0 - smooth, "o-", ms=3, label=scheme)
-        jm = j[:-1]
-        tm = 0.5 * (r.t[jm] + r.t[jm + 1])
-        lm = lam_midpoint(r.lam)[jm, 0]
-        axes[1].plot(tm, lm - np.polyval(np.polyfit(tm, lm, 3), tm), "o-", ms=3, label=scheme)
-    axes[0].set(title=r"$\lambda^n$ at $s=0$ minus a cubic", xlabel="t")
-    axes[1].set(title=r"$(\lambda^n+\lambda^{n+1})/2$ minus a cubic", xlabel="t")
-    for ax in axes:
-        ax.legend(fontsize=7)
-        ax.ticklabel_format(axis="y", style="sci", scilimits=(0, 0))
+        tt = r.t[2:-2]
+        axes[1].semilogy(tt, alt, lw=0.8, label=f"{scheme}: $\\lambda^n$")
+        if scheme != "bdf2":
+            axes[1].semilogy(0.5 * (tt[1:] + tt[:-1]), alt_mid, lw=0.8,
+                             label=f"{scheme}: $(\\lambda^n+\\lambda^{{n+1}})/2$")
+    axes[0].set(title=r"(a) $\lambda^n$ at $s=0$ minus a cubic (last 13 steps)", xlabel="t")
+    axes[1].set(title=r"(b) $(-1)^n$ part, RMS over nodes", xlabel="t")
+    axes[0].legend(fontsize=7)
+    axes[1].legend(fontsize=6)
+    axes[0].ticklabel_format(axis="y", style="sci", scilimits=(0, 0))
     fig.tight_layout()
     fig.savefig(OUT / "long_time_lambda.png", dpi=150)
     print(f"  figure {OUT / 'long_time_lambda.png'}")

@@ -249,8 +249,8 @@ def claims_long_time(tables, config):
     df = df[df["nodes"] == c["nodes"]]
     src_a = "App. A: BDF2 'will be dissipative ... cannot be expected to be accurate at very late time'"
     rows = []
-    # secular drift: E at the last peak minus E at the first (same orbit phase; the one-time O(dt^3)
-    # error of the start-up step, E(t_1) - E(0), is reported apart in the note)
+    # secular drift: E at the last peak minus E at the first (same orbit phase; E(t_1) - E(0), the
+    # bounded excursion of E within an orbit - largest at the peak, back to ~0 at the minimum - is in the note)
     g = df.dropna(subset=["energy_change"]).sort_values("orbit").groupby("run")
     per = pd.DataFrame({"first": g["energy_change"].first(), "last": g["energy_change"].last(),
                         "peaks": g["orbit"].max(), "scheme": g["scheme"].first(), "n": g["n"].first(),
@@ -266,8 +266,8 @@ def claims_long_time(tables, config):
                        src_a, "< 0", cases, 0.0, len(pair) > 0 and bool((pair["drift_b"] < 0).all()),
                        "E = K + B + P A (model.energy) at the alpha peaks (same orbit phase)"))
     ratio = (pair["drift_nd"].abs() / pair["drift_b"].abs()).max() if len(pair) else np.nan
-    cases = "; ".join(f"n={int(r.n)} dP={r.delta_pressure:g}: {r.drift_nd:.2e} (start-up step "
-                      f"{r.first_nd:.1e}, BDF2's {r.first_b:.1e})" for r in pair.itertuples())
+    cases = "; ".join(f"n={int(r.n)} dP={r.delta_pressure:g}: {r.drift_nd:.2e} (in-orbit excursion at the "
+                      f"peak {r.first_nd:.1e}, BDF2's {r.first_b:.1e})" for r in pair.itertuples())
     rows.append(_claim("the nondissipative scheme has no secular energy drift: |dE| < 1 % of BDF2's, same runs",
                        src_a + " 'might be overcome by a symplectic integrator'", "< 0.01 x |dE_bdf2|",
                        f"max ratio {ratio:.2e} ({cases})", TOL["energy_ratio"],
@@ -303,13 +303,53 @@ def claims_long_time(tables, config):
         bad = rel > c["peak_tolerance"]
         stays = int(common[bad.values.argmax()] - 1) if bad.any() else int(common.max())
         status = ", ".join(sorted(set(g["status"])))
+        # extrapolation: the deviation grows linearly with the orbit number (BDF2 loses a fixed
+        # fraction per orbit); orbits until it reaches the tolerance at that rate
+        rate = float(np.polyfit(np.asarray(common, float), rel.values, 1)[0]) if len(common) >= 2 else np.nan
+        extra = (f"; at the fitted {rate:.1e} per orbit, 5 % after ~{c['peak_tolerance'] / rate:.2g} orbits"
+                 if np.isfinite(rate) and rate > 0 else "")
         rows.append(_claim(f"n={n}, dP={dp:g}: orbits over which BDF2's peak stays within "
                            f"{100 * c['peak_tolerance']:g} % of the nondissipative scheme's",
                            src_a, f"all {int(common.max())} orbits run", f"{stays} (max dev {rel.max():.2e})",
                            c["peak_tolerance"], stays == int(common.max()),
-                           f"dt={c['dt']}: BDF2's loss per oscillation period is ~(omega dt)^4/4 per step "
-                           f"(bdf2_damping); run status {status}"))
+                           f"N={c['nodes']}, dt={c['dt']}: BDF2's loss per step is ~(omega dt)^4/4 "
+                           f"(bdf2_damping), tiny on this slow orbit{extra}; run status {status}"))
+    for (n, dp), g in df.groupby(["n", "delta_pressure"]):
+        runs_ = g.drop_duplicates("run")
+        ok = bool((runs_["status"] == "completed").all())
+        P = float(runs_["pressure"].iloc[0])
+        lower = [k for k in range(2, int(n)) if linear.sigma2(k, P) > 0]
+        why = ""
+        if lower:
+            sig = math.sqrt(float(linear.sigma2(lower[0], P)))
+            why = (f"; mode {lower[0]} is unstable too at P={P:g} (sigma={sig:.3g}): seeded by round-off "
+                   f"(~1e-16) it reaches O(0.1) after ~ln(1e15)/sigma = {math.log(1e15) / sig:.3g}")
+        ends = ", ".join(f"{r.scheme}: {r.status} at t={r.t_last:.4g}" for r in runs_.itertuples())
+        rows.append(_claim(f"n={n}, dP={dp:g}: the full dynamics stays on the WNA orbit for {c['orbits']:g} periods",
+                           "eq:ampEq (a periodic orbit between alpha(0) and alpha_max, Fig. 5)",
+                           f"completed, {c['orbits']:g} x T = {runs_['period_theory'].iloc[0] * c['orbits']:.4g}",
+                           ends, 0.0, ok, "self-contact ends a run" + why))
+    rows += _claims_n_independence(tables["long_time"], c)
     return rows
+
+
+def _claims_n_independence(df, c):
+    """The check case at ``check_nodes``: the same conclusions as at ``nodes``."""
+    case = c["cases"][c["check_case"]]
+    g = df[(df["n"] == case["n"]) & np.isclose(df["delta_pressure"], case["delta_pressure"])]
+    g = g[g["scheme"] == "nondissipative"].dropna(subset=["alpha_peak"])
+    lo, hi = g[g["nodes"] == c["nodes"]], g[g["nodes"] == c["check_nodes"]]
+    if lo.empty or hi.empty:
+        return []
+    dpk = abs(hi["alpha_peak"].mean() / lo["alpha_peak"].mean() - 1)
+    dT = abs(hi["period"].mean() / lo["period"].mean() - 1)
+    tol = 0.02   # why: far below the 7 % / 2 % differences from eq:ampEq, so the comparison is N-independent
+    return [_claim(f"n={case['n']}, dP={case['delta_pressure']:g}: orbit peak and period at N={c['check_nodes']} "
+                   f"as at N={c['nodes']}", "Appendix A (discretisation error O(ds^2))", f"< {tol:g}",
+                   f"peak {dpk:.2e}, period {dT:.2e}", tol, max(dpk, dT) < tol,
+                   f"peak {lo['alpha_peak'].mean():.4g} -> {hi['alpha_peak'].mean():.4g}, period "
+                   f"{lo['period'].mean():.4g} -> {hi['period'].mean():.4g}; why 2 %: well below the "
+                   "orbit's differences from eq:ampEq, so those do not depend on N")]
 
 
 CLAIM_BUILDERS = (claims_long_time,)
