@@ -84,6 +84,10 @@ def test_run_file_carries_the_energy_of_every_saved_step(tmp_path):
     assert "energy" in r.meta and r.meta["scheme"] == "nondissipative"
 
 
+def test_energy_fields_agree_between_model_and_io():
+    assert energy.ENERGY_FIELDS == ENERGY_FIELDS
+
+
 def test_old_run_files_without_energy_still_load(tmp_path):
     T, N = 3, 8
     z = np.zeros((T, N))

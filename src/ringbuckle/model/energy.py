@@ -58,7 +58,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..io import ENERGY_FIELDS  # noqa: F401  (the energy arrays of a run file)
+#: the energy arrays of a run file (the same tuple as :data:`ringbuckle.io.ENERGY_FIELDS`, tested)
+ENERGY_FIELDS = ("kinetic", "bending", "area", "energy")
 
 
 def midpoint(f):
