@@ -170,7 +170,7 @@ def orbit_theory(n, pressure, alpha0):
 # ---------------------------------------------------------------------------
 
 #: at most this many frames per run in long_time_series.csv (what Fig. 11 draws)
-SERIES_FRAMES = 2000
+SERIES_FRAMES = 600
 
 
 def _case(run):
@@ -209,7 +209,7 @@ def tabulate_long_time(runs, config):
         for k in range(tp.size):
             rows.append({**base, "orbit": k + 1, "t_peak": tp[k], "alpha_peak": ap[k], "period": periods[k],
                          "energy_change": e_peak[k]})
-        step = max(1, r.t.size // SERIES_FRAMES)
+        step = max(1, -(-r.t.size // SERIES_FRAMES))
         tt = r.t[::step]
         series.append(pd.DataFrame({"run": run.rid, "status": r.status, "scheme": scheme, "n": n,
                                     "delta_pressure": dp, "nodes": base["nodes"], "t": tt,

@@ -46,8 +46,8 @@ def fig11(tables, config):
         label(ae, string.ascii_lowercase[(ncol + j) % 26])
     axes[0, 0].set_ylabel(r"$\alpha_{\rm num}$")
     axes[1, 0].set_ylabel(r"$E(t)-E(0)$")
-    axes[0, 0].legend(loc="upper right", fontsize=6)
-    axes[1, 0].legend(loc="lower left", fontsize=6)
+    axes[0, -1].legend(loc="upper right", fontsize=6)
+    axes[1, -1].legend(loc="lower left", fontsize=6)
     fig.tight_layout()
     return fig
 
