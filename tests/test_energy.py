@@ -13,7 +13,6 @@ from ringbuckle.model.initial import initial_state
 from ringbuckle.model.loads import RampPressure
 from ringbuckle.model.physics import DiscreteRing
 
-
 # -- closed forms -------------------------------------------------------------------------
 
 @pytest.mark.parametrize("nodes", [8, 33, 256])
