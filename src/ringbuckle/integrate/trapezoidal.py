@@ -51,8 +51,13 @@ the solution either. From the paper's noisy circle at P = 128 (N = 128,
 ε = 5e-3 or 1e-3, `eq:Init_Conditions`) the first steps excite modes up to
 k = 32 with O(1) velocities; BDF2 damps them, this scheme keeps them and Newton
 fails within the first 0.01–0.03 time units, at Δt = 1e-3 as at 2.5e-4; with
-ε = 1e-4 it runs to self-contact. It is meant for smooth starts (``--init mode``)
-and long times, where BDF2's damping is the error.
+ε = 1e-4 it runs to self-contact. Mode-3 free vibration at P = 0 (α₀ = 0.01)
+is not stable over 100 periods either: high modes (k ≈ 16–19) grow from round-off,
+E leaves ±1e-6 at t ≈ 46–58 and Newton fails at t ≈ 61–69 (N = 64, 128;
+Δt = 5e-3 … 1.25e-3; ``benchmarks/long_time.py``), while mode 2 runs 100 periods
+within 5e-11. Whether that growth is physical (BDF2 would hide it) or an instability
+of the undamped index-3 rule is open. The scheme is meant for smooth starts
+(``--init mode``) and long times, where BDF2's damping is the error.
 """
 
 from __future__ import annotations
