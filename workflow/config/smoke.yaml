@@ -97,3 +97,16 @@ loading_rate:             # Fig. 14 (issue 14): ramped pressure
   frame_sigma: 0.1        # frame spacing in growth times
   prediction_seeds: 8     # prediction over 8 seeds
   prediction_points: 7    # on 7 values
+long_time:                # Fig. 11, long_time.csv (issue 13), reduced
+  alpha0: 0.01            # alpha(0)
+  orbits: 2               # two orbit periods only
+  nodes: 32               # N = 32
+  dt: 1.0e-2              # Delta t = 1e-2
+  save_every: 5           # saved frames every 0.05
+  schemes: [bdf2, nondissipative]  # both schemes, as in the paper build
+  cases:                  # one n = 2 and the n = 3 case
+    - {n: 2, delta_pressure: 0.25}  # P = 3.25, T = 13.4
+    - {n: 3, delta_pressure: 0.1}   # P = 8.1, T = 8.7
+  check_case: 0           # the n = 2 case again at check_nodes
+  check_nodes: 64         # N of the check
+  peak_tolerance: 0.05    # as in the paper build

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..io import OutputError, RunResult, load_run, output_lock, provenance, stable_hash
 from ..model import contact as contact_mod
+from ..model import energy as energy_mod
 from ..model.initial import LOWPASS_KMAX, equilibrium_force, initial_state
 from ..model.loads import ConstantPressure, RampPressure
 from ..theory import linear
@@ -35,6 +36,12 @@ from ..model.physics import DiscreteRing
 from .bdf2 import BDF2Stepper
 from .control import ErrorControl
 from .newton import NEWTON_MAXITER, ConvergenceError
+from .trapezoidal import TrapezoidalStepper
+
+#: ``--scheme`` name -> stepper class; the default is the paper's BDF2
+SCHEMES = {"bdf2": BDF2Stepper, "nondissipative": TrapezoidalStepper}
+START_UP = {"bdf2": "first step backward Euler from rest, BDF2 after",
+            "nondissipative": "first step Taylor (x1 = x0 + dt^2/2 a1) from rest, trapezoidal after"}
 
 MIN_NODES = 8   # below this the interleaved band has fewer than two blocks per side
 MAX_STEPS = 10**9            # t_end / dt beyond this is a typo, not a run (and overflows near 1e308)
@@ -76,6 +83,7 @@ class RunParams:
     atol: float | None = None        # absolute position tolerance (default control.ATOL_PER_RTOL * rtol)
     dt_max: float | None = None      # largest step under error control
     ramp_time: float = 0.0           # tau of the ramp P(t) = P min(t/tau, 1); 0 = the sudden load
+    scheme: str = "bdf2"             # time scheme: "bdf2" (the paper's) or "nondissipative"
 
     def validate(self) -> "RunParams":
         """Raise ``ValueError`` with a one-line message for the first bad value."""
@@ -118,6 +126,11 @@ class RunParams:
             bad(f"start must be 'consistent' or 'paper', got {self.start!r}")
         if self.contact_distance < 0:
             bad(f"contact_distance must be >= 0, got {self.contact_distance}")
+        if self.scheme not in SCHEMES:
+            bad(f"scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}")
+        if self.scheme != "bdf2" and self.rtol is not None:
+            bad(f"rtol (error-controlled steps) needs scheme bdf2: scheme {self.scheme!r} has no error "
+                "estimate")
         if self.max_newton_iter < 1:
             bad(f"max_newton_iter must be >= 1, got {self.max_newton_iter}")
         for name in ("save_dt", "rtol", "atol", "dt_max"):
@@ -193,6 +206,8 @@ class RunParams:
                 del d[name]
         if d["ramp_time"] == 0.0:        # the sudden load: hashes of runs without a ramp do not change
             del d["ramp_time"]
+        if d["scheme"] == "bdf2":         # BDF2 runs keep the hash they had before schemes existed
+            del d["scheme"]
         return d
 
     @property
@@ -326,16 +341,24 @@ class _Progress:
 class _Recorder:
     def __init__(self):
         self.t, self.z = [], []
+        self.e = {k: [] for k in energy_mod.ENERGY_FIELDS}
 
-    def add(self, t, z):
+    def add(self, t, z, v, work):
+        """A saved level: its state, and its energy from the scheme's own velocity ``v``."""
+        self.add_saved(t, z, energy_mod.energies(z, v, work))
+
+    def add_saved(self, t, z, energies):
         self.t.append(float(t))
         self.z.append(np.array(z))
+        for k in self.e:
+            self.e[k].append(float(energies[k]))
 
     def result(self, ring, meta, state=None):
         Z = np.array(self.z)                  # (T, 6, N)
         lam = DiscreteRing.tension(np.moveaxis(Z, 1, 0))
         return RunResult(t=np.array(self.t), s=ring.s.copy(), x=Z[:, 0], y=Z[:, 1], theta=Z[:, 2],
-                         kappa=Z[:, 3], Fx=Z[:, 4], Fy=Z[:, 5], lam=lam, meta=meta, state=state or {})
+                         kappa=Z[:, 3], Fx=Z[:, 4], Fy=Z[:, 5], lam=lam, meta=meta, state=state or {},
+                         **{k: np.array(v) for k, v in self.e.items()})
 
 
 def simulate(params: RunParams, out=None, progress=True, _resume=None, extra_meta=None) -> RunResult:
@@ -359,6 +382,7 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None, extra_met
 def _simulate(params, out, progress, _resume, extra_meta=None):
     ring = DiscreteRing(params.nodes, params.pressure)
     load = params.load()
+    Stepper = SCHEMES[params.scheme]
     rec = _Recorder()
     wall_before = 0.0
     contact_time = None
@@ -373,19 +397,24 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
         z0 = initial_state(ring, params.init, pressure=load(0.0), **kw)   # reported at t = 0
         guess = z0.copy()
         guess[4:] = equilibrium_force(z0[2], load(params.dt), ring.nodes)
-        stepper = BDF2Stepper(ring, guess, params.dt, max_iter=params.max_newton_iter, load=load)
-        rec.add(0.0, z0)
+        stepper = Stepper(ring, guess, params.dt, max_iter=params.max_newton_iter, load=load)
+        work = energy_mod.LoadWork(stepper.load, 0.0, energy_mod.polygon_area(z0[0], z0[1]))
+        rec.add(0.0, z0, np.zeros((2, ring.nodes)), work.work)          # at rest
         j0 = 0
         if contact_mod.in_contact(z0[0], z0[1], params.contact_distance):
             contact_time = 0.0           # a self-intersecting (or too close) initial shape
     else:
         prev = _resume
-        stepper = BDF2Stepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter,
+        stepper = Stepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter,
                               load=load)
         for k in range(prev.t.size):
-            rec.add(prev.t[k], np.array([prev.x[k], prev.y[k], prev.theta[k], prev.kappa[k],
-                                         prev.Fx[k], prev.Fy[k]]))
+            rec.add_saved(prev.t[k], np.array([prev.x[k], prev.y[k], prev.theta[k], prev.kappa[k],
+                                               prev.Fx[k], prev.Fy[k]]),
+                          {e: np.nan if getattr(prev, e) is None else getattr(prev, e)[k]
+                           for e in energy_mod.ENERGY_FIELDS})
         stepper.set_state(prev.state)
+        work = energy_mod.LoadWork(stepper.load, 0.0, 0.0)
+        work.set_state(prev.state)
         for key, val in prev.meta["newton"].items():
             if hasattr(stepper.stats, key):
                 setattr(stepper.stats, key, val)
@@ -394,18 +423,18 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
         contact_time = prev.meta.get("contact_time")
 
     base_meta = {"params": asdict(params), "params_hash": stable_hash(params.hash_dict()),
-                 **provenance(), "ds": ring.ds, "warnings": warnings,
+                 "scheme": params.scheme, **provenance(), "ds": ring.ds, "warnings": warnings,
                  "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
-                 "start_up": "first step backward Euler from rest, BDF2 after",
+                 "start_up": START_UP[params.scheme],
                  "load": load.meta(),
+                 "energy": "model.energy: K = ds/2 sum |v_i+1/2|^2 (midpoint averages of the scheme's nodal velocity), "
+                           "B = ds/2 sum kappa_i+1/2^2, area = shoelace, energy = K + B + W, "
+                           "W = P A (constant load) or P(0)A(0) + sum (P^n+P^n+1)/2 dA (load work)",
                  **(extra_meta or {})}
     if params.ramp_time > params.t_end:
         base_meta["warnings"] = base_meta["warnings"] + [
             f"ramp_time {params.ramp_time:.6g} > t_end {params.t_end:.6g}: the run ends "
             f"during the ramp, at P = {load(params.t_end):.6g} of {params.pressure:.6g}"]
-    if params.ramp_time > 0:
-        base_meta["energy_note"] = ("under a ramp the load does work -∫A dP; not tracked (no energy arrays "
-                                    "in the run file yet)")
     n_steps = params.n_steps
     status, message = "completed", ""
     if contact_time == 0.0 and j0 == 0 and not params.continue_after_contact:
@@ -444,6 +473,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
 
     def partial(j, status, message):
         state = {k: v for k, v in stepper.get_state().items()}
+        state.update(work.get_state())
         state["step"] = np.array(j)
         if adaptive:
             state["save_index"] = np.array(k_save)
@@ -497,8 +527,10 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
                         hit = True
                         if refining is not None:
                             ctl.dt_max, refining = refining, None
+                # after the contact check: a redone contact step must not count its load work twice
+                w_now = work.advance(stepper.t, stepper.z[0], stepper.z[1])
                 if snap or hit:
-                    rec.add(stepper.t, stepper.z)
+                    rec.add(stepper.t, stepper.z, stepper.v, w_now)
                 if hit and not params.continue_after_contact:
                     status, message = "contact", f"self-contact at t={contact_time:.6g}"
                     break
@@ -519,7 +551,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
         if status == "interrupted":
             extra = rec.t[-1] != stepper.t       # show the last state; dropped again on resume
             if extra:
-                rec.add(stepper.t, stepper.z)
+                rec.add(stepper.t, stepper.z, stepper.v, work.work)
             result = partial(j, status, message)
             result.state["extra_snapshot"] = np.array(extra)
         else:
@@ -549,7 +581,8 @@ def resume(path, progress=True) -> RunResult:
         params = RunParams(**{k: v for k, v in prev.params.items() if k in names}).validate()
         if bool(prev.state.get("extra_snapshot", False)):
             keep = slice(0, prev.t.size - 1)
-            for k in ("t", "x", "y", "theta", "kappa", "Fx", "Fy", "lam"):
-                setattr(prev, k, getattr(prev, k)[keep])
+            for k in ("t", "x", "y", "theta", "kappa", "Fx", "Fy", "lam") + energy_mod.ENERGY_FIELDS:
+                if getattr(prev, k) is not None:
+                    setattr(prev, k, getattr(prev, k)[keep])
         extra = {k: prev.meta[k] for k in ("physical",) if k in prev.meta}
         return _simulate(params, path, progress, prev, extra)

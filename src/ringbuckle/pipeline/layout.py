@@ -63,7 +63,7 @@ class FigureRule:
 
 
 _CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experiment", "growth",
-                   "loading_rate")
+                   "loading_rate", "long_time")
 
 TABLE_RULES = (
     TableRule("tabulate_runs", (("runs", "runs.csv"),), groups=("*",), captions=("runs",)),
@@ -87,6 +87,9 @@ TABLE_RULES = (
               config=("mode_selection",), captions=("loading_rate",)),
     TableRule("tabulate_loading_prediction", (("loading_rate_prediction", "loading_rate_prediction.csv"),),
               config=("loading_rate", "noise", "mode_selection")),
+    # -- long_time (issue 13) --
+    TableRule("tabulate_long_time", (("long_time", "long_time.csv"), ("long_time_series", "long_time_series.csv")),
+              groups=("long_time",), config=("long_time",), captions=("long_time",)),
     # --
     TableRule("tabulate_claims", (("claims", "claims.csv"), ("claims_md", "claims.md")), config=_CLAIM_SECTIONS,
               captions=("claims",), reads_tables=True),
@@ -107,6 +110,9 @@ FIGURE_RULES = (
     # -- issue 14: loading rate (plotting.loading_rate) --
     FigureRule("plot_fig14", "fig14_loading_rate", (("runs", "loading_rate.csv"),
                                                     ("prediction", "loading_rate_prediction.csv"))),
+    # -- long_time (issue 13) --
+    FigureRule("plot_fig11", "fig11_long_time", (("long_time", "long_time.csv"),
+                                                 ("series", "long_time_series.csv")), config=("long_time",)),
 )
 
 @dataclass(frozen=True)

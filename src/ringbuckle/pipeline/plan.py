@@ -19,7 +19,7 @@ from .config import check_keys, check_runs
 
 #: keys of a run specification, in the order used by :func:`run_id`
 SPEC_KEYS = ("init", "pressure", "nodes", "dt", "t_end", "eps", "seed", "mode", "alpha0",
-             "save_every", "start", "ramp_time")
+             "save_every", "start", "ramp_time", "scheme")
 
 
 def _fmt(value):
@@ -48,16 +48,18 @@ def run_id(spec: dict) -> str:
         parts.append(f"rtol{_fmt(spec['rtol'])}")
     if spec.get("ramp_time", 0.0) > 0:          # only ramps: the ids of sudden-load runs do not change
         parts.append(f"ramp{_fmt(spec['ramp_time'])}")
+    if spec.get("scheme", "bdf2") != "bdf2":     # BDF2 ids are those from before schemes existed
+        parts.append(spec["scheme"])
     return "_".join(parts)
 
 
 def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=None,
-          mode=None, alpha0=None, ramp_time=0.0):
+          mode=None, alpha0=None, ramp_time=0.0, scheme="bdf2"):
     spec = {
         "init": init, "pressure": float(pressure), "nodes": int(nodes), "dt": float(dt),
         "t_end": float(t_end), "eps": None, "seed": None, "mode": None, "alpha0": None,
         "save_every": int(max(1, save_every)), "start": cfg["solver"]["start"],
-        "ramp_time": float(ramp_time),
+        "ramp_time": float(ramp_time), "scheme": scheme,
     }
     if init == "noise":
         spec.update(eps=float(eps), seed=int(seed))
@@ -85,11 +87,11 @@ def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=No
                  save_every=steps // snapshots, eps=cfg["noise"]["eps"], seed=seed)
 
 
-def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None):
+def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None, scheme="bdf2"):
     """A run seeded with the weakly nonlinear shape of mode n, `eqn:WNA_IC`."""
     return _spec(cfg, init="mode", pressure=pressure, nodes=nodes or cfg["resolution"]["nodes"],
                  dt=dt or cfg["resolution"]["dt"], t_end=t_end, save_every=save_every,
-                 mode=n, alpha0=alpha0)
+                 mode=n, alpha0=alpha0, scheme=scheme)
 
 
 def loading_rate_specs(cfg) -> list:
@@ -121,7 +123,8 @@ def plan(cfg) -> dict:
     in several groups. Groups: ``zoology`` (Fig. 3), ``mode_selection``
     (Fig. 4), ``experiment`` (Fig. 2), ``seeded`` (Figs 6–9), ``area_check``
     (Fig. 8c's N-dependence), ``growth``
-    (growth_rates.csv), ``length`` (Fig. 10), ``loading_rate`` (Fig. 14).
+    (growth_rates.csv), ``length`` (Fig. 10), ``loading_rate`` (Fig. 14), ``long_time`` (Fig. 11, both
+    time schemes).
 
     Raises ``ValueError`` naming the config key if the config implies a run
     that never ends or that ``ringbuckle simulate`` would refuse
@@ -173,9 +176,28 @@ def plan(cfg) -> dict:
                for r in ln["resolutions"]]
     groups["length"] = length
     groups["loading_rate"] = loading_rate_specs(cfg)
+    # the WNA orbit over many periods, both time schemes
+    groups["long_time"] = long_time_specs(cfg)
     groups = {name: [(run_id(s), s) for s in specs] for name, specs in groups.items()}
     check_runs(groups, cfg["solver"])   # every run valid before any job starts
     return groups
+
+
+def long_time_specs(cfg) -> list:
+    """The ``long_time`` group: each case with each scheme for ``orbits`` periods T = T~/sigma
+    of the amplitude equation (`eq:ampEq`), and the ``check_case`` again at ``check_nodes``."""
+    from ..analysis.long_time import orbit_theory
+
+    c = cfg["long_time"]
+    specs = []
+    for i, case in enumerate(c["cases"]):
+        n = case["n"]
+        P = round(n * n - 1 + case["delta_pressure"], 10)
+        t_end = c["orbits"] * orbit_theory(n, P, c["alpha0"])[1]
+        grids = [c["nodes"]] + ([c["check_nodes"]] if i == c["check_case"] else [])
+        specs += [mode_spec(cfg, P, n, c["alpha0"], t_end, c["save_every"], nodes=N, dt=c["dt"], scheme=sch)
+                  for N in grids for sch in c["schemes"]]
+    return specs
 
 
 def all_runs(groups: dict) -> dict:
@@ -207,6 +229,8 @@ def simulate_argv(spec: dict, cfg_solver: dict) -> list:
         argv += ["--rtol", repr(spec["rtol"])]
     if spec.get("ramp_time", 0.0) > 0:
         argv += ["--ramp-time", repr(spec["ramp_time"])]
+    if spec.get("scheme", "bdf2") != "bdf2":
+        argv += ["--scheme", spec["scheme"]]
     if cfg_solver.get("continue_after_contact"):
         argv.append("--continue-after-contact")
     if cfg_solver.get("contact_distance") is not None:

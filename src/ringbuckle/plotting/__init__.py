@@ -1,7 +1,8 @@
 """Figures: tables -> .pdf and .png, one draw function per figure.
 
 * :mod:`~ringbuckle.plotting.style`: the journal style, shared helpers, the atomic save;
-* :mod:`~ringbuckle.plotting.paper`: the ten figures of the paper.
+* :mod:`~ringbuckle.plotting.paper`: the ten figures of the paper;
+* :mod:`~ringbuckle.plotting.long_time`: Fig. 11, the WNA orbit with both time schemes.
 
 :func:`run_rule` is what ``workflow/scripts/plot_figure.py`` calls.
 """
@@ -11,10 +12,11 @@ from __future__ import annotations
 
 def figure_builders() -> dict:
     """rule name -> draw function, over every figure module."""
-    from . import loading_rate, paper
+    from . import loading_rate, long_time, paper
 
     return {**paper.FIGURES,
-            **loading_rate.FIGURES}
+            **loading_rate.FIGURES,
+            **long_time.FIGURES}
 
 
 def run_rule(rule, inputs, outputs, config):
