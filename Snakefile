@@ -3,6 +3,7 @@
 #
 #   snakemake -j2                                              # paper resolution -> figures/, results/
 #   snakemake -j2 --configfile workflow/config/smoke.yaml      # reduced, -> smoke/
+#   snakemake -j1 verify                                       # + the solver's speed table
 #
 # Thin by design: load and validate the config, include the rules, define `all`.
 # Which runs a config implies, and all computing, lives in the package
@@ -26,6 +27,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analyse.smk"
 include: "workflow/rules/plot.smk"
+include: "workflow/rules/verify.smk"
 
 
 rule all:

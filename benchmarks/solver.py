@@ -1,4 +1,4 @@
-"""Per-step cost of the solver (issue 2), and the paper's approach for comparison.
+"""Per-step cost of the solver (the speed table of the README), and the paper's approach for comparison.
 
 Writes ``results/benchmarks/solver.csv``: for N = 64 ... 4096 at P = 8 and P = 128
 (noise start, dt = 1e-3), the median and mean wall time per step and the Newton

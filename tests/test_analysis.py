@@ -120,3 +120,95 @@ def test_area_error_fit_recovers_the_quartic_law(c2):
     # exact fit up to rounding; the alpha^6 term tilts a log-log line over this window by < 0.2
     assert 4.0 <= slope < 4.2
     assert m == 200
+
+
+# ------------------------------------------------------------ evidence: new claim logic
+def test_mean_radius_of_a_perfect_run_shrinks_as_u2_predicts(tmp_path):
+    # the wna shape's mean radius change from t = 0 against eq:U2's uniform u2 (theory.printed):
+    # a least-squares alpha^2 + alpha^4 fit must return the coefficient to 1e-3 (the fitted alpha^4
+    # term absorbs the O(alpha^4) part; the N = 128 sampling is exact for these trig. polynomials)
+    spec, path = wna_run(tmp_path, N=128)
+    df = tables.tabulate_area(runfiles.load_runs([spec], [path]), CFG)["area"]
+    g = df[df["alpha"] <= 0.2]
+    a, a0 = g["alpha"].to_numpy(), df["alpha"].iloc[0]
+    dr = (g["mean_radius"] - df["mean_radius"].iloc[0]).to_numpy()
+    k2 = np.linalg.lstsq(np.column_stack([a**2 - a0**2, a**4 - a0**4]), dr, rcond=None)[0][0]
+    from ringbuckle.theory import printed
+    assert k2 == pytest.approx(float(printed.mean_radius_change(1.0, 2)), rel=1e-3)
+
+
+def test_amplitude_metrics_on_a_known_shift():
+    # alpha_num = alpha_wna shifted later by 0.1 in t: the peak-time error is 0.1 / t_peak
+    t = np.linspace(0, 10, 1001)
+    aw = np.sin(np.pi * t / 10) + 0.01
+    an = np.sin(np.pi * (t - 0.1) / 10) + 0.01
+    m = claims.amplitude_metrics(pd.DataFrame({"t": t, "alpha_num": an, "alpha_wna": aw}))
+    assert m["peak_time"] == pytest.approx(0.1 / 5.0, abs=1e-9)
+    # max |sin(x) - sin(x - d)| <= d * max|cos| = pi/100 before the peak, relative to 1.01
+    assert m["max"] == pytest.approx(np.pi * 0.01 / 1.01, rel=1e-3)
+    assert 0 < m["rms"] < m["max"]
+
+
+def test_crest_merger_row_says_not_reached_when_the_lobes_never_fall():
+    s = np.linspace(0, 2 * np.pi, 128, endpoint=False)
+    rows = []
+    for t, n in ((0.0, 6), (0.1, 6), (0.2, 6)):
+        r = 1 + 0.05 * np.cos(n * s)
+        rows += [{"P": 256.0, "t": t, "s": si, "x": ri * np.sin(si), "y": -ri * np.cos(si),
+                  "status": "contact", "t_last": 0.2, "contact_time": 0.2} for si, ri in zip(s, r)]
+    (row,) = claims._claims_merge({"shapes_zoology": pd.DataFrame(rows)}, CFG)
+    assert not row["holds"] and row["measured"].startswith("not reached")
+    # and a run whose lobes go 6 -> 4 holds
+    rows = [dict(r_, x=r_["x"], y=r_["y"]) for r_ in rows if r_["t"] < 0.2]
+    r = 1 + 0.05 * np.cos(4 * s)
+    rows += [{"P": 256.0, "t": 0.2, "s": si, "x": ri * np.sin(si), "y": -ri * np.cos(si),
+              "status": "contact", "t_last": 0.2, "contact_time": 0.2} for si, ri in zip(s, r)]
+    (row,) = claims._claims_merge({"shapes_zoology": pd.DataFrame(rows)}, CFG)
+    assert row["holds"] and row["measured"] == "lobes 6 -> 4"
+
+
+def test_every_claim_row_says_why_its_tolerance(tmp_path):
+    # the why_tolerance column is never empty and never cites an issue number
+    df = pd.DataFrame([claims._claim("c", "eq:X", "1", "1", 0, True, key) for key in claims.WHY])
+    assert (df["why_tolerance"].str.len() > 10).all()
+    assert not df["why_tolerance"].str.contains("issue", case=False).any()
+    text = Path(claims.__file__).read_text()
+    assert "issue " not in text.lower().replace("issue_", "")
+
+
+def test_growth_rate_fit_raises_when_least_squares_fails(monkeypatch):
+    # least_squares stopped by a one-evaluation budget reports success = False: that is no measurement
+    from scipy.optimize import least_squares as real
+
+    monkeypatch.setattr(diagnostics, "least_squares", lambda *a, **k: real(*a, **{**k, "max_nfev": 1}))
+    t = np.linspace(0, 2, 50)
+    with pytest.raises(diagnostics.FitError, match="did not converge"):
+        diagnostics.growth_rate_fit(t, 1e-3 * np.cosh(2.0 * t))
+    # a FitError is a ValueError, so the tables turn it into nan like every other bad fit
+    assert issubclass(diagnostics.FitError, ValueError)
+
+
+def _git(repo, *args):
+    import subprocess
+    return subprocess.run(["git", *args], cwd=repo, check=True, capture_output=True, text=True).stdout
+
+
+def test_dirty_flag_looks_at_sources_only(tmp_path):
+    repo = tmp_path / "repo"
+    for d in ("src", "results", "figures"):
+        (repo / d).mkdir(parents=True)
+        (repo / d / "a.txt").write_text("0\n")
+    _git(repo, "init", "-q")
+    _git(repo, "-c", "user.email=a@b", "-c", "user.name=a", "add", ".")
+    _git(repo, "-c", "user.email=a@b", "-c", "user.name=a", "commit", "-qm", "x")
+    assert not io.git_commit(repo).endswith("-dirty")
+    # a build rewrites results/ and figures/: still clean
+    (repo / "results" / "a.txt").write_text("1\n")
+    (repo / "figures" / "new.png").write_text("png\n")
+    assert not io.git_commit(repo).endswith("-dirty")
+    # a changed or a new source file is dirty
+    (repo / "src" / "b.py").write_text("x = 1\n")
+    assert io.git_commit(repo).endswith("-dirty")
+    (repo / "src" / "b.py").unlink()
+    (repo / "src" / "a.txt").write_text("2\n")
+    assert io.git_commit(repo).endswith("-dirty")

@@ -12,6 +12,7 @@ import pytest
 import yaml
 
 from ringbuckle import io, pipeline
+from ringbuckle.analysis import rules
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -164,10 +165,11 @@ def test_smoke_build_produces_every_figure_and_table(tmp_path):
             f = root / "figures" / f"{stem}.{ext}"
             assert f.is_file() and f.stat().st_size > 1000, f
     for name in pipeline.TABLES:
-        df = pd.read_csv(root / "results" / name)
+        df = rules.read_table(root / "results" / name)  # verification.csv starts with its commit stamp
         assert len(df) > 0, name
     claims = pd.read_csv(root / "results" / "claims.csv")
-    assert list(claims.columns) == ["claim", "source", "expected", "measured", "tolerance", "holds", "note"]
+    assert list(claims.columns) == ["claim", "source", "expected", "measured", "tolerance", "holds",
+                                    "why_tolerance", "note"]
     assert len(claims) >= 10
     assert "not evaluated" not in set(claims["measured"])
     prov = json.loads((root / "results" / "provenance.json").read_text())

@@ -71,16 +71,30 @@ def write_text_atomic(path, text: str) -> None:
         fh.write(text)
 
 
+#: What a build's numbers depend on: the dirty flag of :func:`git_commit` looks only here, never
+#: at results/ or figures/, which every build rewrites (a tree dirty only there is clean source).
+SOURCE_PATHS = ("src", "workflow", "Snakefile", "environment.txt", "pyproject.toml", "benchmarks")
+
+
 def git_commit(cwd=None) -> str:
-    """The current git commit (with ``-dirty`` if the tree has changes), or ``unknown``."""
+    """The current git commit, with ``-dirty`` if a source path (:data:`SOURCE_PATHS`) differs from it.
+
+    A modified or untracked (not ignored) file below a source path makes the tree dirty;
+    changes to ``results/``, ``figures/`` or ``notes/`` do not.  ``unknown`` outside git.
+    """
     cwd = cwd or Path(__file__).resolve().parent
     try:
-        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True,
-                             text=True, timeout=5).stdout.strip()
+        def git(*args):
+            return subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True,
+                                  timeout=5).stdout.strip()
+
+        sha = git("rev-parse", "HEAD")
         if not sha:
             return "unknown"
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=cwd, capture_output=True, text=True, timeout=5).stdout.strip()
+        top = git("rev-parse", "--show-toplevel")
+        paths = [f":(top){p}" for p in SOURCE_PATHS]
+        dirty = git("-C", top, "status", "--porcelain", "--untracked-files=normal", "--", *paths) \
+            if top else git("status", "--porcelain", "--untracked-files=no")
         return sha + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"

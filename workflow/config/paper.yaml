@@ -66,7 +66,7 @@ growth:                   # growth_rates.csv: linear growth rate against eq:Sigm
   alpha0: 1.0e-4          # small seed, so the run stays linear
   sigma_t_end: 5          # run for 5 growth times (alpha grows about 74-fold, to ~0.007)
   save_every: 5           # save every 5th step
-  cases:                  # (n, P) pairs of issue 2's check
+  cases:                  # (n, P): the paper's mode-2 and mode-3 cases (Figs 6-8)
     - {n: 2, pressure: 3.5}  # sigma = 1.0954
     - {n: 3, pressure: 8.7}  # sigma = 2.2450
   resolutions:            # (N, dt) of the growth runs: the error should fall as N^-2

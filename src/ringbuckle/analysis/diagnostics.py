@@ -24,6 +24,9 @@ __all__ = [
     "visible_time",
     "growth_rate_fit",
     "energy",
+    "mean_radius",
+    "mode_growth_rate",
+    "FitError",
     "VISIBLE_THRESHOLD",
 ]
 
@@ -192,6 +195,41 @@ def visible_time(t, x, y, s=None, threshold=VISIBLE_THRESHOLD, n_max=None):
     return tv, lobe_count(x[j], y[j], n_max=n_max)
 
 
+class FitError(ValueError):
+    """A least-squares fit that did not converge (``least_squares``' ``success`` is False)."""
+
+
+def mean_radius(x, y):
+    r"""Mean distance of the nodes from their centroid, :math:`\frac1N\sum_i|\bm r_i - \bar{\bm r}|`.
+
+    To second order this is :math:`1 - \langle u\rangle + \langle v^2\rangle/2`: the
+    oscillatory ``u_1`` drops out, so it measures the uniform ``u_2`` of `eq:U2`.
+    """
+    x, y = _xy(x, y)
+    xc = x - x.mean(axis=-1, keepdims=True)
+    yc = y - y.mean(axis=-1, keepdims=True)
+    return np.hypot(xc, yc).mean(axis=-1)
+
+
+def mode_growth_rate(t, x, y, n, hi):
+    r"""Growth rate of mode ``n`` of the radial deviation (:func:`mode_spectrum`) in a noise run.
+
+    In the linear regime every Fourier coefficient of a ring released from rest
+    grows as :math:`\hat d_n(0)\cosh\sigma_n t` (same phase), so
+    :math:`|\hat d_n(t)|` is fitted by :func:`growth_rate_fit` from the release up
+    to the first sample whose amplitude exceeds ``hi`` (the end of the linear
+    regime).  ``nan`` if fewer than 3 samples or the fit fails.
+    """
+    t = np.asarray(t, dtype=float)
+    amp = mode_spectrum(x, y)[:, int(n)]
+    above = np.nonzero(amp > hi)[0]
+    end = int(above[0]) if above.size else amp.size
+    try:
+        return growth_rate_fit(t[:end], amp[:end])
+    except ValueError:
+        return float("nan")
+
+
 def growth_rate_fit(t, alpha, window=None, offset=False, full=False):
     r"""Fit :math:`\alpha(t) = A\cosh(\sigma t)\,(+C)` over a window; return :math:`\sigma`.
 
@@ -211,6 +249,13 @@ def growth_rate_fit(t, alpha, window=None, offset=False, full=False):
         Also fit a constant ``C`` (e.g. a noise floor).
     full : bool
         Return a dict ``{"sigma", "A", "C", "rms_rel"}`` instead of ``sigma``.
+
+    Raises
+    ------
+    ValueError
+        Too few positive samples; :class:`FitError` (a ``ValueError``) if
+        ``least_squares`` reports no convergence (callers that tabulate turn
+        either into ``nan``).
     """
     t = np.asarray(t, dtype=float)
     a = np.asarray(alpha, dtype=float)
@@ -229,6 +274,9 @@ def growth_rate_fit(t, alpha, window=None, offset=False, full=False):
 
     p0 = [s0, A0] + ([0.0] if offset else [])
     res = least_squares(lambda p: model(p) / a - 1.0, p0, x_scale="jac", xtol=1e-14, ftol=1e-14)
+    if not res.success:
+        # a fit stopped by its evaluation budget (or a bad model) is no measurement
+        raise FitError(f"cosh fit did not converge: {res.message}")
     sigma = abs(float(res.x[0]))
     if not full:
         return sigma

@@ -7,6 +7,7 @@ every other rule is a builder of :data:`~ringbuckle.analysis.tables.TABLE_BUILDE
 
 from __future__ import annotations
 
+import io as io_
 import sys
 
 import pandas as pd
@@ -16,9 +17,11 @@ from .claims import tabulate_claims
 from .provenance import write_provenance
 from .runs import as_list, load_runs
 from .tables import TABLE_BUILDERS as _PAPER_TABLES
+from .verification import TABLE_BUILDERS as _VERIFICATION
 
 #: rule name -> table builder, over every module of builders (one line per study module)
 TABLE_BUILDERS = {**_PAPER_TABLES}
+TABLE_BUILDERS.update(_VERIFICATION)
 
 FLOAT_FORMAT = "%.10g"
 #: tables written with every digit (claims are measured from them at that precision)
@@ -31,11 +34,21 @@ def write_table(df: pd.DataFrame, path, exact: bool = False) -> None:
                                          lineterminator="\n"))
 
 
+def read_table(path) -> pd.DataFrame:
+    """A table of ``results/``, skipping leading ``#`` lines (the commit stamp of verification.csv)."""
+    with open(path) as fh:
+        lines = fh.readlines()
+    k = 0
+    while k < len(lines) and lines[k].startswith("#"):
+        k += 1
+    return pd.read_csv(io_.StringIO("".join(lines[k:])))
+
+
 def run_rule(rule, inputs, outputs, specs, config):
     """Entry point of ``workflow/scripts/tabulate.py``: compute and write a rule's outputs."""
     print(f"analysis: {rule} ({len(specs)} runs)", file=sys.stderr)
     if rule == "tabulate_claims":
-        tables = {k: pd.read_csv(v) for k, v in inputs.items()}
+        tables = {k: read_table(v) for k, v in inputs.items()}
         result = tabulate_claims(tables, config)
     elif rule == "write_provenance":
         runs = load_runs(specs, as_list(inputs["runs"]))

@@ -52,10 +52,15 @@ def tabulate_modes(runs, config):
         P = run.spec["pressure"]
         n_star, sig = linear.most_unstable_mode(P)
         tv, nv = diagnostics.visible_time(r.t, r.x, r.y, r.s, threshold=thr)
+        # growth of the observed mode (cosh fit) up to 1/4 of the visible amplitude, where the
+        # mode is still linear (the fit returns eq:Sigma's rate within 1-2 % on the paper's runs)
+        growth = (diagnostics.mode_growth_rate(r.t, r.x, r.y, nv, thr / 4) if nv > 0
+                  else float("nan"))
         rows.append({"P": P, "seed": run.spec["seed"], "n_observed": nv if nv > 0 else np.nan,
                      "n_star": int(n_star), "n_c": float(linear.continuous_mode(P)),
                      "n_asymptotic": float(linear.asymptotic_mode(P)), "sigma_max": float(sig),
-                     "t_visible": tv, "n_final": int(diagnostics.lobe_count(r.x[-1], r.y[-1])),
+                     "sigma_observed_mode": float(linear.growth_rate(nv, P)) if nv > 0 else np.nan,
+                     "sigma_measured": growth, "t_visible": tv, "n_final": int(diagnostics.lobe_count(r.x[-1], r.y[-1])),
                      "N": run.spec["nodes"], "dt": run.spec["dt"], "eps": run.spec["eps"],
                      **run.base()})
     df = pd.DataFrame(rows).sort_values(["P", "seed"], kind="stable")
@@ -158,13 +163,14 @@ def tabulate_area(runs, config):
         n, P = run.spec["mode"], run.spec["pressure"]
         alpha = diagnostics.alpha_num(r.x, r.y, r.s, n)
         dA = 1.0 - diagnostics.area(r.x, r.y) / circle_area(run.spec["nodes"])
+        radius = diagnostics.mean_radius(r.x, r.y)  # u2 uniform: shrinkage ~ alpha^2 (eq:U2)
         law = (n * n - 1) / 2.0 * alpha ** 2
         above = np.nonzero(dA >= 0.01)[0]
         t1 = float(r.t[above[0]]) if above.size else float("nan")
         base = run.base()
-        for t, a, d, w in zip(r.t, alpha, dA, law):  # noqa: B007
+        for t, a, d, w, rad in zip(r.t, alpha, dA, law, radius):  # noqa: B007
             rows.append({"n": n, "P": P, "N": int(run.spec["nodes"]), "t": float(t), "alpha": float(a),
-                         "dA_over_A_num": float(d),
+                         "dA_over_A_num": float(d), "mean_radius": float(rad),
                          "dA_over_A_wna": float(w), "abs_error": float(abs(d - w)),
                          "t_minus_t1pct": float(t) - t1,
                          "sigma_theory": float(linear.growth_rate(n, P)), **base})
@@ -220,7 +226,13 @@ def tabulate_shapes(runs, config):
 def tabulate_length(runs, config):
     """length_error.csv: |ℓ(t) − 2π|/2π of `eq:elltj` for the runs of Fig. 10."""
     rows = []
+    seen = set()
     for run in runs:
+        # the panel-(a) run at P = resolution_pressure and the default (N, dt) is also a
+        # panel-(b) run: one row per sample, Fig. 10 selects its panels by (P, N, dt)
+        if run.rid in seen:
+            continue
+        seen.add(run.rid)
         r = run.result
         err = diagnostics.length_error(r.x, r.y)
         base = run.base()

@@ -78,6 +78,9 @@ TABLE_RULES = (
     TableRule("tabulate_length", (("length_error", "length_error.csv"),), groups=("length",), config=("length",)),
     TableRule("tabulate_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),),
               config=("amplitude_equation",)),
+    # verification.csv: the solver against its references, made by the pipeline so that a forced
+    # rebuild refreshes it (builder: ringbuckle.analysis.verification; the claims read it)
+    TableRule("verify_solver", (("verification", "verification.csv"),)),
     TableRule("tabulate_claims", (("claims", "claims.csv"), ("claims_md", "claims.md")), config=_CLAIM_SECTIONS,
               captions=("claims",), reads_tables=True),
 )
