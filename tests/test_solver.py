@@ -153,7 +153,7 @@ def test_noise_at_P32_selects_most_unstable_mode():
 def test_self_contact_stops_the_run_at_high_pressure():
     r = run(pressure=128.0, nodes=128, dt=1e-3, t_end=1.0, eps=5e-3, seed=0, save_every=10)
     assert r.status == "contact"
-    assert 0.1 < r.meta["contact_time"] < 0.35           # issue 2: near t = 0.2 at P = 128
+    assert 0.1 < r.meta["contact_time"] < 0.35           # Fig. 3 and 10a: the P = 128 run ends near t = 0.2
     assert r.t[-1] == pytest.approx(r.meta["contact_time"])
 
 
