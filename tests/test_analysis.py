@@ -152,17 +152,19 @@ def test_amplitude_metrics_on_a_known_shift():
 def test_crest_merger_row_says_not_reached_when_the_lobes_never_fall():
     s = np.linspace(0, 2 * np.pi, 128, endpoint=False)
     rows = []
-    for t, n in ((0.0, 6), (0.1, 6), (0.2, 6)):
+    for t, n in ((0.0, 20), (0.1, 6), (0.2, 6)):    # t = 0 is before visibility: its 20 wiggles are noise
         r = 1 + 0.05 * np.cos(n * s)
         rows += [{"P": 256.0, "t": t, "s": si, "x": ri * np.sin(si), "y": -ri * np.cos(si),
-                  "status": "contact", "t_last": 0.2, "contact_time": 0.2} for si, ri in zip(s, r)]
+                  "status": "contact", "t_last": 0.2, "contact_time": 0.2, "t_visible": 0.05}
+                 for si, ri in zip(s, r)]
     (row,) = claims._claims_merge({"shapes_zoology": pd.DataFrame(rows)}, CFG)
     assert not row["holds"] and row["measured"].startswith("not reached")
     # and a run whose lobes go 6 -> 4 holds
-    rows = [dict(r_, x=r_["x"], y=r_["y"]) for r_ in rows if r_["t"] < 0.2]
+    rows = [r_ for r_ in rows if r_["t"] < 0.2]
     r = 1 + 0.05 * np.cos(4 * s)
     rows += [{"P": 256.0, "t": 0.2, "s": si, "x": ri * np.sin(si), "y": -ri * np.cos(si),
-              "status": "contact", "t_last": 0.2, "contact_time": 0.2} for si, ri in zip(s, r)]
+              "status": "contact", "t_last": 0.2, "contact_time": 0.2, "t_visible": 0.05}
+             for si, ri in zip(s, r)]
     (row,) = claims._claims_merge({"shapes_zoology": pd.DataFrame(rows)}, CFG)
     assert row["holds"] and row["measured"] == "lobes 6 -> 4"
 
@@ -212,3 +214,13 @@ def test_dirty_flag_looks_at_sources_only(tmp_path):
     (repo / "src" / "b.py").unlink()
     (repo / "src" / "a.txt").write_text("2\n")
     assert io.git_commit(repo).endswith("-dirty")
+
+
+@pytest.mark.parametrize("n", [2, 5, 11])
+def test_crest_count_counts_the_bumps_of_a_folded_shape(n):
+    # n crests: a cosine, sharply peaked crests with wide flat troughs, and a cosine with a ripple
+    # of 4 % of the range (below the 10 % prominence, as node-scale wiggles are)
+    s = np.linspace(0, 2 * np.pi, 1024, endpoint=False)
+    for r in (1 + 0.05 * np.cos(n * s), 1 + 0.02 * np.exp(3 * np.cos(n * s)),
+              1 + 0.05 * np.cos(n * s) + 0.002 * np.cos(37 * s)):
+        assert diagnostics.crest_count(r * np.sin(s), -r * np.cos(s)) == n

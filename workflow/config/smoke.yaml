@@ -70,7 +70,8 @@ growth:                   # growth_rates.csv
   cases:                  # (n, P) pairs
     - {n: 2, pressure: 3.5}  # sigma = 1.0954
     - {n: 3, pressure: 8.7}  # sigma = 2.2450
-  resolutions:            # one coarse resolution
+  resolutions:            # two grids, so the claims can estimate the N^-2 error (Richardson)
+    - {nodes: 32, dt: 4.0e-3}
     - {nodes: 64, dt: 4.0e-3}
 
 length:                   # Fig. 10

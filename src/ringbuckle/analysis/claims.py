@@ -63,8 +63,8 @@ WHY = {
     "fit_bias": "measured: the cosh fit's own bias on the amplitude equation's alpha(t) over the same "
                 "window (nonlinearity) plus the growth-rate discretisation error at this N",
     "interval": "the sampling of Fig. 9 (instants dt = 1/4 apart): one interval",
-    "verification": "measured numerical error: the growth-rate discretisation error at the same N "
-                    "(growth_rates.csv), the only error of the frequency measurement",
+    "verification": "measured numerical error: the discretisation error of mode 2's growth rate at the "
+                    "same N (verification.csv), the grid error the frequency shares",
 }
 
 def _claim(claim, source, expected, measured, tolerance, holds, why, note=""):
@@ -105,7 +105,12 @@ def _claims_growth(tables, config):
         coarse = g[(g["N"] < best["N"]) & np.isclose(g["dt"], best["dt"])]
         trend = ", ".join(f"N={int(r.N)}: {r.rel_error:.2e}" for r in g.itertuples())
         if not len(coarse):
-            raise ValueError(f"growth rate n = {n}, P = {P}: no coarser grid at the same dt")
+            out.append(_claim(f"linear growth rate of mode {int(n)} at P = {P:g}", "eq:Sigma",
+                              f"sigma = {best['sigma_theory']:.5g}",
+                              f"{best['sigma_measured']:.5g} at N = {int(best['N'])} only (rel. error "
+                              f"{best['rel_error']:.1e}): no coarser grid to estimate its discretisation error",
+                              "n/a", False, "discretisation", f"{best['status']}; add a coarser grid to growth"))
+            continue
         c = coarse.iloc[0]
         q = (best["N"] / c["N"]) ** 2
         rich = (q * best["sigma_measured"] - c["sigma_measured"]) / (q - 1)
@@ -287,6 +292,12 @@ def _claims_amplitude(tables, config):
     if 2 in errs and 3 in errs:
         common = sorted(set(errs[2]) & set(errs[3]))
         for key, words in _METRICS.items():
+            if not common:
+                out.append(_claim(f"the amplitude equation is only qualitative for mode 3: worse than for "
+                                  f"mode 2 by {key.replace('_', ' ')} error", "Fig. 7b, §III.C",
+                                  f"{words}: n = 3 > n = 2 at every common dP",
+                                  "not comparable: no dP run for both modes", 0, False, "sign"))
+                continue
             worse = [errs[3][dp][0][key] > errs[2][dp][0][key] for dp in common]
             e3 = max(errs[3][dp][0][key] for dp in common)
             e2 = max(errs[2][dp][0][key] for dp in common)
@@ -639,10 +650,17 @@ def _claims_merge(tables, config):
                        "(P = 256 panel)", "lobe count falls after its maximum",
                        "not reached: no P = 256 run in this build", 0, False, "sign")]
     counts = {}
-    for t, h in g.groupby("t"):
+    # from first visibility on: before it the profiles are noise, whose wiggles are no crests
+    tv = float(g["t_visible"].iloc[0])
+    for t, h in g[g["t"] >= tv].groupby("t") if np.isfinite(tv) else ():
         h = h.sort_values("s")
-        counts[float(t)] = int(diagnostics.lobe_count(h["x"].to_numpy(), h["y"].to_numpy()))
+        # crests as drawn in Fig. 3 (the dominant Fourier mode misreads folded shapes)
+        counts[float(t)] = diagnostics.crest_count(h["x"].to_numpy(), h["y"].to_numpy())
     ts = sorted(counts)
+    if not ts:
+        return [_claim("in the P = 256 run crests merge: lobes progressively disappear", "§III.D, Fig. 3 "
+                       "(P = 256 panel)", "lobe count falls after its maximum",
+                       "not reached: the P = 256 run never became visible", 0, False, "sign")]
     peak = max(counts.values())
     t_peak = next(t for t in ts if counts[t] == peak)
     later = [counts[t] for t in ts if t > t_peak]
@@ -670,10 +688,10 @@ def _claims_verification(tables, config):
     df = tables["verification"]
     r = _verification_row(df, "frequency, n = 2, P = 0")
     th, w = float(r["expected"]), float(r["measured"])
-    gr = tables["growth_rates"]
+    # the same table's growth-rate check of mode 2 at the same N measures the grid's error
     n_ver = int(re.search(r"N = (\d+)", r["check"]).group(1))
-    disc = gr[(gr["n"] == 2) & (gr["N"] == n_ver)]["rel_error"]
-    tol = float(disc.min()) if len(disc) else float("nan")
+    g = _verification_row(df, "growth rate, n = 2")
+    tol = float(re.search(rf"{n_ver}: ([0-9.eE+-]+)", g["detail"]).group(1))
     rel = abs(w / th - 1)
     out = [_claim("an unloaded ring oscillates at Hoppe's frequency n(n^2-1)/(n^2+1)^(1/2) (n = 2)",
                   "§III.A (eq:Sigma at P = 0; Hoppe 1871)", f"{th:.5g}", f"{w:.5g} (rel. {rel:.1e})",

@@ -25,6 +25,7 @@ __all__ = [
     "growth_rate_fit",
     "energy",
     "mean_radius",
+    "crest_count",
     "mode_growth_rate",
     "FitError",
     "VISIBLE_THRESHOLD",
@@ -209,6 +210,26 @@ def mean_radius(x, y):
     xc = x - x.mean(axis=-1, keepdims=True)
     yc = y - y.mean(axis=-1, keepdims=True)
     return np.hypot(xc, yc).mean(axis=-1)
+
+
+def crest_count(x, y, prominence=0.1):
+    r"""Number of crests (outward bumps) of one shape: the lobes a reader counts in a drawing.
+
+    Local maxima of the distance from the centroid along the (periodic) ring
+    whose prominence is at least ``prominence`` times the range of that
+    distance.  Unlike :func:`lobe_count` (the dominant Fourier mode, right
+    for small deformations) it counts folded, strongly nonlinear shapes as
+    they look.
+    """
+    from scipy.signal import find_peaks
+
+    x, y = _xy(x, y)
+    r = np.hypot(x - x.mean(), y - y.mean())
+    m = r.size
+    if np.ptp(r) == 0:
+        return 0
+    peaks, _ = find_peaks(np.concatenate([r, r, r]), prominence=prominence * np.ptp(r))
+    return int(((peaks >= m) & (peaks < 2 * m)).sum())
 
 
 def mode_growth_rate(t, x, y, n, hi):

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import colors as mcolors
 
+from ..analysis import diagnostics
 from ..theory import linear
 from .style import BLUE, COLUMN, GOLD, PAGE, STATUS_MARK, label, ring_axes, status_note
 
@@ -97,10 +98,15 @@ def fig02(tables, config):
     ax0.plot([-lim * 0.9, -lim * 0.9 + 10], [-lim * 0.95] * 2, color="k", lw=1.5)
     ax0.text(-lim * 0.9 + 5, -lim * 1.02, "10 mm", ha="center", va="top", fontsize=6.5)
     note = status_note(summary["status"], summary["contact_time"])
-    fig.suptitle(f"E = {summary['youngs'] / 1e3:g} kPa, h = {summary['thickness'] * 1e3:g} mm, "
-                 f"a = {summary['radius'] * 1e3:g} mm, γ = {summary['tension'] * 1e3:g} mN/m: "
-                 f"P = {summary['P']:.1f}, $t_*$ = {summary['t_star']:.3f} s, n* = {int(summary['n_star'])}"
-                 + (f"  [{note}]" if note else ""), fontsize=7, y=1.16)
+    n_vis = int(summary["n_visible"])
+    seen = (f"{n_vis} lobes observed at first visibility" if n_vis > 0
+            else f"not yet visible; {int(summary['n_final'])} lobes in the last frame")
+    fig.suptitle(f"Simulation (not the experiment) of the soap-film ring: E = {summary['youngs'] / 1e3:g} kPa, "
+                 f"h = {summary['thickness'] * 1e3:g} mm, a = {summary['radius'] * 1e3:g} mm, "
+                 f"γ = {summary['tension'] * 1e3:g} mN/m, so P = {summary['P']:.1f}, "
+                 f"$t_*$ = {summary['t_star']:.3f} s\n"
+                 f"linear theory predicts n* = {int(summary['n_star'])} lobes; the simulation shows {seen}"
+                 + (f"  [{note}]" if note else ""), fontsize=7, y=1.2)
     return fig
 
 
@@ -114,7 +120,8 @@ def fig03(tables, config):
     fig, axes = plt.subplots(nrow, ncol, figsize=(PAGE, PAGE / ncol * nrow * 1.02), squeeze=False)
     tpos = df.loc[df["t"] > 0, "t"]
     norm = mcolors.LogNorm(vmin=tpos.min(), vmax=df["t"].max())
-    cmap = plt.get_cmap("viridis")
+    # viridis without its near-white yellow end, so the late profiles keep their contrast
+    cmap = mcolors.LinearSegmentedColormap.from_list("viridis_dark", plt.get_cmap("viridis")(np.linspace(0, 0.78, 256)))
     for ax, P in zip(axes.flat, pressures):
         g = df[df["P"] == P]
         for t, h in g.groupby("t"):
@@ -125,12 +132,13 @@ def fig03(tables, config):
             else:
                 ax.plot(xs, ys, color=cmap(norm(t)), lw=0.9)
         r0 = g.iloc[0]
-        nobs = int(r0["n_observed"]) if r0["n_observed"] > 0 else "–"
-        ax.set_title(f"P = {P:g}\n(n* = {int(r0['n_star'])}, observed {nobs})", fontsize=8)
+        # lobes counted in the shapes drawn (the last profile), not at first visibility
+        last = g[g["t"] == g["t"].max()].sort_values("s")
+        n_last = diagnostics.crest_count(last["x"].to_numpy(), last["y"].to_numpy())
         note = status_note(r0["status"], r0["contact_time"])
-        if note:
-            ax.text(0.5, 0.02, note, transform=ax.transAxes, ha="center", fontsize=6.5,
-                    color="#b03030" if r0["status"] == "failed" else "0.3")
+        ax.set_title(f"P = {P:g} (n* = {int(r0['n_star'])})\n{n_last} lobes at t = {last['t'].iloc[0]:.3g}"
+                     + (f" ({note})" if note else ""), fontsize=7,
+                     color="#b03030" if r0["status"] == "failed" else "k")
         lim = max(1.12, 1.04 * float(np.max(np.abs(g[["x", "y"]].to_numpy()))))
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
@@ -150,8 +158,8 @@ def fig04(tables, config):
     fig, ax = plt.subplots(figsize=(COLUMN, COLUMN * 0.8))
     Pmin, Pmax = 3.0, max(300.0, df["P"].max() * 1.1)
     Pg = np.geomspace(Pmin + 1e-6, Pmax, 600)
-    ax.plot(Pg, linear.continuous_mode(Pg), "k-", lw=1.0, label=r"$n_c$, eq. (ModeSelection)")
-    ax.plot(Pg, linear.asymptotic_mode(Pg), "k--", lw=0.8, label=r"$(P/2)^{1/2}$")
+    ax.plot(Pg, linear.continuous_mode(Pg), "k-", lw=1.0, label=r"$n_c$: fastest real mode number")
+    ax.plot(Pg, linear.asymptotic_mode(Pg), "k--", lw=0.8, label=r"$(P/2)^{1/2}$, large $P$")
     nstar = [linear.most_unstable_mode(p)[0] for p in Pg]
     ax.plot(Pg, nstar, color="#c0392b", lw=0.6, alpha=0.5, drawstyle="steps-mid")
     seen = df[df["n_observed"].notna()]
@@ -182,10 +190,14 @@ def fig04(tables, config):
     ax.set_xticks([3, 10, 30, 100, 300])
     ax.set_xticklabels(["3", "10", "30", "100", "300"])
     ax.set_xlim(Pmin, Pmax)
-    ax.set_ylim(1.5, max(14, float(med.max() if len(med) else 2) + 2))
+    top = float(seen["n_observed"].max()) if len(seen) else 2.0
+    ax.set_ylim(1.5, max(14.0, top) * 1.15)          # room above the highest observed mode
+    if top > 12:
+        ax.set_yticks(ticks + [14])
+        ax.set_yticklabels([str(t) for t in ticks + [14]])
     h, lab = ax.get_legend_handles_labels()
     uniq = dict(zip(lab, h))
-    ax.legend(uniq.values(), uniq.keys(), loc="upper left")
+    ax.legend(uniq.values(), uniq.keys(), loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     return fig
 
 
@@ -211,7 +223,7 @@ def fig05(tables, config):
     ax.set_xlim(0, tt.max())
     ax.set_xlabel(r"$\tilde t = \sigma t$")
     ax.set_ylabel(r"$\tilde\alpha = \alpha/\alpha(0)$")
-    ax.legend(loc="upper left")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     return fig
 
 
@@ -238,8 +250,9 @@ def fig06(tables, config):
         if note:
             ax.text(0.5, -0.02, note, transform=ax.transAxes, ha="center", va="top", fontsize=6.5)
         ring_axes(ax)
-        ax.legend(loc="center", fontsize=5.5, handlelength=1.2)
-    fig.text(0.5, 0.0, "solid: numerics     dotted: weakly nonlinear (eq:U1, eq:U2, eq:yst)",
+        ax.legend(loc="center", fontsize=6.5, handlelength=1.2)
+    fig.tight_layout(pad=0.2, w_pad=0.3)
+    fig.text(0.5, 0.0, "solid: numerics     dotted: weakly nonlinear shape to second order (§III.C)",
              ha="center", va="top", fontsize=6.5)
     return fig
 
@@ -266,18 +279,18 @@ def fig07(tables, config):
         ax.set_ylabel(r"$\alpha(t)$")
         ax.set_title(f"({letter}) n = {n}, $p_{n}$ = {n * n - 1}")
         ax.set_xlim(left=0)
-        ax.set_ylim(bottom=0)
-        ax.legend(loc="upper right", title="solid: numerics\ndashed: eq. (ampEq)", title_fontsize=6,
-                  fontsize=6.5, framealpha=0.9)
+        ax.set_ylim(0, 1.45 * ax.get_ylim()[1])     # headroom: the legend sits above the curves
+        ax.legend(loc="upper left", title="solid: numerics, dashed: amplitude equation", title_fontsize=6,
+                  fontsize=6.5, ncol=2, framealpha=0.9)
     return fig
 
 
 # --------------------------------------------------------------------------- Fig. 8
 def fig08(tables, config):
     """Area change: (a) vs α², (b) vs t − t_1% with exp(2σt), (c) error vs α with slope 4."""
-    df = tables["area"]
-    if "N" in df:                    # coarser area-check runs are for claims.csv only
-        df = df[df["N"] == config["resolution"]["nodes"]]
+    all_n = tables["area"]
+    n_main = config["resolution"]["nodes"]
+    df = all_n[all_n["N"] == n_main]
     cases = [(c["n"], c["shape_pressure"]) for c in config["seeded"]["modes"]]
     colours = [GOLD, BLUE, "#7f3fbf", "#2e8b57"]
     fig, axes = plt.subplots(1, 3, figsize=(PAGE, PAGE * 0.3))
@@ -298,7 +311,14 @@ def fig08(tables, config):
         early = tt[(tt <= 0.5)]
         axes[1].semilogy(early, 0.01 * np.exp(2 * sig * early), color=c, ls=":", lw=1.0)
         e = g[g["abs_error"] > 0]
-        axes[2].loglog(e["alpha"], e["abs_error"], color=c, lw=1.1, label=lab)
+        axes[2].loglog(e["alpha"], e["abs_error"], color=c, lw=1.1, label=f"{lab}, N = {n_main}")
+        # the coarser grid beside it: the dip and the small-alpha floor are its O(N^-2) alpha^2 part
+        for N in sorted(set(all_n["N"]) - {n_main}):
+            h = all_n[(all_n["n"] == n) & np.isclose(all_n["P"], P) & (all_n["N"] == N)].sort_values("t")
+            if len(h):
+                h = h.iloc[: int(np.argmax(h["alpha"].to_numpy())) + 1]
+                h = h[h["abs_error"] > 0]
+                axes[2].loglog(h["alpha"], h["abs_error"], color=c, lw=0.8, ls=(0, (2, 1)), label=f"N = {N}")
     a = np.geomspace(0.02, 0.3, 10)
     ref = df["abs_error"][df["alpha"].between(0.1, 0.12)].median()
     if np.isfinite(ref) and ref > 0:
@@ -313,7 +333,10 @@ def fig08(tables, config):
     axes[2].set_ylabel(r"$|\Delta A/A(0) - (n^2-1)\alpha^2/2|$")
     for ax, letter in zip(axes, "abc"):
         label(ax, letter)
-        ax.legend(loc="lower right", fontsize=5.5)
+        if letter == "c":    # (c) has four curves crossing the panel: its legend goes beside it
+            ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=6.5)
+        else:
+            ax.legend(loc="lower right", fontsize=6.5)
     axes[0].set_xlim(left=0)
     axes[0].set_ylim(bottom=0)
     fig.tight_layout(w_pad=1.0)
@@ -326,7 +349,8 @@ def fig09(tables, config):
     df = tables["lam"]
     fig, ax = plt.subplots(figsize=(COLUMN * 1.3, COLUMN * 0.85))
     times = sorted(df["t"].unique())
-    cmap = plt.get_cmap("viridis")
+    # viridis without its near-white yellow end (the latest curve is the one to read)
+    cmap = mcolors.LinearSegmentedColormap.from_list("viridis_dark", plt.get_cmap("viridis")(np.linspace(0, 0.78, 256)))
     norm = mcolors.Normalize(vmin=min(times), vmax=max(times))
     for t in times:
         g = df[df["t"] == t].sort_values("s")
@@ -342,7 +366,7 @@ def fig09(tables, config):
     ax.set_ylabel(r"$\lambda(s,t)$")
     note = status_note(r0["status"], r0["contact_time"])
     ax.set_title(f"P = {r0['P']:g}, n = {int(r0['n'])}" + (f"  [{note}]" if note else ""))
-    ax.legend(loc="lower left")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     cb = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, pad=0.02)
     cb.set_label(r"$t$")
     return fig
@@ -361,9 +385,12 @@ def fig10(tables, config):
     every = max(1, int(df.groupby("run").size().median() // 30))
 
     def draw(ax, g, marker, label):
+        # each run over its own duration (t / t_end), so P = 8's long run does not squeeze the others
         g = g.sort_values("t")
-        ax.semilogy(g["t"], np.maximum(g["rel_length_error"], FLOOR), ls="-", lw=0.6, marker=marker,
-                    ms=3, mfc="none", markevery=every, label=label + STATUS_MARK.get(g["status"].iloc[0], ""))
+        t_end = float(g["t"].max())
+        ax.semilogy(g["t"] / t_end, np.maximum(g["rel_length_error"], FLOOR), ls="-", lw=0.6, marker=marker,
+                    ms=3, mfc="none", markevery=every,
+                    label=f"{label}, $t_{{end}}$ = {t_end:.3g}" + STATUS_MARK.get(g["status"].iloc[0], ""))
 
     for P, mk in zip(config["length"]["pressures"], markers):
         g = df[np.isclose(df["P"], P) & (df["N"] == res["nodes"]) & np.isclose(df["dt"], res["dt"])]
@@ -378,12 +405,17 @@ def fig10(tables, config):
     axes[1].set_title(f"(b) P = {Pb:g}")
     for ax in axes:
         ax.axhline(1e-12, color="#b03030", lw=0.7, ls="--")
-        ax.set_xlabel(r"$t$")
-        ax.legend(loc="upper left")
+        ax.axhline(FLOOR, color="0.6", lw=0.5, ls=":")
+        ax.set_xlabel(r"$t/t_{end}$ of each run")
+        ax.set_xlim(0, 1.02)
+        ax.legend(loc="upper left", ncol=1)
+    for ax in axes:
+        ax.text(0.98, FLOOR / 1.6, "exact zeros (length 2π to the last bit) drawn at $10^{-17}$", ha="right",
+                va="top", fontsize=6, color="0.4", transform=ax.get_yaxis_transform())
     axes[0].text(0.98, 1e-12, r"$10^{-12}$ (App. A)", ha="right", va="bottom", fontsize=6,
                  color="#b03030", transform=axes[0].get_yaxis_transform())
     axes[0].set_ylabel(r"$|\ell(t)-2\pi|/2\pi$")
-    axes[0].set_ylim(FLOOR / 2, 1e-9)
+    axes[0].set_ylim(FLOOR / 30, 1e-9)
     return fig
 
 
