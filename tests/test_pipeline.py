@@ -56,12 +56,13 @@ def test_lint_is_clean():
 
 def test_rule_names_are_verb_noun_and_every_rule_logs():
     text = "".join(p.read_text() for p in (ROOT / "workflow/rules").glob("*.smk"))
-    named = re.findall(r"^rule (\w+):", text, flags=re.M)
+    # `verify` only collects targets (like `all`): no verb_noun name, no log
+    named = [r for r in re.findall(r"^rule (\w+):", text, flags=re.M) if r != "verify"]
     generated = [r.rule for r in pipeline.TABLE_RULES] + [f.rule for f in pipeline.FIGURE_RULES]
     rules = named + generated
     assert len(rules) >= 20 and len(set(rules)) == len(rules)
     for name in rules:
-        assert re.fullmatch(r"(simulate|tabulate|plot|write)_[a-z0-9_]+", name), name
+        assert re.fullmatch(r"(simulate|tabulate|plot|write|verify|benchmark)_[a-z0-9_]+", name), name
     # one log: per named rule and per generated block (analyse.smk, plot.smk)
     assert text.count("    log:") == len(named) + 2
 

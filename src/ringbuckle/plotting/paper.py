@@ -335,11 +335,14 @@ def fig08(tables, config):
         label(ax, letter)
         if letter == "c":    # (c) has four curves crossing the panel: its legend goes beside it
             ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=6.5)
-        else:
-            ax.legend(loc="lower right", fontsize=6.5)
     axes[0].set_xlim(left=0)
     axes[0].set_ylim(bottom=0)
     fig.tight_layout(w_pad=1.0)
+    # (a) and (b) share one legend below them: inside, it would cover the curves
+    h0, l0 = axes[0].get_legend_handles_labels()
+    h1, l1 = axes[1].get_legend_handles_labels()
+    fig.legend(h0 + h1[-1:], l0 + l1[-1:], loc="upper center", bbox_to_anchor=(0.35, 0.0), ncol=4,
+               fontsize=6.5)
     return fig
 
 
