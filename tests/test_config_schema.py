@@ -1,4 +1,4 @@
-"""The pipeline config: schema checks (issue 4, item 4) and config hygiene (STYLE)."""
+"""The pipeline config: schema checks and config hygiene (STYLE)."""
 
 import copy
 import math

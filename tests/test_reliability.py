@@ -1,4 +1,4 @@
-"""Nothing lost, nothing silent (issue 4): interruption, resume, atomic files, bad input."""
+"""Nothing lost, nothing silent: interruption, resume, atomic files, bad input."""
 
 import signal
 import subprocess

@@ -1,4 +1,4 @@
-"""The nonlinear solver against independent references (issue 2).
+"""The nonlinear solver against independent references (eq:Sigma, Hoppe 1871, App. A).
 
 At the paper's resolution (N = 256, dt = 1e-3) each of these takes 0.2-2.5 s with the
 compiled kernels, so they run in the default suite.
@@ -61,7 +61,8 @@ def test_growth_rate_converges_as_N_minus_2_fast():
 def test_growth_rate_matches_dispersion_relation(P, n, tol):
     th = linear.growth_rate(n, P)                        # 1.0954 and 2.2450
     errs = [abs(fitted_growth(P, n, N) / th - 1) for N in (64, 128, 256)]
-    assert errs[-1] < tol                                # issue 2: 0.5 % and 2 % at N = 256
+    # 0.5 % and 2 %: the O(N^-2) error measured at N = 256 (1.1e-3, 4.9e-3) with a margin of ~4
+    assert errs[-1] < tol
     ratios = np.array(errs[:-1]) / np.array(errs[1:])
     assert np.all((ratios > 3.6) & (ratios < 4.4)), ratios   # N^-2
 
@@ -70,15 +71,15 @@ def test_growth_rate_matches_dispersion_relation(P, n, tol):
 
 def test_hoppe_frequency_at_zero_pressure():
     w = oscillation_frequency(0.0, 256)
-    # omega = n(n^2-1)/sqrt(n^2+1) (Hoppe 1871); 0.1 % is issue 2's bound; the O(N^-2) spatial
-    # error at N = 256 is ~3e-4 and the BDF2 phase error (omega dt)^2 ~ 7e-6
+    # omega = n(n^2-1)/sqrt(n^2+1) (Hoppe 1871); 0.1 % is 3x the O(N^-2) spatial error at
+    # N = 256 (~3e-4), and the BDF2 phase error (omega dt)^2 ~ 7e-6 is far below it
     assert abs(w / 2.6833 - 1) < 1e-3
 
 
 def test_frequency_below_threshold_matches_sqrt_minus_sigma2():
     P = 2.0
     w = oscillation_frequency(P, 256)
-    # same bound as at P = 0 (issue 2); the spatial error grows with the tension P + 1 (~7e-4 here)
+    # same bound as at P = 0; the spatial error grows with the tension P + 1 (~7e-4 here)
     assert abs(w / np.sqrt(-linear.sigma2(2, P)) - 1) < 1e-3
 
 
