@@ -460,16 +460,17 @@ def _claims_area(tables, config):
         k_wna = float(printed.mean_radius_change(1.0, n))
         e = r[r["alpha"] <= early]
         de = -(e["mean_radius"] - g["mean_radius"].iloc[0]).to_numpy(float)
-        keep = de > 0
-        sl = float(np.polyfit(np.log(e["alpha"].to_numpy(float)[keep]), np.log(de[keep] + 0 * de[keep]), 1)[0]) \
-            if keep.sum() >= 3 else float("nan")
-        # above alpha0 the change from t = 0 is k2 (alpha^2 - alpha0^2): slope 2 once alpha >> alpha0
+        # the change from t = 0 is k2 (alpha^2 - alpha0^2): against (alpha^2 - alpha0^2)^(1/2) a
+        # second-order shrinkage has slope exactly 2 (a first-order one would have 1)
+        xa = np.sqrt(np.maximum(e["alpha"].to_numpy(float) ** 2 - a_init**2, 0.0))
+        keep = (de > 0) & (xa > 0)
+        sl = float(np.polyfit(np.log(xa[keep]), np.log(de[keep]), 1)[0]) if keep.sum() >= 3 else float("nan")
         out.append(_claim(f"the ring shrinks radially at second order: mean radius - 1 = "
                           f"-alpha^2 ((n^2-1)^2 - 1)/(4n^2) from the uniform u2 (n = {n}, P = {P:g})",
                           "§III.C after eq:U2 ('u2 is uniform'), eq:U2",
                           f"coefficient {k_wna:.4g} (eq:U2, eq:yst)",
-                          f"{k_r:.4g} (rel. {abs(k_r / k_wna - 1):.2e}); log-log slope {sl:.2f} "
-                          f"for {lo:g} <= alpha <= {early}", TOL["well"],
+                          f"{k_r:.4g} (rel. {abs(k_r / k_wna - 1):.2e}); log-log slope {sl:.2f} against "
+                          f"(alpha^2 - alpha0^2)^(1/2) for {lo:g} <= alpha <= {early}", TOL["well"],
                           abs(k_r / k_wna - 1) <= TOL["well"] and abs(sl - 2) <= TOL["half_integer"], "well",
                           f"{status}; fit of <r>(t) - <r>(0) = k2 (alpha^2 - alpha0^2) + k4 (alpha^4 - alpha0^4) "
                           f"over {lo:g} <= alpha <= {amax:g}; slope read to the half-integer"))
