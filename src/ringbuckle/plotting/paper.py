@@ -136,8 +136,10 @@ def fig03(tables, config):
         last = g[g["t"] == g["t"].max()].sort_values("s")
         n_last = diagnostics.crest_count(last["x"].to_numpy(), last["y"].to_numpy())
         note = status_note(r0["status"], r0["contact_time"])
+        # three short lines, so neighbouring titles never collide: P and n*, the lobes drawn, why it ended
+        end = {"contact": "stopped at self-contact", "failed": "run FAILED"}.get(r0["status"], note or " ")
         ax.set_title(f"P = {P:g} (n* = {int(r0['n_star'])})\n{n_last} lobes at t = {last['t'].iloc[0]:.3g}"
-                     + (f" ({note})" if note else ""), fontsize=7,
+                     f"\n{end}", fontsize=7,
                      color="#b03030" if r0["status"] == "failed" else "k")
         lim = max(1.12, 1.04 * float(np.max(np.abs(g[["x", "y"]].to_numpy()))))
         ax.set_xlim(-lim, lim)
