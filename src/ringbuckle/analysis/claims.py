@@ -440,6 +440,8 @@ def _claims_area(tables, config):
         aw = amp[(amp["n"] == n) & np.isclose(amp["P"], P)].sort_values("t")
         aw = aw[aw["t"] <= w["t"].max()]
         bias = abs(diagnostics.growth_rate_fit(aw["t"].to_numpy(), aw["alpha_wna"].to_numpy()) - sig) / sig
+        # and on the simulation's own alpha: says whether a miss is the area law or alpha(t) itself
+        own = abs(diagnostics.growth_rate_fit(aw["t"].to_numpy(), aw["alpha_num"].to_numpy()) - sig) / sig
         gr = tables["growth_rates"]
         gr = gr[(gr["n"] == n) & np.isclose(gr["P"], P) & (gr["N"] == n_main)]
         disc_s = float(gr["rel_error"].min()) if len(gr) else float("nan")
@@ -448,7 +450,9 @@ def _claims_area(tables, config):
                           "Fig. 8b, §IV", f"2 sigma = {2 * sig:.4g}", f"{2 * fit:.4g} (rel. {rel_s:.2e})",
                           f"{tol_s:.2g}", rel_s <= tol_s, "fit_bias",
                           f"{status}; cosh fit of (dA/A)^(1/2) for alpha <= {early}; tolerance = fit bias "
-                          f"on alpha_wna {bias:.2e} + growth-rate discretisation at N = {n_main} {disc_s:.2e}"))
+                          f"on alpha_wna {bias:.2e} + growth-rate discretisation at N = {n_main} {disc_s:.2e}; "
+                          f"the same fit on alpha_num gives rel. {own:.2e} (dA/A ~ alpha^2 holds in time; a miss "
+                          "is alpha(t) growing slower than eq:Sigma plus the amplitude equation's bias, cf. Fig. 7)"))
         # u2 uniform: the mean radius shrinks at second order, as eq:U2 predicts
         if "mean_radius" not in g:
             raise KeyError("area.csv has no mean_radius column (rebuild tabulate_area)")
