@@ -224,3 +224,12 @@ def test_crest_count_counts_the_bumps_of_a_folded_shape(n):
     for r in (1 + 0.05 * np.cos(n * s), 1 + 0.02 * np.exp(3 * np.cos(n * s)),
               1 + 0.05 * np.cos(n * s) + 0.002 * np.cos(37 * s)):
         assert diagnostics.crest_count(r * np.sin(s), -r * np.cos(s)) == n
+
+
+def test_length_table_holds_a_shared_run_once(tmp_path):
+    # the plan lists the P = 128, N = 256 run in both panels of Fig. 10: its samples appear once
+    spec, path = wna_run(tmp_path, N=64)
+    runs = runfiles.load_runs([spec, spec], [path, path])
+    df = tables.tabulate_length(runs, CFG)["length_error"]
+    assert len(df) == len(io.load_run(path).t)
+    assert not df.duplicated(["run", "t"]).any()
