@@ -12,6 +12,7 @@ import pytest
 import yaml
 
 from ringbuckle import io, pipeline
+from ringbuckle.analysis import rules
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -55,13 +56,14 @@ def test_lint_is_clean():
 
 def test_rule_names_are_verb_noun_and_every_rule_logs():
     text = "".join(p.read_text() for p in (ROOT / "workflow/rules").glob("*.smk"))
-    named = re.findall(r"^rule (\w+):", text, flags=re.M)
+    # `verify` only collects targets (like `all`): no verb_noun name, no log
+    named = [r for r in re.findall(r"^rule (\w+):", text, flags=re.M) if r != "verify"]
     generated = ([r.rule for r in pipeline.TABLE_RULES] + [f.rule for f in pipeline.FIGURE_RULES]
                  + [a.rule for a in pipeline.ANIMATION_RULES])
     rules = named + generated
     assert len(rules) >= 20 and len(set(rules)) == len(rules)
     for name in rules:
-        assert re.fullmatch(r"(simulate|tabulate|plot|animate|write)_[a-z0-9_]+", name), name
+        assert re.fullmatch(r"(simulate|tabulate|plot|animate|write|verify|benchmark)_[a-z0-9_]+", name), name
     # one log: per named rule and per generated block (analyse.smk, plot.smk, animate.smk)
     assert text.count("    log:") == len(named) + 3
 
@@ -190,10 +192,11 @@ def test_smoke_build_produces_every_figure_and_table(tmp_path):
             f = root / "figures" / f"{stem}.{ext}"
             assert f.is_file() and f.stat().st_size > 1000, f
     for name in pipeline.TABLES:
-        df = pd.read_csv(root / "results" / name)
+        df = rules.read_table(root / "results" / name)  # verification.csv starts with its commit stamp
         assert len(df) > 0, name
     claims = pd.read_csv(root / "results" / "claims.csv")
-    assert list(claims.columns) == ["claim", "source", "expected", "measured", "tolerance", "holds", "note"]
+    assert list(claims.columns) == ["claim", "source", "expected", "measured", "tolerance", "holds",
+                                    "why_tolerance", "note"]
     assert len(claims) >= 10
     assert "not evaluated" not in set(claims["measured"])
     prov = json.loads((root / "results" / "provenance.json").read_text())
