@@ -23,6 +23,7 @@ zoology:                  # Fig. 3: ring profiles coloured by time, one panel pe
   sigma_t_end: 12         # run for 12 linear growth times 1/sigma_max(P), or until the first self-contact if sooner
   snapshots: 200          # frames saved per run
   profiles: 8             # profiles drawn per panel
+  to_contact: [128, 256]  # these panels run as the coarsening runs, to the first self-contact (the crests merge, §III.D)
 
 mode_selection:           # Fig. 4: observed lobe number against P
   pressures: [3.5, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 80, 105, 128, 160, 200, 256, 300]  # 3 to 300, every switch of n* from 2 to 12
@@ -80,6 +81,31 @@ length:                   # Fig. 10: relative length error, eq:elltj
     - {nodes: 128, dt: 5.0e-3}
     - {nodes: 128, dt: 1.0e-3}
     - {nodes: 256, dt: 1.0e-3}
+
+mode_statistics:          # issue 12: mode selection as statistics (fig12, mode_statistics*.csv)
+  pressures: null         # null = Fig. 4's mode_selection.pressures
+  seeds: 16               # seeds 0..15 per pressure (0-2 are the Fig. 4 runs, shared)
+  sigma_t_end: 8          # the count is read at first visibility, sigma_max t ~ 3-7 (linear prediction, 1000 seeds)
+  snapshots: 200          # frames saved per run
+  steps_per_growth_time: 64  # dt = max(resolution.dt, 1/(64 sigma_max)): coarser steps only for P < 28 (sigma_max < 15.6); null = resolution.dt
+  thresholds: [0.01, 0.02, 0.05]  # visibility thresholds of the sensitivity rows (the same runs, reread)
+  prediction_seeds: 1000  # seeds of the no-solver predicted distribution P(n | P)
+  nodes_check:            # N-sensitivity subset: the same runs with only N changed
+    nodes: 128            # against resolution.nodes
+    pressures: [12, 32, 105, 256]  # a few pressures across the range
+    seeds: 4              # seeds 0..3
+
+coarsening:               # issue 12: crest mergers up to the first self-contact (fig13, coarsening*.csv)
+  pressures: [64, 105, 128, 160, 200, 256, 300]  # the high-mode end of Fig. 4
+  seeds: 10               # seeds 0..9 per pressure
+  sigma_t_end: 40         # t_end = 40 / sigma_max: generous, the first self-contact stops every run (sigma_max t ~ 10-16)
+  save_every: 1           # every step saved, to see each merger
+  prominence: 0.1         # a crest is a maximum of -d with prominence >= 0.1 max|d|
+  max_jump: 0.5           # a crest moves at most half the mean crest spacing between two frames
+  min_frames: 3           # shorter tracks are prominence flicker, dropped
+  example:                # the run of the space-time panel and the merger shapes
+    pressure: 256         # the paper's P = 256 panel
+    seed: 0               # = Fig. 3's seed
 
 amplitude_equation:       # Fig. 5: the rescaled amplitude equation eq:ampEq2 (theory only)
   mu_tilde: [1.0e-3, 1.0e-2, 1.0e-1]  # the paper's three values

@@ -24,6 +24,7 @@ zoology:                  # Fig. 3
   sigma_t_end: 12         # 12 growth times, or first contact
   snapshots: 100          # frames saved per run
   profiles: 6             # profiles drawn per panel
+  to_contact: [128]       # this panel runs as a coarsening run, to the first self-contact
 
 mode_selection:           # Fig. 4
   pressures: [4, 8, 32, 128]  # a few pressures, n* = 2, 2, 4, 8
@@ -79,6 +80,31 @@ length:                   # Fig. 10
   resolutions:            # panel (b)
     - {nodes: 32, dt: 4.0e-3}
     - {nodes: 64, dt: 4.0e-3}
+
+mode_statistics:          # issue 12
+  pressures: null         # Fig. 4's pressures
+  seeds: 4                # seeds 0..3 (0-1 shared with Fig. 4)
+  sigma_t_end: 8          # the count is read at first visibility
+  snapshots: 100          # frames saved per run
+  steps_per_growth_time: 64  # coarser steps at low P
+  thresholds: [0.01, 0.02, 0.05]  # sensitivity rows
+  prediction_seeds: 200   # seeds of the predicted distribution
+  nodes_check:            # N-sensitivity subset
+    nodes: 32             # against N = 64
+    pressures: [32]       # one pressure
+    seeds: 2              # seeds 0..1
+
+coarsening:               # issue 12
+  pressures: [128, 256]   # two pressures
+  seeds: 2                # seeds 0..1
+  sigma_t_end: 40         # to the first self-contact
+  save_every: 1           # every step
+  prominence: 0.1         # crest prominence, relative to max|d|
+  max_jump: 0.5           # largest crest move per frame, in crest spacings
+  min_frames: 3           # shortest track kept
+  example:                # space-time panel
+    pressure: 256         # P = 256
+    seed: 0               # seed 0
 
 amplitude_equation:       # Fig. 5
   mu_tilde: [1.0e-3, 1.0e-2, 1.0e-1]  # the paper's values

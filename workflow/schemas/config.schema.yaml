@@ -130,6 +130,14 @@ properties:
         maximum: 50
         default: 8
         description: profiles drawn per panel of Fig. 3
+      to_contact:
+        type: array
+        items: {$ref: "#/$defs/pressure"}
+        uniqueItems: true
+        default: []
+        description: >
+          panels (of pressures) run as the coarsening runs instead (to the first
+          self-contact, coarsening.sigma_t_end, every coarsening.save_every-th step)
 
   mode_selection:
     type: object
@@ -317,6 +325,91 @@ properties:
         items: {$ref: "#/$defs/resolution"}
         default: [{nodes: 128, dt: 0.005}, {nodes: 128, dt: 0.001}, {nodes: 256, dt: 0.001}]
         description: (N, dt) of panel (b)
+
+  mode_statistics:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: issue 12 - seed ensembles of noise runs, the lobe count against n* and the linear prediction
+    properties:
+      pressures:
+        oneOf: [{type: "null"}, {$ref: "#/$defs/pressures"}]
+        default: null
+        description: pressures of the ensemble; null = mode_selection.pressures
+      seeds: {type: integer, minimum: 1, maximum: 10000, default: 16, description: "seeds 0..seeds-1 per pressure"}
+      sigma_t_end:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 100
+        default: 8
+        description: run to sigma_t_end / sigma_max(P) (or the first self-contact); the count is read at first visibility
+      snapshots: {type: integer, minimum: 2, maximum: 100000, default: 200, description: about this many saved frames per run}
+      steps_per_growth_time:
+        oneOf: [{type: "null"}, {type: integer, minimum: 4, maximum: 100000}]
+        default: 64
+        description: dt = max(resolution.dt, 1/(m sigma_max(P))) (coarser steps at low P only); null = resolution.dt
+      thresholds:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, maximum: 1}
+        minItems: 1
+        uniqueItems: true
+        default: [0.01, 0.02, 0.05]
+        description: visibility thresholds of the sensitivity rows (the runs reread)
+      prediction_seeds: {type: integer, minimum: 1, maximum: 1000000, default: 1000, description: seeds of the no-solver predicted distribution}
+      nodes_check:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: N-sensitivity subset (the ensemble's runs with only N changed)
+        properties:
+          nodes: {$ref: "#/$defs/nodes"}
+          pressures:
+            type: array
+            items: {$ref: "#/$defs/pressure"}
+            uniqueItems: true
+            default: []
+            description: pressures of the subset
+          seeds: {type: integer, minimum: 0, maximum: 10000, default: 4, description: "seeds 0..seeds-1"}
+
+  coarsening:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: issue 12 - noise runs to the first self-contact, crests counted and tracked, mergers
+    properties:
+      pressures:
+        $ref: "#/$defs/pressures"
+        default: [64, 105, 128, 160, 200, 256, 300]
+        description: pressures of the coarsening runs
+      seeds: {type: integer, minimum: 1, maximum: 10000, default: 10, description: "seeds 0..seeds-1 per pressure"}
+      sigma_t_end:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000
+        default: 40
+        description: t_end = sigma_t_end / sigma_max(P); the first self-contact stops the run earlier
+      save_every: {type: integer, minimum: 1, maximum: 1000, default: 1, description: save every k-th step}
+      prominence:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.1
+        description: a crest is a maximum of the inward displacement -d with prominence >= this x max|d|
+      max_jump:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.5
+        description: largest move of a crest between frames, in units of the mean crest spacing 2 pi / n
+      min_frames: {type: integer, minimum: 1, maximum: 1000, default: 3, description: tracks shorter than this are dropped}
+      example:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: the run drawn in the space-time panel of fig13
+        properties:
+          pressure: {$ref: "#/$defs/pressure"}
+          seed: {type: integer, minimum: 0, default: 0, description: noise seed}
 
   amplitude_equation:
     type: object

@@ -16,9 +16,11 @@ from .claims import tabulate_claims
 from .provenance import write_provenance
 from .runs import as_list, load_runs
 from .tables import TABLE_BUILDERS as _PAPER_TABLES
+from .mode_statistics import TABLE_BUILDERS as _STATISTICS_TABLES  # issue 12
+from .coarsening import TABLE_BUILDERS as _COARSENING_TABLES  # issue 12
 
 #: rule name -> table builder, over every module of builders (one line per study module)
-TABLE_BUILDERS = {**_PAPER_TABLES}
+TABLE_BUILDERS = {**_PAPER_TABLES, **_STATISTICS_TABLES, **_COARSENING_TABLES}
 
 FLOAT_FORMAT = "%.10g"
 #: tables written with every digit (claims are measured from them at that precision)

@@ -59,7 +59,8 @@ class FigureRule:
     config: tuple = ()            # config sections it reads
 
 
-_CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experiment", "growth")
+_CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experiment", "growth",
+                   "mode_statistics", "coarsening")  # the last two: issue 12
 
 TABLE_RULES = (
     TableRule("tabulate_runs", (("runs", "runs.csv"),), groups=("*",), captions=("runs",)),
@@ -78,6 +79,17 @@ TABLE_RULES = (
     TableRule("tabulate_length", (("length_error", "length_error.csv"),), groups=("length",), config=("length",)),
     TableRule("tabulate_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),),
               config=("amplitude_equation",)),
+    # issue 12: mode selection as statistics, and the coarsening
+    TableRule("tabulate_mode_statistics", (("mode_statistics", "mode_statistics.csv"),
+                                           ("mode_statistics_summary", "mode_statistics_summary.csv"),
+                                           ("mode_statistics_distribution", "mode_statistics_distribution.csv")),
+              groups=("mode_statistics",), config=("mode_statistics", "mode_selection", "resolution", "noise"),
+              captions=("mode_statistics_summary",)),
+    TableRule("tabulate_coarsening", (("coarsening", "coarsening.csv"), ("coarsening_events", "coarsening_events.csv"),
+                                      ("coarsening_counts", "coarsening_counts.csv"),
+                                      ("coarsening_crests", "coarsening_crests.csv"),
+                                      ("coarsening_shapes", "coarsening_shapes.csv")),
+              groups=("coarsening",), config=("coarsening", "mode_selection"), captions=("coarsening",)),
     TableRule("tabulate_claims", (("claims", "claims.csv"), ("claims_md", "claims.md")), config=_CLAIM_SECTIONS,
               captions=("claims",), reads_tables=True),
 )
@@ -94,6 +106,12 @@ FIGURE_RULES = (
     FigureRule("plot_fig09", "fig09_lambda", (("lam", "lambda.csv"),)),
     FigureRule("plot_fig10", "fig10_length_constraint", (("length_error", "length_error.csv"),),
                config=("length", "resolution")),
+    # issue 12
+    FigureRule("plot_fig12", "fig12_mode_statistics", (("summary", "mode_statistics_summary.csv"),
+                                                       ("distribution", "mode_statistics_distribution.csv"))),
+    FigureRule("plot_fig13", "fig13_coarsening", (("coarsening", "coarsening.csv"), ("events", "coarsening_events.csv"),
+                                                  ("counts", "coarsening_counts.csv"), ("crests", "coarsening_crests.csv"),
+                                                  ("shapes", "coarsening_shapes.csv")), config=("coarsening",)),
 )
 
 #: the figures and tables (csv) a build makes, derived from the rules

@@ -61,12 +61,13 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
 
 
 def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=None,
-               t_end=None):
+               t_end=None, save_every=None):
     """A run from the noisy circle `eq:Init_Conditions`.
 
     Unless ``t_end`` is given, it runs to ``sigma_t_end / sigma_max(P)`` (a fixed
     number of linear growth times, so every pressure reaches the same stage;
-    self-contact usually stops it earlier), saving about ``snapshots`` frames.
+    self-contact usually stops it earlier), saving about ``snapshots`` frames
+    (or every ``save_every``-th step if given).
     """
     nodes = nodes or cfg["resolution"]["nodes"]
     dt = dt or cfg["resolution"]["dt"]
@@ -74,7 +75,8 @@ def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=No
         t_end = linear.growth_time(sigma_t_end, max(linear.sigma_max(pressure), 1e-12))
     steps = max(1, int(round(t_end / dt)))
     return _spec(cfg, init="noise", pressure=pressure, nodes=nodes, dt=dt, t_end=t_end,
-                 save_every=steps // snapshots, eps=cfg["noise"]["eps"], seed=seed)
+                 save_every=steps // snapshots if save_every is None else save_every,
+                 eps=cfg["noise"]["eps"], seed=seed)
 
 
 def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None):
@@ -98,12 +100,15 @@ def plan(cfg) -> dict:
     in several groups. Groups: ``zoology`` (Fig. 3), ``mode_selection``
     (Fig. 4), ``experiment`` (Fig. 2), ``seeded`` (Figs 6–9), ``area_check``
     (Fig. 8c's N-dependence), ``growth``
-    (growth_rates.csv), ``length`` (Fig. 10).
+    (growth_rates.csv), ``length`` (Fig. 10), ``mode_statistics`` and
+    ``coarsening`` (:func:`statistics_groups`).
     """
     groups = {}
     z = cfg["zoology"]
-    groups["zoology"] = [noise_spec(cfg, p, z["seed"], sigma_t_end=z["sigma_t_end"],
-                                    snapshots=z["snapshots"]) for p in z["pressures"]]
+    # the panels of zoology.to_contact run as the coarsening runs (to contact, every step): shared
+    groups["zoology"] = [coarsening_spec(cfg, p, z["seed"]) if p in z.get("to_contact", ())
+                         else noise_spec(cfg, p, z["seed"], sigma_t_end=z["sigma_t_end"],
+                                         snapshots=z["snapshots"]) for p in z["pressures"]]
     m = cfg["mode_selection"]
     groups["mode_selection"] = [noise_spec(cfg, p, s, sigma_t_end=m["sigma_t_end"],
                                            snapshots=m["snapshots"])
@@ -140,7 +145,70 @@ def plan(cfg) -> dict:
                           snapshots=z["snapshots"], nodes=r["nodes"], dt=r["dt"])
                for r in ln["resolutions"]]
     groups["length"] = length
+    groups.update(statistics_groups(cfg))
     return {name: [(run_id(s), s) for s in specs] for name, specs in groups.items()}
+
+
+# ---------------------------------------------------------------- issue 12: statistics, coarsening
+def coarsening_spec(cfg, pressure, seed):
+    """A coarsening run (``coarsening`` section): noise, to the first self-contact, every step saved."""
+    c = cfg["coarsening"]
+    return noise_spec(cfg, pressure, seed, sigma_t_end=c["sigma_t_end"], snapshots=1,
+                      save_every=c["save_every"])
+
+
+def ensemble_dt(cfg, pressure):
+    """Step of an ensemble run: ``resolution.dt``, or coarser at low P.
+
+    ``mode_statistics.steps_per_growth_time`` = m sets dt = max(resolution.dt,
+    1/(m sigma_max)): the lobe count needs the growth resolved, and at
+    P = 3.5 the paper's 1e-3 spends 900 steps per growth time. Never finer than resolution.dt.
+    """
+    m = cfg["mode_statistics"].get("steps_per_growth_time")
+    dt = cfg["resolution"]["dt"]
+    return dt if m is None else max(dt, 1.0 / (m * linear.sigma_max(pressure)))
+
+
+def ensemble_spec(cfg, pressure, seed, nodes=None):
+    """The run of one (P, seed) of the mode-statistics ensemble, shared where the spec is identical.
+
+    A Fig. 4 run (``mode_selection`` pressure and seed) is used as it is; a
+    coarsening run (``coarsening`` pressure and seed) likewise (its frames up
+    to first visibility are those of a shorter run: every step, same dt);
+    otherwise a run of ``mode_statistics.sigma_t_end`` growth times. An
+    N-sensitivity run (``nodes`` given) is that run with only N changed.
+    """
+    m, ms, co = cfg["mode_statistics"], cfg["mode_selection"], cfg["coarsening"]
+    if pressure in ms["pressures"] and seed in ms["seeds"]:
+        ref = noise_spec(cfg, pressure, seed, sigma_t_end=ms["sigma_t_end"], snapshots=ms["snapshots"])
+    elif pressure in co["pressures"] and seed < co["seeds"]:
+        ref = coarsening_spec(cfg, pressure, seed)
+    else:
+        ref = noise_spec(cfg, pressure, seed, sigma_t_end=m["sigma_t_end"], snapshots=m["snapshots"],
+                         dt=ensemble_dt(cfg, pressure))
+    if nodes is None:
+        return ref
+    return noise_spec(cfg, pressure, seed, sigma_t_end=None, snapshots=1, nodes=nodes, dt=ref["dt"],
+                      t_end=ref["t_end"], save_every=ref["save_every"])
+
+
+def statistics_pressures(cfg):
+    """The ensemble's pressures: ``mode_statistics.pressures``, or Fig. 4's if null."""
+    p = cfg["mode_statistics"].get("pressures")
+    return list(cfg["mode_selection"]["pressures"] if p is None else p)
+
+
+def statistics_groups(cfg) -> dict:
+    """Plan groups ``mode_statistics`` (the ensemble + its N check) and ``coarsening``."""
+    m, co = cfg["mode_statistics"], cfg["coarsening"]
+    ens = [ensemble_spec(cfg, p, s) for p in statistics_pressures(cfg) for s in range(m["seeds"])]
+    chk = m["nodes_check"]
+    ens += [ensemble_spec(cfg, p, s, nodes=chk["nodes"]) for p in chk["pressures"] for s in range(chk["seeds"])]
+    coarse = [coarsening_spec(cfg, p, s) for p in co["pressures"] for s in range(co["seeds"])]
+    z = cfg["zoology"]
+    coarse += [coarsening_spec(cfg, p, z["seed"]) for p in z.get("to_contact", ())
+               if not (p in co["pressures"] and z["seed"] < co["seeds"])]
+    return {"mode_statistics": ens, "coarsening": coarse}
 
 
 def all_runs(groups: dict) -> dict:

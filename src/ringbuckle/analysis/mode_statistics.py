@@ -1,0 +1,218 @@
+r"""Mode selection as statistics: seed ensembles, the linear prediction per seed (issue 12).
+
+Fig. 4's agreement between the observed lobe count and the most unstable
+integer mode n* of `eq:Sigma` is a probability: which mode wins depends on how
+close :math:`\sigma(n^*\pm1)` is to :math:`\sigma(n^*)` and on the noise of
+`eq:Init_Conditions`. This module measures it on an ensemble of noise runs
+(plan group ``mode_statistics``) and compares every run with the linear
+prediction of the same seed (:mod:`ringbuckle.analysis.predict`: the same
+initial state, the same frames, the same definitions of first visibility and
+lobe count).
+
+Tables (:func:`tabulate_mode_statistics`):
+
+* ``mode_statistics.csv``: one row per (variant, P, seed): ``n_observed``,
+  ``t_visible``, ``n_predicted``, ``t_predicted``, ``n_star``, ``status``.
+  Variants: ``main`` (N and threshold of the paper, 0.02), ``threshold=X``
+  (the same runs reread at another visibility threshold, with the
+  prediction at that threshold) and ``N=M`` (the N-sensitivity subset: the
+  same run with only N changed);
+* ``mode_statistics_summary.csv``: per (variant, P) the fraction of runs
+  with n = n* and with \|n − n*\| <= 1, the per-seed agreement of prediction
+  and simulation, each with a 95 % Wilson interval (:func:`wilson`), the mean
+  of n − n*, and the predicted fractions over ``prediction_seeds`` seeds;
+* ``mode_statistics_distribution.csv``: per (P, n) the observed and the
+  predicted frequency (P(n | P) from ``prediction_seeds`` seeds, no solver).
+
+Statistics: the Wilson score interval for a binomial proportion, and for a
+mean a Student-t interval (:func:`t_interval`) with a percentile bootstrap
+(:func:`bootstrap_interval`) as a check.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from ..theory import linear
+from . import diagnostics, predict
+
+__all__ = ["wilson", "t_interval", "bootstrap_interval", "spec_frames", "observe", "predict_seeds",
+           "summarize_variant", "tabulate_mode_statistics", "TABLE_BUILDERS", "Z95"]
+
+#: two-sided 95 % normal quantile
+Z95 = float(stats.norm.ppf(0.975))
+#: seeds evolved at once by the no-solver prediction (memory: BATCH x 128 frames x N doubles)
+BATCH = 100
+
+
+def wilson(k, n, z=Z95):
+    r"""Wilson score interval of a binomial proportion k/n.
+
+    .. math:: \frac{\hat p + z^2/2n \pm z\sqrt{\hat p(1-\hat p)/n + z^2/4n^2}}{1 + z^2/n}
+
+    Returns ``(nan, nan)`` for n = 0.
+    """
+    k, n = int(k), int(n)
+    if n <= 0:
+        return float("nan"), float("nan")
+    if not 0 <= k <= n:
+        raise ValueError(f"need 0 <= k <= n, got k = {k}, n = {n}")
+    p = k / n
+    den = 1.0 + z * z / n
+    mid = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return max(0.0, mid - half), min(1.0, mid + half)
+
+
+def t_interval(x, level=0.95):
+    """(mean, lo, hi): Student-t interval of the mean of x (nan if fewer than 2 values)."""
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    if x.size < 2:
+        return (float(x.mean()) if x.size else float("nan")), float("nan"), float("nan")
+    m = float(x.mean())
+    half = float(stats.t.ppf(0.5 + level / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
+    return m, m - half, m + half
+
+
+def bootstrap_interval(x, level=0.95, resamples=10000, seed=0):
+    """(mean, lo, hi): percentile bootstrap interval of the mean (fixed seed: reproducible)."""
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    if x.size < 2:
+        return (float(x.mean()) if x.size else float("nan")), float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    means = x[rng.integers(0, x.size, size=(resamples, x.size))].mean(axis=1)
+    a = (1 - level) / 2
+    return float(x.mean()), float(np.quantile(means, a)), float(np.quantile(means, 1 - a))
+
+
+def spec_frames(spec):
+    """The frame times a run of ``spec`` saves (t = 0, every save_every-th step, the last step)."""
+    steps = max(1, int(round(spec["t_end"] / spec["dt"])))
+    j = np.arange(0, steps + 1, int(spec["save_every"]))
+    if j[-1] != steps:
+        j = np.append(j, steps)
+    return j * float(spec["dt"])
+
+
+def observe(run, thresholds):
+    """{threshold: (t_visible, n)} of one run, by :func:`diagnostics.visible_time`."""
+    r = run.result
+    return {thr: diagnostics.visible_time(r.t, r.x, r.y, threshold=thr) for thr in thresholds}
+
+
+def predict_seeds(pressure, nodes, eps, seeds, times, threshold, coeffs=None):
+    """(n, t_visible) arrays of the linear prediction of many seeds (batched).
+
+    ``coeffs`` (S, N//2+1) may be given (:func:`predict.initial_modes` does not
+    depend on P, so one set serves every pressure).
+    """
+    if coeffs is None:
+        coeffs = np.array([predict.initial_modes(pressure, nodes, eps, s) for s in seeds])
+    k = np.arange(coeffs.shape[1])
+    n, tv = [], []
+    for b in range(0, coeffs.shape[0], BATCH):
+        nb, tb = predict.first_visible(coeffs[b:b + BATCH], lambda tt: linear.growth_from_rest(k, tt, pressure),
+                                       times, threshold=threshold, nodes=nodes)
+        n.append(nb)
+        tv.append(tb)
+    return np.concatenate(n), np.concatenate(tv)
+
+
+def _prop(mask):
+    mask = np.asarray(mask, bool)
+    k, n = int(mask.sum()), int(mask.size)
+    lo, hi = wilson(k, n)
+    return (k / n if n else float("nan")), lo, hi, k, n
+
+
+def summarize_variant(df):
+    """Per-P summary rows of one variant of mode_statistics.csv (see the module docstring)."""
+    rows = []
+    for P, g in df.groupby("P", sort=True):
+        seen = g[g["n_observed"] > 0]
+        n_obs = seen["n_observed"].to_numpy(int)
+        n_star = int(g["n_star"].iloc[0])
+        f0 = _prop(n_obs == n_star)
+        f1 = _prop(np.abs(n_obs - n_star) <= 1)
+        both = seen[seen["n_predicted"] > 0]
+        fa = _prop(both["n_observed"].to_numpy(int) == both["n_predicted"].to_numpy(int))
+        modes, counts = np.unique(n_obs, return_counts=True)
+        fm = _prop(seen["n_observed"].to_numpy(int) == seen["n_observed_main"].to_numpy(int))
+        rows.append({"variant": g["variant"].iloc[0], "P": float(P), "n_star": n_star,
+                     "n_c": float(linear.continuous_mode(P)), "runs": len(g), "visible": len(seen),
+                     "frac_n_star": f0[0], "frac_n_star_lo": f0[1], "frac_n_star_hi": f0[2],
+                     "frac_within_1": f1[0], "frac_within_1_lo": f1[1], "frac_within_1_hi": f1[2],
+                     "agreement": fa[0], "agreement_lo": fa[1], "agreement_hi": fa[2], "agree": fa[3],
+                     "compared": fa[4], "mean_n_minus_n_star": float(np.mean(n_obs - n_star)) if len(n_obs) else np.nan,
+                     "same_as_main": fm[0], "same_as_main_lo": fm[1], "same_as_main_hi": fm[2],
+                     "observed": ";".join(f"{m}:{c}" for m, c in zip(modes, counts)),
+                     "median_t_visible": float(seen["t_visible"].median()) if len(seen) else np.nan,
+                     "statuses": ";".join(f"{k}:{v}" for k, v in sorted(g["status"].value_counts().items()))})
+    return rows
+
+
+def tabulate_mode_statistics(runs, config):
+    """mode_statistics.csv, mode_statistics_summary.csv, mode_statistics_distribution.csv."""
+    m = config["mode_statistics"]
+    main_thr = config["mode_selection"]["visible_threshold"]
+    thresholds = sorted(set([main_thr, *m["thresholds"]]))
+    main_nodes = int(config["resolution"]["nodes"])
+    rows = []
+    by_key = {}
+    for run in runs:
+        P, seed, N = run.spec["pressure"], int(run.spec["seed"]), int(run.spec["nodes"])
+        obs = observe(run, thresholds if N == main_nodes else [main_thr])
+        coeff = predict.initial_modes(P, N, run.spec["eps"], seed)
+        frames = spec_frames(run.spec)
+        n_star = int(linear.most_unstable_mode(P)[0])
+        for thr, (tv, nv) in obs.items():
+            npred, tpred = predict_seeds(P, N, run.spec["eps"], [seed], frames, thr, coeffs=coeff[None, :])
+            if N != main_nodes:
+                variant = f"N={N}"
+            else:
+                variant = "main" if thr == main_thr else f"threshold={thr:g}"
+            rows.append({"variant": variant, "P": P, "seed": seed, "n_observed": int(nv), "t_visible": tv,
+                         "n_predicted": int(npred[0]), "t_predicted": float(tpred[0]), "n_star": n_star,
+                         "threshold": thr, "N": N, "dt": run.spec["dt"], "t_end": run.spec["t_end"],
+                         "save_every": run.spec["save_every"], **run.base()})
+            if variant == "main":
+                by_key[(P, seed)] = nv
+    df = pd.DataFrame(rows).sort_values(["variant", "P", "seed"], kind="stable").reset_index(drop=True)
+    # the N-sensitivity rows carry the main count of the same (P, seed) for comparison
+    df["n_observed_main"] = [by_key.get((p, s), 0) for p, s in zip(df["P"], df["seed"])]
+    summary = [r for _, g in df.groupby("variant", sort=True) for r in summarize_variant(g)]
+    summary = pd.DataFrame(summary)
+    # the no-solver prediction over many seeds, on the frames of the main ensemble's runs
+    S = int(m["prediction_seeds"])
+    eps = float(config["noise"]["eps"])
+    coeffs = np.array([predict.initial_modes(0.0, main_nodes, eps, s) for s in range(S)])
+    dist, pred_cols = [], []
+    main = df[df["variant"] == "main"]
+    for P, g in main.groupby("P", sort=True):
+        run = next(r for r in runs if r.rid == g.sort_values("seed")["run"].iloc[-1])
+        n_pred, _ = predict_seeds(P, main_nodes, eps, range(S), spec_frames(run.spec), main_thr, coeffs=coeffs)
+        n_star = int(g["n_star"].iloc[0])
+        obs = g[g["n_observed"] > 0]["n_observed"].to_numpy(int)
+        for n in sorted(set(n_pred[n_pred > 0]) | set(obs)):
+            k_obs = int((obs == n).sum())
+            lo, hi = wilson(k_obs, obs.size)
+            dist.append({"P": float(P), "n": int(n), "n_star": n_star, "observed_count": k_obs,
+                         "observed_fraction": k_obs / obs.size if obs.size else np.nan,
+                         "observed_lo": lo, "observed_hi": hi,
+                         "predicted_count": int((n_pred == n).sum()), "predicted_fraction": float(np.mean(n_pred == n)),
+                         "prediction_seeds": S})
+        pred_cols.append({"variant": "main", "P": float(P), "predicted_frac_n_star": float(np.mean(n_pred == n_star)),
+                          "predicted_frac_within_1": float(np.mean(np.abs(n_pred - n_star) <= 1)),
+                          "predicted_never_visible": int((n_pred == 0).sum()), "prediction_seeds": S})
+    summary = summary.merge(pd.DataFrame(pred_cols), on=["variant", "P"], how="left")
+    return {"mode_statistics": df, "mode_statistics_summary": summary,
+            "mode_statistics_distribution": pd.DataFrame(dist)}
+
+
+TABLE_BUILDERS = {"tabulate_mode_statistics": tabulate_mode_statistics}
