@@ -333,7 +333,9 @@ CLAIM_BUILDERS = (_claims_length, _claims_growth, _claims_modes, _claims_experim
 
 def claim_builders() -> tuple:
     """Every claim builder: the paper's (:data:`CLAIM_BUILDERS`) and those of the study modules."""
-    return tuple(CLAIM_BUILDERS)
+    from . import claims_statistics  # issue 12
+
+    return tuple(CLAIM_BUILDERS) + claims_statistics.CLAIM_BUILDERS
 
 
 def tabulate_claims(tables, config):

@@ -1,7 +1,8 @@
 """Figures: tables -> .pdf and .png, one draw function per figure.
 
 * :mod:`~ringbuckle.plotting.style`: the journal style, shared helpers, the atomic save;
-* :mod:`~ringbuckle.plotting.paper`: the ten figures of the paper.
+* :mod:`~ringbuckle.plotting.paper`: the ten figures of the paper;
+* :mod:`~ringbuckle.plotting.statistics`: fig12 (mode statistics), fig13 (coarsening).
 
 :func:`run_rule` is what ``workflow/scripts/plot_figure.py`` calls.
 """
@@ -11,9 +12,9 @@ from __future__ import annotations
 
 def figure_builders() -> dict:
     """rule name -> draw function, over every figure module."""
-    from . import paper
+    from . import paper, statistics
 
-    return dict(paper.FIGURES)
+    return {**paper.FIGURES, **statistics.FIGURES}  # statistics: issue 12
 
 
 def run_rule(rule, inputs, outputs, config):

@@ -1,0 +1,138 @@
+r"""Claims of issue 12: mode selection restated as statistics, and the coarsening.
+
+Registered in :func:`ringbuckle.analysis.claims.claim_builders`. Each row
+names its source in the paper, the numeric reading of the phrase, and a
+tolerance with its reason (:data:`TOL`). Proportions carry a 95 % Wilson
+interval (:func:`ringbuckle.analysis.mode_statistics.wilson`); a claim about a
+proportion holds when the interval is compatible with the reading (its upper
+end reaches the required value), i.e. the data do not contradict it at 95 %.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .mode_statistics import bootstrap_interval, t_interval, wilson
+
+#: Tolerances fixed with their reasons, never tuned to pass.
+TOL = {
+    # §III.A "for large n ... an error in n of 1": read as |n_obs - n*| <= 1 in at least 95 %
+    # of runs at P > 32 (a statement about typical runs, not every one of hundreds)
+    "within_1": 0.95,
+    # Fig. 4 "the numerics follow n*" at low P (n* <= 4 for P <= 32): n* in a majority of runs
+    "exact_low": 0.5,
+    # the linear prediction of a seed is "right" if it agrees with the solver in at least 75 %
+    # of runs (issue 12 reports 15 of 18 for the first three seeds)
+    "agreement": 0.75,
+    # "an error in n of 1" does not say which way: no bias means |mean(n_obs - n*)| < 0.5
+    # (half a mode, the resolution of an integer count) and the interval contains 0 or stays inside
+    "bias": 0.5,
+}
+P_SPLIT = 32.0      # §III.A's "large n" read as P > 32 (n* >= 5)
+
+
+def _row(claim, source, expected, measured, tolerance, holds, note=""):
+    return {"claim": claim, "source": source, "expected": expected, "measured": measured,
+            "tolerance": tolerance, "holds": bool(holds), "note": note}
+
+
+def _main(tables):
+    df = tables["mode_statistics"]
+    return df[(df["variant"] == "main") & (df["n_observed"] > 0)]
+
+
+def _fmt_p(k, n):
+    lo, hi = wilson(k, n)
+    return f"{k}/{n} = {k / n:.3f} [{lo:.3f}, {hi:.3f}]" if n else "no runs"
+
+
+def claims_mode_statistics(tables, config):
+    """Fraction within ±1 (P > 32), exact (P <= 32), per-seed agreement, bias."""
+    if "mode_statistics" not in tables or not len(tables["mode_statistics"]):
+        return []
+    df = tables["mode_statistics"]
+    main = _main(tables)
+    unseen = int(((df["variant"] == "main") & (df["n_observed"] <= 0)).sum())
+    out = []
+    hi = main[main["P"] > P_SPLIT]
+    err = (hi["n_observed"] - hi["n_star"]).to_numpy(int)
+    k, n = int((np.abs(err) <= 1).sum()), int(err.size)
+    lo_w, hi_w = wilson(k, n)
+    out.append(_row("for large n (P > 32) the observed mode is within 1 of n* (statistics over seeds)",
+                    "§III.A ('an error in n of 1'), Fig. 4", f"fraction |n_obs - n*| <= 1 >= {TOL['within_1']}",
+                    _fmt_p(k, n), TOL["within_1"], n > 0 and hi_w >= TOL["within_1"],
+                    f"95 % Wilson interval; {hi['P'].nunique()} pressures; holds if the interval reaches "
+                    f"{TOL['within_1']}; never visible (all P): {unseen}; worst |n - n*| = "
+                    f"{int(np.abs(err).max()) if n else '-'}"))
+    low = main[main["P"] <= P_SPLIT]
+    k0, n0 = int((low["n_observed"] == low["n_star"]).sum()), len(low)
+    lo0, hi0 = wilson(k0, n0)
+    per = ", ".join(f"{P:g}: {int((g['n_observed'] == g['n_star']).sum())}/{len(g)}"
+                    for P, g in low.groupby("P"))
+    out.append(_row("for P <= 32 the observed mode is n* (statistics over seeds)",
+                    "Fig. 4, Fig. 3 (P = 32 forms mode 4)", f"fraction n_obs = n* > {TOL['exact_low']}",
+                    _fmt_p(k0, n0), TOL["exact_low"], n0 > 0 and lo0 > TOL["exact_low"],
+                    f"95 % Wilson interval, holds if its lower end exceeds {TOL['exact_low']}; per P: {per}"))
+    both = main[main["n_predicted"] > 0]
+    ka, na = int((both["n_observed"] == both["n_predicted"]).sum()), len(both)
+    loa, hia = wilson(ka, na)
+    worst = both.groupby("P").apply(lambda g: float((g["n_observed"] == g["n_predicted"]).mean()),
+                                    include_groups=False)
+    out.append(_row("the linear evolution of the same initial noise predicts each seed's lobe count",
+                    "issue 12 (not in the paper: eq:Sigma applied per seed, eq:Init_Conditions)",
+                    f"agreement >= {TOL['agreement']}", _fmt_p(ka, na), TOL["agreement"],
+                    na > 0 and loa >= TOL["agreement"],
+                    f"95 % Wilson interval, holds if its lower end reaches {TOL['agreement']}; lowest per P: "
+                    + (f"{worst.min():.2f} at P = {worst.idxmin():g}" if len(worst) else "-")))
+    m, lo, hi_ = t_interval(err)
+    _, blo, bhi = bootstrap_interval(err)
+    out.append(_row("the error of 1 at large n has no bias (mean n_obs - n* over P > 32)",
+                    "§III.A ('an error in n of 1'), Fig. 4", f"|mean| < {TOL['bias']}",
+                    f"{m:+.3f} [{lo:+.3f}, {hi_:+.3f}]", TOL["bias"],
+                    n > 1 and max(abs(lo), abs(hi_)) < TOL["bias"],
+                    f"Student-t 95 % interval over {n} runs (runs treated as independent; P pooled); "
+                    f"percentile bootstrap [{blo:+.3f}, {bhi:+.3f}]; the interval "
+                    + ("contains 0" if lo <= 0 <= hi_ else "excludes 0: a bias, " + ("too many lobes" if m > 0 else "too few lobes"))))
+    return out
+
+
+def claims_coarsening(tables, config):
+    """Mergers at P = 256, the coarsening time scale in growth times, lobes at contact vs n*."""
+    if "coarsening" not in tables or not len(tables["coarsening"]):
+        return []
+    df = tables["coarsening"]
+    out = []
+    P0 = float(config["coarsening"]["example"]["pressure"])
+    g = df[np.isclose(df["P"], P0)]
+    if len(g):
+        k = int((g["mergers"] > 0).sum())
+        out.append(_row(f"crests merge at P = {P0:g} before the first self-contact",
+                        "§III.D ('two crests merge into a single crest'), Fig. 3", "mergers in most runs",
+                        _fmt_p(k, len(g)), 0.5, wilson(k, len(g))[0] > 0.5,
+                        f"mergers per run: {', '.join(str(int(v)) for v in g['mergers'])}; statuses "
+                        + ";".join(f"{a}:{b}" for a, b in g["status"].value_counts().items())))
+    merged = df[df["mergers"] > 0]
+    if len(merged):
+        x = merged["sigma_dt_first_merger"].to_numpy(float)
+        m, lo, hi = t_interval(x)
+        per = ", ".join(f"{P:g}: {h['sigma_dt_first_merger'].median():.1f}" for P, h in merged.groupby("P"))
+        out.append(_row("time from first visibility to the first merger, in growth times 1/sigma_max",
+                        "§III.D, conclusion ('the time scale of this coarsening remains to be understood')",
+                        "O(1) growth times (a measurement; the paper gives no value)",
+                        f"{m:.2f} [{lo:.2f}, {hi:.2f}], sd {np.std(x, ddof=1) if x.size > 1 else float('nan'):.2f}",
+                        "", True, f"Student-t 95 % interval over {x.size} runs with a merger (of {len(df)}); "
+                        f"median per P: {per}; a measurement row, it always holds"))
+    c = df[df["status"] == "contact"]
+    if len(c):
+        d = (c["crests_end"] - c["n_star"]).to_numpy(float)
+        m, lo, hi = t_interval(d)
+        out.append(_row("crests at the first self-contact vs n* (coarsening lowers the count)",
+                        "§III.D, conclusion ('lobes progressively disappear with time')",
+                        "mean(crests at contact - n*) < 0", f"{m:+.2f} [{lo:+.2f}, {hi:+.2f}]", 0,
+                        np.isfinite(hi) and hi < 0,
+                        f"Student-t 95 % interval over {len(c)} contact runs; per P mean: "
+                        + ", ".join(f"{P:g}: {(h['crests_end'] - h['n_star']).mean():+.1f}" for P, h in c.groupby("P"))))
+    return out
+
+
+CLAIM_BUILDERS = (claims_mode_statistics, claims_coarsening)

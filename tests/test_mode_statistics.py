@@ -1,0 +1,130 @@
+"""Tests of ringbuckle.analysis.mode_statistics and its claims (issue 12)."""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from scipy.stats import binomtest
+
+from ringbuckle.analysis import claims_statistics, mode_statistics as ms, predict
+from ringbuckle.analysis.runs import Run
+from ringbuckle.theory import linear
+
+
+@pytest.mark.parametrize("k,n", [(0, 10), (3, 10), (10, 10), (7, 16), (143, 160), (1, 1)])
+def test_wilson_against_scipy(k, n):
+    # scipy's binomtest(...).proportion_ci(method="wilson") is an independent implementation of
+    # the same score interval (no continuity correction): equal to rounding
+    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    assert ms.wilson(k, n) == pytest.approx((ci.low, ci.high), abs=1e-12)
+
+
+def test_wilson_by_hand():
+    # k = 0: the interval is [0, z^2/(n + z^2)]; z = 1.959964, n = 10 -> 3.841459/13.841459
+    assert ms.wilson(0, 10) == pytest.approx((0.0, 3.841459 / 13.841459), abs=1e-6)
+    assert all(math.isnan(v) for v in ms.wilson(0, 0))
+    with pytest.raises(ValueError):
+        ms.wilson(5, 4)
+
+
+def test_t_interval_coverage():
+    # 2000 synthetic samples of 20 draws of N(0.3, 1): the 95 % interval must cover 0.3 in
+    # 95 % of them, within 3 binomial standard deviations (3 sqrt(0.95 0.05 / 2000) = 0.015)
+    rng = np.random.default_rng(1)
+    cover = 0
+    for _ in range(2000):
+        _, lo, hi = ms.t_interval(rng.normal(0.3, 1.0, 20))
+        cover += lo <= 0.3 <= hi
+    assert abs(cover / 2000 - 0.95) <= 0.015
+
+
+def test_bias_interval_on_synthetic_counts():
+    # integer errors n_obs - n* with a known mean +0.25 (P(+1) = 0.35, P(-1) = 0.10): the interval
+    # must contain 0.25 and exclude 0 (400 draws: half-width ~ 1.96 * 0.6 / 20 = 0.06)
+    rng = np.random.default_rng(2)
+    err = rng.choice([-1, 0, 1], size=400, p=[0.10, 0.55, 0.35])
+    m, lo, hi = ms.t_interval(err)
+    assert lo <= 0.25 <= hi and lo > 0
+    # the bootstrap interval agrees with the t interval to 0.02 (both ~0.06 wide at n = 400)
+    _, blo, bhi = ms.bootstrap_interval(err)
+    assert blo == pytest.approx(lo, abs=0.02) and bhi == pytest.approx(hi, abs=0.02)
+    # unbiased synthetic errors: the interval contains 0
+    err0 = rng.choice([-1, 0, 1], size=400, p=[0.25, 0.5, 0.25])
+    _, lo0, hi0 = ms.t_interval(err0)
+    assert lo0 <= 0 <= hi0 or abs(err0.mean()) < 0.1
+
+
+def _linear_run(P, N, eps, seed, spec, tmp_path):
+    """A synthetic run file whose frames ARE the linear evolution of the seed's initial state."""
+    t = ms.spec_frames(spec)
+    c = predict.initial_modes(P, N, eps, seed)
+    x, y = predict.shapes_from_deviation(predict.evolve(c, t, P))
+    z = np.zeros_like(x)
+    res = SimpleNamespace(t=t, s=2 * np.pi * np.arange(N) / N, x=x, y=y, theta=z, kappa=z, Fx=z, Fy=z, lam=z,
+                          meta={"status": "completed", "contact_time": None}, status="completed")
+    run = Run.__new__(Run)
+    run.rid, run.spec, run.path, run.result = f"syn_P{P:g}_s{seed}_N{N}", spec, None, res
+    return run
+
+
+def _config(seeds, thresholds=(0.01, 0.02, 0.05), nodes=64):
+    return {"mode_statistics": {"pressures": None, "seeds": seeds, "thresholds": list(thresholds),
+                                "prediction_seeds": 40},
+            "mode_selection": {"visible_threshold": 0.02}, "resolution": {"nodes": nodes},
+            "noise": {"eps": 5e-3}}
+
+
+def test_table_builder_on_linear_runs(tmp_path):
+    # runs whose frames are the linear evolution: observed = predicted for every seed, threshold
+    # and N (the two paths share no code beyond visible_time), so agreement must be exactly 1
+    N, eps = 64, 5e-3
+    runs = []
+    for P in (12.0, 64.0):
+        sig = linear.sigma_max(P)
+        for seed in range(4):
+            for nodes in (N, 32):
+                if nodes == 32 and seed > 1:
+                    continue
+                spec = {"pressure": P, "seed": seed, "nodes": nodes, "eps": eps, "dt": 1e-3,
+                        "t_end": 8 / sig, "save_every": 2}
+                runs.append(_linear_run(P, nodes, eps, seed, spec, tmp_path))
+    out = ms.tabulate_mode_statistics(runs, _config(4))
+    df = out["mode_statistics"]
+    assert set(df["variant"]) == {"main", "threshold=0.01", "threshold=0.05", "N=32"}
+    assert len(df[df["variant"] == "main"]) == 8 and len(df[df["variant"] == "N=32"]) == 4
+    seen = df[df["n_observed"] > 0]
+    assert len(seen) == len(df)
+    assert (seen["n_observed"] == seen["n_predicted"]).all()
+    # the interpolated time is on the same frames: equal to rounding
+    assert np.allclose(seen["t_visible"], seen["t_predicted"], rtol=1e-9)
+    # a higher threshold is reached later
+    main = df[df["variant"] == "main"].set_index(["P", "seed"])["t_visible"]
+    late = df[df["variant"] == "threshold=0.05"].set_index(["P", "seed"])["t_visible"]
+    assert (late > main).all()
+    summ = out["mode_statistics_summary"]
+    assert (summ["agreement"] == 1.0).all()
+    row = summ[(summ["variant"] == "main") & (summ["P"] == 64.0)].iloc[0]
+    k = int(round(row["frac_n_star"] * row["visible"]))
+    assert (row["frac_n_star_lo"], row["frac_n_star_hi"]) == pytest.approx(ms.wilson(k, int(row["visible"])))
+    dist = out["mode_statistics_distribution"]
+    for P, g in dist.groupby("P"):
+        assert g["predicted_fraction"].sum() == pytest.approx(1.0)      # 40 seeds, all visible by 8 growth times
+        assert g["observed_count"].sum() == 4
+    # claims on these tables: agreement row holds (all agree), rows are well formed
+    rows = claims_statistics.claims_mode_statistics({"mode_statistics": df}, {})
+    assert len(rows) == 4
+    agree = next(r for r in rows if "linear evolution" in r["claim"])
+    # 8 of 8 agree, but the Wilson lower end for 8/8 is 0.676 < 0.75: too few runs to claim it
+    assert agree["measured"].startswith("8/8") and not agree["holds"]
+
+
+def test_spec_frames_match_the_solver_convention():
+    # simulate() records t = 0, every save_every-th step and the last step (predict.snapshot_times
+    # states the same convention for the pipeline's runs)
+    spec = {"t_end": 0.0105, "dt": 1e-3, "save_every": 3}
+    assert ms.spec_frames(spec) == pytest.approx([0, 0.003, 0.006, 0.009, 0.010])
+    sig = linear.sigma_max(32.0)
+    steps = round(12 / sig / 1e-3)
+    spec = {"t_end": 12 / sig, "dt": 1e-3, "save_every": steps // 200}
+    assert ms.spec_frames(spec) == pytest.approx(predict.snapshot_times(32.0))
