@@ -135,4 +135,5 @@ def test_table_builder_on_a_constructed_merger():
     assert len(out["coarsening_events"]) == 1 and len(out["coarsening_crests"]) > 0
     assert set(out["coarsening_shapes"]["role"]) == {"before", "last", "merged", "after"}
     rows = claims_statistics.claims_coarsening({"coarsening": out["coarsening"]}, cfg)
-    assert rows[0]["measured"].startswith("1/1")
+    # one merger in the example run: "several" (>= 2) does not hold
+    assert rows[0]["measured"].startswith("1 mergers") and not rows[0]["holds"]

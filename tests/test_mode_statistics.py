@@ -115,8 +115,10 @@ def test_table_builder_on_linear_runs(tmp_path):
     rows = claims_statistics.claims_mode_statistics({"mode_statistics": df}, {})
     assert len(rows) == 4
     agree = next(r for r in rows if "linear evolution" in r["claim"])
-    # 8 of 8 agree, but the Wilson lower end for 8/8 is 0.676 < 0.75: too few runs to claim it
-    assert agree["measured"].startswith("8/8") and not agree["holds"]
+    # 8 of 8 agree: compatible with >= 0.75, but the Wilson lower end for 8/8 is 0.676 < 0.75,
+    # so not established with 8 runs
+    assert agree["measured"].startswith("8/8") and agree["holds"]
+    assert "compatible" in agree["note"] and "not established" in agree["note"]
 
 
 def test_spec_frames_match_the_solver_convention():

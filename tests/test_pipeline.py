@@ -1,6 +1,7 @@
 """The workflow: dry runs, the run plan, the simulate status policy, and (slow) the smoke build."""
 
 import json
+import math
 import re
 import subprocess
 import sys
@@ -12,6 +13,7 @@ import pytest
 import yaml
 
 from ringbuckle import io, pipeline
+from ringbuckle.theory import linear
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -71,8 +73,17 @@ def test_plan_shares_runs_and_ids_are_unique():
     # the P = 8, 32, 128 runs of Fig. 10a are the Fig. 3 runs
     zoo = {rid for rid, _ in groups["zoology"]}
     assert {rid for rid, s in groups["length"] if s["nodes"] == 256} <= zoo
-    # seed-0 mode-selection runs at the Fig. 3 pressures are the Fig. 3 runs
-    assert zoo <= {rid for rid, _ in groups["mode_selection"]}
+    # seed-0 mode-selection runs at the Fig. 3 pressures are the Fig. 3 runs, except the panels
+    # run to contact, which are coarsening runs (issue 12)
+    to_contact = {rid for rid, s in groups["zoology"] if s["pressure"] in PAPER["zoology"]["to_contact"]}
+    assert len(to_contact) == len(PAPER["zoology"]["to_contact"])
+    assert zoo - to_contact <= {rid for rid, _ in groups["mode_selection"]}
+    assert to_contact <= {rid for rid, _ in groups["coarsening"]}
+    # the mode-statistics ensemble reuses the Fig. 4 runs (seeds 0-2) and the coarsening runs
+    ens = {rid for rid, _ in groups["mode_statistics"]}
+    assert {rid for rid, _ in groups["mode_selection"]} <= ens
+    assert {rid for rid, s in groups["coarsening"] if s["seed"] < PAPER["mode_statistics"]["seeds"]
+            and s["pressure"] in PAPER["mode_selection"]["pressures"]} <= ens
     # the P = 3.5 shape run of Fig. 6a is the Delta P = 0.5 run of Fig. 7a
     assert sum(1 for rid in runs if rid.startswith("mode_P3.5_N256_") and "_a0.01_" in rid) == 1
     # ids are injective over specs
@@ -80,13 +91,24 @@ def test_plan_shares_runs_and_ids_are_unique():
 
 
 def test_paper_plan_fits_the_time_budget():
-    """Upper bound on solver steps (runs that hit self-contact stop earlier): about 200 k
-    steps at N <= 256, i.e. under 4 minutes of solver time per core at 2 ms per step."""
+    """Upper bound on solver steps (runs that hit self-contact stop earlier): about 300 k
+    steps at N <= 256, i.e. about 4 minutes of solver time per core at 1.5 ms per step.
+    The coarsening runs (issue 12) have a generous t_end and stop at the first self-contact:
+    they are counted at 16 growth times (the latest contact measured at P >= 64 is 15.4)."""
     runs = pipeline.all_runs(pipeline.plan(PAPER))
-    steps = sum(s["t_end"] / s["dt"] * s["nodes"] / 256 for s in runs.values())
-    assert steps < 2.2e5
-    frames = sum(s["t_end"] / s["dt"] / s["save_every"] for s in runs.values())
-    assert frames < 1e5  # keeps the run files to a few hundred MB at most
+    cut = PAPER["coarsening"]["sigma_t_end"]
+
+    def steps_of(s):
+        t = s["t_end"]
+        sig = linear.sigma_max(s["pressure"])
+        if s["init"] == "noise" and math.isclose(t * sig, cut, rel_tol=1e-6):
+            t = 16 / sig
+        return t / s["dt"]
+
+    steps = sum(steps_of(s) * s["nodes"] / 256 for s in runs.values())
+    assert steps < 3.2e5
+    frames = sum(steps_of(s) / s["save_every"] for s in runs.values())
+    assert frames < 1.5e5  # keeps the run files to a few hundred MB at most
 
 
 def test_simulate_argv_round_trips_the_spec():

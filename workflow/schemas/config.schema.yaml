@@ -362,7 +362,7 @@ properties:
         default: {}
         description: N-sensitivity subset (the ensemble's runs with only N changed)
         properties:
-          nodes: {$ref: "#/$defs/nodes"}
+          nodes: {type: integer, minimum: 8, maximum: 65536, default: 128, description: N of the subset}
           pressures:
             type: array
             items: {$ref: "#/$defs/pressure"}
@@ -408,7 +408,7 @@ properties:
         default: {}
         description: the run drawn in the space-time panel of fig13
         properties:
-          pressure: {$ref: "#/$defs/pressure"}
+          pressure: {type: number, minimum: 0, maximum: 10000, default: 256, description: its pressure P}
           seed: {type: integer, minimum: 0, default: 0, description: noise seed}
 
   amplitude_equation:

@@ -48,7 +48,7 @@ def fig12(tables, config):
     a.set_ylim(1.7, max(16.0, float(dist["n"].max()) + 1))
     a.set_xlabel(r"$P$")
     a.set_ylabel(r"lobe count $n$ at first visibility")
-    a.legend(loc="upper left")
+    a.legend(loc="lower right")
     label(a, "a")
     off = {"agreement": 1.0, "frac_n_star": 0.96, "frac_within_1": 1.04}
     for key, color, marker, text in (("agreement", "k", "o", "prediction = simulation (per seed)"),
@@ -65,7 +65,7 @@ def fig12(tables, config):
     b.set_ylim(0, 1.05)
     b.set_xlabel(r"$P$")
     b.set_ylabel("fraction of seeds (95 % Wilson interval)")
-    b.legend(loc="lower left")
+    b.legend(loc="lower left", fontsize=5.5)
     label(b, "b")
     fig.tight_layout()
     return fig
@@ -122,7 +122,7 @@ def fig13(tables, config):
         c.set_xlim(-2.2 * np.pi / max(1, int(summ["n_star"].max())), 2.2 * np.pi / max(1, int(summ["n_star"].max())))
         c.set_xlabel(r"$s - s_{\rm merger}$")
         c.set_ylabel(r"inward displacement $-d$")
-        c.legend(loc="lower center", fontsize=5.5)
+        c.legend(loc="best", fontsize=5)
     else:
         c.text(0.5, 0.5, "no merger in the example run", ha="center", transform=c.transAxes)
     label(c, "c")
