@@ -94,7 +94,8 @@ def test_paper_plan_fits_the_time_budget():
     """Upper bound on solver steps (runs that hit self-contact stop earlier): about 300 k
     steps at N <= 256, i.e. about 4 minutes of solver time per core at 1.5 ms per step.
     The coarsening runs (issue 12) have a generous t_end and stop at the first self-contact:
-    they are counted at 16 growth times (the latest contact measured at P >= 64 is 15.4)."""
+    they are counted at 17 growth times (the latest contact of the 70 paper-resolution
+    coarsening runs, P = 64-300, is at 16.4 growth times, P = 300)."""
     runs = pipeline.all_runs(pipeline.plan(PAPER))
     cut = PAPER["coarsening"]["sigma_t_end"]
 
@@ -102,7 +103,7 @@ def test_paper_plan_fits_the_time_budget():
         t = s["t_end"]
         sig = linear.sigma_max(s["pressure"])
         if s["init"] == "noise" and math.isclose(t * sig, cut, rel_tol=1e-6):
-            t = 16 / sig
+            t = 17 / sig
         return t / s["dt"]
 
     steps = sum(steps_of(s) * s["nodes"] / 256 for s in runs.values())

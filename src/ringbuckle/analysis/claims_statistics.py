@@ -144,6 +144,19 @@ def claims_coarsening(tables, config):
                         "", True, f"Student-t 95 % interval over {x.size} runs with a merger (of {len(df)}); "
                         f"median per P: {per}; a measurement row, it always holds"))
     c = df[df["status"] == "contact"]
+    for col, what, rows in (("sigma_dt_first_merger", "first visibility to the first merger", merged),
+                            ("sigma_dt_contact", "first visibility to the first self-contact", c)):
+        fit = power_law(rows["P"], rows[col])
+        if fit is None:
+            continue
+        b, lo, hi, rho, p = fit
+        verdict = (f"a scaling P^{b:.2f}" if p < 0.01 and lo * hi > 0
+                   else "no significant dependence on P (no scaling claimed)")
+        out.append(_row(f"coarsening time scale: {what}, in growth times, against P",
+                        "§III.D, conclusion ('the time scale of this coarsening remains to be understood')",
+                        "a measurement: exponent b of sigma_max dt ~ P^b", f"b = {b:+.3f} [{lo:+.3f}, {hi:+.3f}]",
+                        "", True, f"least squares in log-log over {len(rows)} runs, Student-t 95 % interval "
+                        f"of the slope; Spearman rho = {rho:+.2f} (p = {p:.2g}): {verdict}; a measurement row"))
     if len(c):
         d = (c["crests_end"] - c["n_star"]).to_numpy(float)
         m, lo, hi = t_interval(d)
@@ -154,6 +167,20 @@ def claims_coarsening(tables, config):
                         f"Student-t 95 % interval over {len(c)} contact runs; per P mean: "
                         + ", ".join(f"{P:g}: {(h['crests_end'] - h['n_star']).mean():+.1f}" for P, h in c.groupby("P"))))
     return out
+
+
+def power_law(P, y):
+    """(b, lo, hi, rho, p): slope of log y on log P with its 95 % t interval, and Spearman's test."""
+    from scipy import stats
+
+    P, y = np.asarray(P, float), np.asarray(y, float)
+    ok = np.isfinite(P) & np.isfinite(y) & (P > 0) & (y > 0)
+    if ok.sum() < 3 or np.unique(P[ok]).size < 2:
+        return None
+    r = stats.linregress(np.log(P[ok]), np.log(y[ok]))
+    half = float(stats.t.ppf(0.975, ok.sum() - 2) * r.stderr)
+    sp = stats.spearmanr(P[ok], y[ok])
+    return float(r.slope), float(r.slope - half), float(r.slope + half), float(sp.statistic), float(sp.pvalue)
 
 
 CLAIM_BUILDERS = (claims_mode_statistics, claims_coarsening)
