@@ -99,6 +99,14 @@ def claims_mode_statistics(tables, config):
                     + (f"{worst.min():.2f} at P = {worst.idxmin():g}" if len(worst) else "-")))
     m, lo, hi_ = t_interval(err)
     _, blo, bhi = bootstrap_interval(err)
+    pred_same = float((hi["n_predicted"] - hi["n_star"])[hi["n_predicted"] > 0].mean()) if n else float("nan")
+    dist = tables.get("mode_statistics_distribution")
+    pred_many = ""
+    if dist is not None and len(dist):
+        dd = dist[dist["P"] > P_SPLIT]
+        per_p = ((dd["n"] - dd["n_star"]) * dd["predicted_fraction"]).groupby(dd["P"]).sum()
+        pred_many = (f"; linear prediction over {int(dd['prediction_seeds'].iloc[0])} seeds per P: "
+                     f"{per_p.mean():+.3f} (pooled)")
     out.append(_row("the error of 1 at large n has no bias (mean n_obs - n* over P > 32)",
                     "§III.A ('an error in n of 1'), Fig. 4", f"|mean| < {TOL['bias']}",
                     f"{m:+.3f} [{lo:+.3f}, {hi_:+.3f}]", TOL["bias"],
@@ -108,7 +116,8 @@ def claims_mode_statistics(tables, config):
                     + f"per P mean: " + ", ".join(f"{P:g}: {(g['n_observed'] - g['n_star']).mean():+.2f}"
                                                   for P, g in hi.groupby("P")) + "; "
                     f"percentile bootstrap [{blo:+.3f}, {bhi:+.3f}]; the interval "
-                    + ("contains 0" if lo <= 0 <= hi_ else "excludes 0: a bias, " + ("too many lobes" if m > 0 else "too few lobes"))))
+                    + ("contains 0" if lo <= 0 <= hi_ else "excludes 0: a bias, " + ("too many lobes" if m > 0 else "too few lobes"))
+                    + f"; linear prediction for the same seeds: {pred_same:+.3f}" + pred_many))
     return out
 
 

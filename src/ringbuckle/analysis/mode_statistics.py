@@ -16,7 +16,12 @@ Tables (:func:`tabulate_mode_statistics`):
   Variants: ``main`` (N and threshold of the paper, 0.02), ``threshold=X``
   (the same runs reread at another visibility threshold, with the
   prediction at that threshold) and ``N=M`` (the N-sensitivity subset: the
-  same run with only N changed);
+  same run spec with only N changed). `eq:Init_Conditions` draws one uniform
+  number per node, so the same seed on another grid is *another* noise
+  realisation (and its mode amplitudes scale as N^-1/2): the N rows are
+  compared through their agreement with their own linear prediction and
+  their distribution, not seed by seed (``same_as_main`` is reported but is
+  not a discretisation check);
 * ``mode_statistics_summary.csv``: per (variant, P) the fraction of runs
   with n = n* and with \|n − n*\| <= 1, the per-seed agreement of prediction
   and simulation, each with a 95 % Wilson interval (:func:`wilson`), the mean
@@ -163,28 +168,43 @@ def tabulate_mode_statistics(runs, config):
     main_thr = config["mode_selection"]["visible_threshold"]
     thresholds = sorted(set([main_thr, *m["thresholds"]]))
     main_nodes = int(config["resolution"]["nodes"])
+    # the linear prediction of every run, batched over the runs that share P, N and frames
+    # (one evolution per batch and threshold instead of one per run)
+    pred = {}
+    batches = {}
+    for run in runs:
+        sp = run.spec
+        key = (sp["pressure"], int(sp["nodes"]), sp["eps"], sp["dt"], sp["t_end"], sp["save_every"])
+        batches.setdefault(key, []).append(run)
+    for (P, N, eps, *_), group in batches.items():
+        frames = spec_frames(group[0].spec)
+        coeffs = np.array([predict.initial_modes(P, N, eps, int(r.spec["seed"])) for r in group])
+        for thr in (thresholds if N == main_nodes else [main_thr]):
+            n_p, t_p = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs)
+            for r, a, b in zip(group, n_p, t_p):
+                pred[(r.rid, thr)] = (int(a), float(b))
     rows = []
     by_key = {}
     for run in runs:
         P, seed, N = run.spec["pressure"], int(run.spec["seed"]), int(run.spec["nodes"])
         obs = observe(run, thresholds if N == main_nodes else [main_thr])
-        coeff = predict.initial_modes(P, N, run.spec["eps"], seed)
-        frames = spec_frames(run.spec)
         n_star = int(linear.most_unstable_mode(P)[0])
         for thr, (tv, nv) in obs.items():
-            npred, tpred = predict_seeds(P, N, run.spec["eps"], [seed], frames, thr, coeffs=coeff[None, :])
+            npred, tpred = pred[(run.rid, thr)]
             if N != main_nodes:
                 variant = f"N={N}"
             else:
                 variant = "main" if thr == main_thr else f"threshold={thr:g}"
             rows.append({"variant": variant, "P": P, "seed": seed, "n_observed": int(nv), "t_visible": tv,
-                         "n_predicted": int(npred[0]), "t_predicted": float(tpred[0]), "n_star": n_star,
+                         "n_predicted": npred, "t_predicted": tpred, "n_star": n_star,
                          "threshold": thr, "N": N, "dt": run.spec["dt"], "t_end": run.spec["t_end"],
                          "save_every": run.spec["save_every"], **run.base()})
             if variant == "main":
                 by_key[(P, seed)] = nv
     df = pd.DataFrame(rows).sort_values(["variant", "P", "seed"], kind="stable").reset_index(drop=True)
-    # the N-sensitivity rows carry the main count of the same (P, seed) for comparison
+    # the N-sensitivity rows carry the main count of the same (P, seed); NB eq:Init_Conditions draws
+    # one number per node, so the same seed at another N is another noise realisation: compare
+    # the N rows by their agreement with their own prediction and by distribution, not seed by seed
     df["n_observed_main"] = [by_key.get((p, s), 0) for p, s in zip(df["P"], df["seed"])]
     summary = [r for _, g in df.groupby("variant", sort=True) for r in summarize_variant(g)]
     summary = pd.DataFrame(summary)
