@@ -48,7 +48,7 @@ def fig12(tables, config):
     a.set_ylim(1.7, max(16.0, float(dist["n"].max()) + 1))
     a.set_xlabel(r"$P$")
     a.set_ylabel(r"lobe count $n$ at first visibility")
-    a.legend(loc="lower right")
+    a.legend(loc="upper left", bbox_to_anchor=(0.0, 0.93), markerscale=0.6)
     label(a, "a")
     off = {"agreement": 1.0, "frac_n_star": 0.96, "frac_within_1": 1.04}
     for key, color, marker, text in (("agreement", "k", "o", "prediction = simulation (per seed)"),
@@ -60,9 +60,11 @@ def fig12(tables, config):
         b.errorbar(P, y, yerr=err, fmt=marker, ms=3, color=color, lw=0.7, capsize=1.5, label=text)
     if "predicted_frac_n_star" in main:
         b.plot(main["P"], main["predicted_frac_n_star"], color=RED, lw=0.7, ls=":",
-               label=r"$n = n^*$, linear prediction")
+               label=r"$n = n^*$, linear prediction (many seeds)")
+        b.plot(main["P"], main["predicted_frac_within_1"], color=BLUE, lw=0.7, ls=":",
+               label=r"$|n - n^*| \leq 1$, linear prediction")
     _p_axis(b, Pmin, Pmax)
-    b.set_ylim(0, 1.05)
+    b.set_ylim(0, 1.12)
     b.set_xlabel(r"$P$")
     b.set_ylabel("fraction of seeds (95 % Wilson interval)")
     b.legend(loc="lower left", fontsize=5.5)
