@@ -70,9 +70,10 @@ def test_rule_names_are_verb_noun_and_every_rule_logs():
 def test_plan_shares_runs_and_ids_are_unique():
     groups = pipeline.plan(PAPER)
     runs = pipeline.all_runs(groups)
-    # the P = 8, 32, 128 runs of Fig. 10a are the Fig. 3 runs
+    # the P = 8, 32, 128 runs of Fig. 10a are the Fig. 3 runs (the Fig. 10b resolutions keep
+    # 12 growth times, so P = 128 at N = 256 is a run of its own once Fig. 3's runs to contact)
     zoo = {rid for rid, _ in groups["zoology"]}
-    assert {rid for rid, s in groups["length"] if s["nodes"] == 256} <= zoo
+    assert {rid for rid, _ in groups["length"][:len(PAPER["length"]["pressures"])]} <= zoo
     # seed-0 mode-selection runs at the Fig. 3 pressures are the Fig. 3 runs, except the panels
     # run to contact, which are coarsening runs (issue 12)
     to_contact = {rid for rid, s in groups["zoology"] if s["pressure"] in PAPER["zoology"]["to_contact"]}
@@ -91,8 +92,9 @@ def test_plan_shares_runs_and_ids_are_unique():
 
 
 def test_paper_plan_fits_the_time_budget():
-    """Upper bound on solver steps (runs that hit self-contact stop earlier): about 300 k
-    steps at N <= 256, i.e. about 4 minutes of solver time per core at 1.5 ms per step.
+    """Upper bound on solver steps (runs that hit self-contact stop earlier): about 330 k
+    steps at N <= 256 (about 290 k run), i.e. about 3 minutes of solver time per core at
+    1.2 ms per step (the issue-12 ensembles add ~100 k of it).
     The coarsening runs (issue 12) have a generous t_end and stop at the first self-contact:
     they are counted at 17 growth times (the latest contact of the 70 paper-resolution
     coarsening runs, P = 64-300, is at 16.4 growth times, P = 300)."""
@@ -107,7 +109,7 @@ def test_paper_plan_fits_the_time_budget():
         return t / s["dt"]
 
     steps = sum(steps_of(s) * s["nodes"] / 256 for s in runs.values())
-    assert steps < 3.2e5
+    assert steps < 3.5e5
     frames = sum(steps_of(s) / s["save_every"] for s in runs.values())
     assert frames < 1.5e5  # keeps the run files to a few hundred MB at most
 

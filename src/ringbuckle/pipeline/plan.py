@@ -105,10 +105,7 @@ def plan(cfg) -> dict:
     """
     groups = {}
     z = cfg["zoology"]
-    # the panels of zoology.to_contact run as the coarsening runs (to contact, every step): shared
-    groups["zoology"] = [coarsening_spec(cfg, p, z["seed"]) if p in z.get("to_contact", ())
-                         else noise_spec(cfg, p, z["seed"], sigma_t_end=z["sigma_t_end"],
-                                         snapshots=z["snapshots"]) for p in z["pressures"]]
+    groups["zoology"] = [zoology_spec(cfg, p) for p in z["pressures"]]
     m = cfg["mode_selection"]
     groups["mode_selection"] = [noise_spec(cfg, p, s, sigma_t_end=m["sigma_t_end"],
                                            snapshots=m["snapshots"])
@@ -139,14 +136,22 @@ def plan(cfg) -> dict:
                                     g["save_every"], nodes=res["nodes"], dt=res["dt"]))
     groups["growth"] = growth
     ln = cfg["length"]
-    length = [noise_spec(cfg, p, z["seed"], sigma_t_end=z["sigma_t_end"], snapshots=z["snapshots"])
-              for p in ln["pressures"]]
+    length = [zoology_spec(cfg, p) for p in ln["pressures"]]
     length += [noise_spec(cfg, ln["resolution_pressure"], z["seed"], sigma_t_end=z["sigma_t_end"],
                           snapshots=z["snapshots"], nodes=r["nodes"], dt=r["dt"])
                for r in ln["resolutions"]]
     groups["length"] = length
     groups.update(statistics_groups(cfg))
     return {name: [(run_id(s), s) for s in specs] for name, specs in groups.items()}
+
+
+def zoology_spec(cfg, pressure):
+    """A Fig. 3 panel's run (shared with Fig. 10a); the panels of ``zoology.to_contact`` are
+    coarsening runs (to the first self-contact, every step saved), so that its mergers show."""
+    z = cfg["zoology"]
+    if pressure in z.get("to_contact", ()):
+        return coarsening_spec(cfg, pressure, z["seed"])
+    return noise_spec(cfg, pressure, z["seed"], sigma_t_end=z["sigma_t_end"], snapshots=z["snapshots"])
 
 
 # ---------------------------------------------------------------- issue 12: statistics, coarsening
