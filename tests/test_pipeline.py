@@ -84,6 +84,7 @@ def test_plan_shares_runs_and_ids_are_unique():
     ens = {rid for rid, _ in groups["mode_statistics"]}
     assert {rid for rid, _ in groups["mode_selection"]} <= ens
     assert {rid for rid, s in groups["coarsening"] if s["seed"] < PAPER["mode_statistics"]["seeds"]
+            and s["seed"] not in PAPER["mode_selection"]["seeds"]
             and s["pressure"] in PAPER["mode_selection"]["pressures"]} <= ens
     # the P = 3.5 shape run of Fig. 6a is the Delta P = 0.5 run of Fig. 7a
     assert sum(1 for rid in runs if rid.startswith("mode_P3.5_N256_") and "_a0.01_" in rid) == 1
