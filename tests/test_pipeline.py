@@ -1,6 +1,7 @@
 """The workflow: dry runs, the run plan, the simulate status policy, and (slow) the smoke build."""
 
 import json
+import math
 import re
 import subprocess
 import sys
@@ -13,6 +14,7 @@ import yaml
 
 from ringbuckle import io, pipeline
 from ringbuckle.analysis import rules
+from ringbuckle.theory import linear
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -71,11 +73,22 @@ def test_rule_names_are_verb_noun_and_every_rule_logs():
 def test_plan_shares_runs_and_ids_are_unique():
     groups = pipeline.plan(PAPER)
     runs = pipeline.all_runs(groups)
-    # the P = 8, 32, 128 runs of Fig. 10a are the Fig. 3 runs
+    # the P = 8, 32, 128 runs of Fig. 10a are the Fig. 3 runs (the Fig. 10b resolutions keep
+    # 12 growth times, so P = 128 at N = 256 is a run of its own once Fig. 3's runs to contact)
     zoo = {rid for rid, _ in groups["zoology"]}
-    assert {rid for rid, s in groups["length"] if s["nodes"] == 256} <= zoo
-    # seed-0 mode-selection runs at the Fig. 3 pressures are the Fig. 3 runs
-    assert zoo <= {rid for rid, _ in groups["mode_selection"]}
+    assert {rid for rid, _ in groups["length"][:len(PAPER["length"]["pressures"])]} <= zoo
+    # seed-0 mode-selection runs at the Fig. 3 pressures are the Fig. 3 runs, except the panels
+    # run to contact, which are coarsening runs (issue 12)
+    to_contact = {rid for rid, s in groups["zoology"] if s["pressure"] in PAPER["zoology"]["to_contact"]}
+    assert len(to_contact) == len(PAPER["zoology"]["to_contact"])
+    assert zoo - to_contact <= {rid for rid, _ in groups["mode_selection"]}
+    assert to_contact <= {rid for rid, _ in groups["coarsening"]}
+    # the mode-statistics ensemble reuses the Fig. 4 runs (seeds 0-2) and the coarsening runs
+    ens = {rid for rid, _ in groups["mode_statistics"]}
+    assert {rid for rid, _ in groups["mode_selection"]} <= ens
+    assert {rid for rid, s in groups["coarsening"] if s["seed"] < PAPER["mode_statistics"]["seeds"]
+            and s["seed"] not in PAPER["mode_selection"]["seeds"]
+            and s["pressure"] in PAPER["mode_selection"]["pressures"]} <= ens
     # the P = 3.5 shape run of Fig. 6a is the Delta P = 0.5 run of Fig. 7a
     assert sum(1 for rid in runs if rid.startswith("mode_P3.5_N256_") and "_a0.01_" in rid) == 1
     # ids are injective over specs
@@ -83,20 +96,31 @@ def test_plan_shares_runs_and_ids_are_unique():
 
 
 def test_paper_plan_fits_the_time_budget():
-    """Upper bound on solver steps (runs that hit self-contact stop earlier): about 200 k
-    steps at N <= 256, i.e. under 4 minutes of solver time per core at 2 ms per step; the
-    loading_rate and long_time studies are bounded on their own."""
+    """Upper bound on solver steps (runs that hit self-contact stop earlier): about 330 k
+    steps at N <= 256 (about 290 k run), i.e. about 3 minutes of solver time per core at
+    1.2 ms per step (the seed ensembles add ~100 k of it). The coarsening runs have a
+    generous t_end and stop at the first self-contact: they are counted at 17 growth times
+    (the latest contact of the 70 paper-resolution coarsening runs, P = 64-300, is at 16.4
+    growth times, P = 300). The loading_rate and long_time studies are bounded on their own."""
     groups = pipeline.plan(PAPER)
     groups.pop("loading_rate")
     long_time = {rid for rid, _ in groups.pop("long_time")}
     runs = {k: v for k, v in pipeline.all_runs(groups).items() if k not in long_time}
-    steps = sum(s["t_end"] / s["dt"] * s["nodes"] / 256 for s in runs.values())
-    assert steps < 2.2e5
+    cut = PAPER["coarsening"]["sigma_t_end"]
+
+    def steps_of(s):
+        t = s["t_end"]
+        sig = linear.sigma_max(s["pressure"])
+        if s["init"] == "noise" and math.isclose(t * sig, cut, rel_tol=1e-6):
+            t = 17 / sig
+        return t / s["dt"]
+
+    steps = sum(steps_of(s) * s["nodes"] / 256 for s in runs.values())
+    assert steps < 3.5e5
     lt_runs = pipeline.all_runs({"long_time": [(rid, s) for rid, s in pipeline.plan(PAPER)["long_time"]]})
     assert sum(s["t_end"] / s["dt"] * s["nodes"] / 256 for s in lt_runs.values()) < 7.5e4
-    runs = pipeline.all_runs(pipeline.plan(PAPER))
-    frames = sum(s["t_end"] / s["dt"] / s["save_every"] for s in runs.values())
-    assert frames < 1e5  # keeps the run files to a few hundred MB at most
+    frames = sum(steps_of(s) / s["save_every"] for s in runs.values())
+    assert frames < 1.5e5  # keeps the run files to a few hundred MB at most
 
 
 def test_loading_rate_sweep_fits_its_budget():

@@ -714,10 +714,12 @@ CLAIM_BUILDERS = (_claims_length, _claims_growth, _claims_verification, _claims_
 
 def claim_builders() -> tuple:
     """Every claim builder: the paper's (:data:`CLAIM_BUILDERS`) and those of the study modules."""
+    from . import claims_statistics     # mode selection as statistics, coarsening
     from . import loading_rate          # the loading-rate study
     from . import long_time             # the long-time study (both time schemes)
 
-    return tuple(CLAIM_BUILDERS) + loading_rate.CLAIM_BUILDERS + long_time.CLAIM_BUILDERS
+    return (tuple(CLAIM_BUILDERS) + claims_statistics.CLAIM_BUILDERS + loading_rate.CLAIM_BUILDERS
+            + long_time.CLAIM_BUILDERS)
 
 
 def tabulate_claims(tables, config):

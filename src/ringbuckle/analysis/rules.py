@@ -17,13 +17,17 @@ from .claims import tabulate_claims
 from .provenance import write_provenance
 from .runs import as_list, load_runs
 from .tables import TABLE_BUILDERS as _PAPER_TABLES
+from .coarsening import TABLE_BUILDERS as _COARSENING_TABLES
 from .loading_rate import TABLE_BUILDERS as _LOADING_RATE_TABLES
 from .long_time import TABLE_BUILDERS as _LONG_TIME_TABLES
+from .mode_statistics import TABLE_BUILDERS as _STATISTICS_TABLES
 from .verification import TABLE_BUILDERS as _VERIFICATION_TABLES
 
 #: rule name -> table builder, over every module of builders (one line per study module)
 TABLE_BUILDERS = {**_PAPER_TABLES,
                   **_VERIFICATION_TABLES,
+                  **_STATISTICS_TABLES,
+                  **_COARSENING_TABLES,
                   **_LOADING_RATE_TABLES,
                   **_LONG_TIME_TABLES}
 

@@ -63,7 +63,7 @@ class FigureRule:
 
 
 _CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experiment", "growth",
-                   "loading_rate", "long_time")
+                   "loading_rate", "long_time", "mode_statistics", "coarsening")
 
 TABLE_RULES = (
     TableRule("tabulate_runs", (("runs", "runs.csv"),), groups=("*",), captions=("runs",)),
@@ -85,15 +85,26 @@ TABLE_RULES = (
     # verification.csv: the solver against its references, made by the pipeline so that a forced
     # rebuild refreshes it (builder: ringbuckle.analysis.verification; the claims read it)
     TableRule("verify_solver", (("verification", "verification.csv"),)),
-    # -- issue 14: loading rate (analysis.loading_rate) --
+    # -- loading rate (analysis.loading_rate) --
     TableRule("tabulate_loading_rate", (("loading_rate", "loading_rate.csv"),), groups=("loading_rate",),
               config=("mode_selection",), captions=("loading_rate",)),
     TableRule("tabulate_loading_prediction", (("loading_rate_prediction", "loading_rate_prediction.csv"),),
               config=("loading_rate", "noise", "mode_selection")),
-    # -- long_time (issue 13) --
+    # -- the long-time study, both time schemes (analysis.long_time) --
     TableRule("tabulate_long_time", (("long_time", "long_time.csv"), ("long_time_series", "long_time_series.csv")),
               groups=("long_time",), config=("long_time",), captions=("long_time",)),
     # --
+    # -- mode selection as statistics, and the coarsening --
+    TableRule("tabulate_mode_statistics", (("mode_statistics", "mode_statistics.csv"),
+                                           ("mode_statistics_summary", "mode_statistics_summary.csv"),
+                                           ("mode_statistics_distribution", "mode_statistics_distribution.csv")),
+              groups=("mode_statistics",), config=("mode_statistics", "mode_selection", "resolution", "noise"),
+              captions=("mode_statistics_summary",)),
+    TableRule("tabulate_coarsening", (("coarsening", "coarsening.csv"), ("coarsening_events", "coarsening_events.csv"),
+                                      ("coarsening_counts", "coarsening_counts.csv"),
+                                      ("coarsening_crests", "coarsening_crests.csv"),
+                                      ("coarsening_shapes", "coarsening_shapes.csv")),
+              groups=("coarsening",), config=("coarsening", "mode_selection"), captions=("coarsening",)),
     TableRule("tabulate_claims", (("claims", "claims.csv"), ("claims_md", "claims.md")), config=_CLAIM_SECTIONS,
               captions=("claims",), reads_tables=True),
 )
@@ -110,12 +121,18 @@ FIGURE_RULES = (
     FigureRule("plot_fig09", "fig09_lambda", (("lam", "lambda.csv"),)),
     FigureRule("plot_fig10", "fig10_length_constraint", (("length_error", "length_error.csv"),),
                config=("length", "resolution")),
-    # -- issue 14: loading rate (plotting.loading_rate) --
+    # -- loading rate (plotting.loading_rate) --
     FigureRule("plot_fig14", "fig14_loading_rate", (("runs", "loading_rate.csv"),
                                                     ("prediction", "loading_rate_prediction.csv"))),
-    # -- long_time (issue 13) --
+    # -- the long-time study, both time schemes (analysis.long_time) --
     FigureRule("plot_fig11", "fig11_long_time", (("long_time", "long_time.csv"),
                                                  ("series", "long_time_series.csv")), config=("long_time",)),
+    # -- mode selection as statistics, and the coarsening --
+    FigureRule("plot_fig12", "fig12_mode_statistics", (("summary", "mode_statistics_summary.csv"),
+                                                       ("distribution", "mode_statistics_distribution.csv"))),
+    FigureRule("plot_fig13", "fig13_coarsening", (("coarsening", "coarsening.csv"), ("events", "coarsening_events.csv"),
+                                                  ("counts", "coarsening_counts.csv"), ("crests", "coarsening_crests.csv"),
+                                                  ("shapes", "coarsening_shapes.csv")), config=("coarsening",)),
 )
 
 @dataclass(frozen=True)

@@ -3,6 +3,7 @@
 * :mod:`~ringbuckle.plotting.style`: the journal style, shared helpers, the atomic save;
 * :mod:`~ringbuckle.plotting.paper`: the ten figures of the paper;
 * :mod:`~ringbuckle.plotting.long_time`: Fig. 11, the WNA orbit with both time schemes.
+* :mod:`~ringbuckle.plotting.statistics`: fig12 (mode statistics), fig13 (coarsening).
 
 :func:`run_rule` is what ``workflow/scripts/plot_figure.py`` calls.
 """
@@ -12,9 +13,10 @@ from __future__ import annotations
 
 def figure_builders() -> dict:
     """rule name -> draw function, over every figure module."""
-    from . import loading_rate, long_time, paper
+    from . import loading_rate, long_time, paper, statistics
 
     return {**paper.FIGURES,
+            **statistics.FIGURES,
             **loading_rate.FIGURES,
             **long_time.FIGURES}
 
