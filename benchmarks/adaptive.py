@@ -1,4 +1,4 @@
-"""Cost per unit simulated time at equal accuracy: fixed Δt = 1e-3 against error control (issue 10).
+"""Cost per unit simulated time at equal accuracy: fixed Δt = 1e-3 against error control.
 
 Two cases, each judged by its physical answer against the fixed-step run:
 

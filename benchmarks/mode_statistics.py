@@ -1,4 +1,4 @@
-"""Run part of the paper's mode-statistics / coarsening plan in one process and time it (issue 12).
+"""Run part of the paper's mode-statistics / coarsening plan in one process and time it.
 
     PYTHONPATH=src python benchmarks/mode_statistics.py ROOT GROUP PMIN PMAX [--skip-seeds 0,1,2]
 

@@ -1,4 +1,4 @@
-"""Where the time of one step goes (issue 10): the N = 256 noise step, piece by piece.
+"""Where the time of one step goes: the N = 256 noise step, piece by piece.
 
 Every piece is timed where it runs, inside :meth:`BDF2Stepper.step` and the run loop's
 contact check, by wrapping the compiled kernels and the stepper's methods with

@@ -1,4 +1,4 @@
-"""Error-controlled variable-step BDF2 and the retry after a Newton failure (issue 10)."""
+"""Error-controlled variable-step BDF2 and the retry after a Newton failure."""
 
 import copy
 import math
@@ -134,7 +134,7 @@ def test_forced_newton_failure_retries_and_grows_back_within_bound(monkeypatch, 
     depth = len(calls)
     assert h.min() == dt / 2 ** depth                     # halved once per failure
     w = ratios(h)
-    assert w.max() <= control.RETRY_GROW < BOUND          # was 2**depth before issue 10
+    assert w.max() <= control.RETRY_GROW < BOUND          # was 2**depth before the bounded regrowth
     assert h[-1] == dt and np.sum(h < dt) <= 2 * depth + 2   # back to dt within a few steps
     # same snapshot times; a few steps of dt/2 change the run by less than halving
     # every step does (the whole run's time discretisation error, a brute-force bound)

@@ -98,7 +98,7 @@ def test_tables_are_bit_identical_when_rewritten(tmp_path):
 def test_tolerances_are_not_config_keys():
     """Tolerances live in the code with their source, so no config can loosen them."""
     text = (ROOT / "workflow/schemas/config.schema.yaml").read_text()
-    # solver.rtol (issue 10) is a solver setting, not a claim tolerance: match whole keys
+    # solver.rtol (error control) is a solver setting, not a claim tolerance: match whole keys
     assert "claim" not in text and not re.search(r"(?<![a-z])tol:", text) and "tolerances" not in text
 
 

@@ -1,4 +1,4 @@
-"""Tests of ringbuckle.analysis.coarsening: crest counting, tracking, mergers (issue 12)."""
+"""Tests of ringbuckle.analysis.coarsening: crest counting, tracking, mergers."""
 
 from types import SimpleNamespace
 

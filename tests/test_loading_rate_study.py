@@ -1,4 +1,4 @@
-"""Issue 14: the loading-rate sweep's plan, frames, crossover reading and claims."""
+"""The loading-rate sweep's plan, frames, crossover reading and claims."""
 
 import math
 
@@ -82,7 +82,7 @@ def test_claims_read_the_table():
     assert rise["measured"] == "+1" and rise["holds"]
 
 
-def test_shipped_configs_have_the_sweep_the_issue_asks_for():
+def test_shipped_configs_have_the_full_sweep():
     paper = yaml.safe_load(open("workflow/config/paper.yaml"))["loading_rate"]
     assert paper["pressures"] == [32, 128, 256] and paper["tau_sigma_count"] >= 12
     assert paper["tau_sigma_min"] == 0.01 and paper["tau_sigma_max"] == 100 and len(paper["seeds"]) >= 8

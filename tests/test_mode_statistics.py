@@ -1,4 +1,4 @@
-"""Tests of ringbuckle.analysis.mode_statistics and its claims (issue 12)."""
+"""Tests of ringbuckle.analysis.mode_statistics and its claims."""
 
 import math
 from types import SimpleNamespace

@@ -78,7 +78,7 @@ def test_plan_shares_runs_and_ids_are_unique():
     zoo = {rid for rid, _ in groups["zoology"]}
     assert {rid for rid, _ in groups["length"][:len(PAPER["length"]["pressures"])]} <= zoo
     # seed-0 mode-selection runs at the Fig. 3 pressures are the Fig. 3 runs, except the panels
-    # run to contact, which are coarsening runs (issue 12)
+    # run to contact, which are coarsening runs
     to_contact = {rid for rid, s in groups["zoology"] if s["pressure"] in PAPER["zoology"]["to_contact"]}
     assert len(to_contact) == len(PAPER["zoology"]["to_contact"])
     assert zoo - to_contact <= {rid for rid, _ in groups["mode_selection"]}
@@ -124,7 +124,7 @@ def test_paper_plan_fits_the_time_budget():
 
 
 def test_loading_rate_sweep_fits_its_budget():
-    """Issue 14's 312 ramped runs: t_end = tau + 8 growth times is an upper bound that self-contact
+    """The loading-rate study's 312 ramped runs: t_end = tau + 8 growth times is an upper bound that self-contact
     cuts (the linear prediction is visible by 0.35 tau on the slowest ramps, notes/theory_predictions.md);
     the bound itself is 1.03e5 N=256-equivalent steps and 6.2e4 frames of N = 128 (measured)."""
     ramp = dict(pipeline.plan(PAPER)["loading_rate"])

@@ -1,4 +1,4 @@
-"""Issue 14: a pressure ramped over tau, wired through run control (RunParams, CLI, plan, meta)."""
+"""A pressure ramped over tau, wired through run control (RunParams, CLI, plan, meta)."""
 
 import math
 import os

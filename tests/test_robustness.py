@@ -1,4 +1,4 @@
-"""Round two of "nothing lost, nothing silent" (issue 16): the adversarial probe as tests.
+"""Round two of "nothing lost, nothing silent": an adversarial probe of the command line, the pipeline and signals, as tests.
 
 Malformed invocations (table-driven, in-process through ``ringbuckle.cli.main``
 plus a few real processes), a signal during the final save, two writers on one

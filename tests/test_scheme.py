@@ -161,7 +161,7 @@ def test_energy_conservation_bound_vs_bdf2():
 
 @pytest.mark.slow
 def test_100_periods_energy_within_1e4():
-    # issue 13: free vibration of mode 2, N = 128, alpha0 = 0.01, dt = 5e-3, 100 periods: E - E_circle
+    # free vibration of mode 2, N = 128, alpha0 = 0.01, dt = 5e-3, 100 periods: E - E_circle
     # within +-1e-4 of its initial value (it is 1.4e-3; measured deviation ~1e-10)
     r, a = free(2, "nondissipative", 5e-3, 100, nodes=128)
     e = r.energy - circle_energy(128, 0.0)
@@ -202,7 +202,7 @@ def test_resume_is_bit_identical(tmp_path, monkeypatch):
 
 
 def test_self_contact_detected_with_the_new_scheme():
-    # P = 128 from a noisy circle: contact near t = 0.2-0.3 (issue 2); with the small noise eps = 1e-4
+    # P = 128 from a noisy circle: contact near t = 0.2-0.3 (Fig. 10a); with the small noise eps = 1e-4
     # (the undamped scheme fails on the rough eps = 5e-3 start, see the module docstring) the new
     # scheme must stop at contact within 2 % of BDF2's time (both second order at dt = 1e-3)
     times = {}

@@ -83,7 +83,7 @@ length:                   # Fig. 10: relative length error, eq:elltj
     - {nodes: 128, dt: 1.0e-3}
     - {nodes: 256, dt: 1.0e-3}
 
-mode_statistics:          # issue 12: mode selection as statistics (fig12, mode_statistics*.csv)
+mode_statistics:          # mode selection as statistics (fig12, mode_statistics*.csv)
   pressures: null         # null = Fig. 4's mode_selection.pressures
   seeds: 16               # seeds 0..15 per pressure (0-2 are the Fig. 4 runs, shared)
   sigma_t_end: 8          # the count is read at first visibility, sigma_max t ~ 3-7 (linear prediction, 1000 seeds)
@@ -96,7 +96,7 @@ mode_statistics:          # issue 12: mode selection as statistics (fig12, mode_
     pressures: [12, 32, 105, 256]  # a few pressures across the range
     seeds: 4              # seeds 0..3
 
-coarsening:               # issue 12: crest mergers up to the first self-contact (fig13, coarsening*.csv)
+coarsening:               # crest mergers up to the first self-contact (fig13, coarsening*.csv)
   pressures: [64, 105, 128, 160, 200, 256, 300]  # the high-mode end of Fig. 4
   seeds: 10               # seeds 0..9 per pressure
   sigma_t_end: 40         # t_end = 40 / sigma_max: generous, the first self-contact stops every run (sigma_max t ~ 10-16)
@@ -112,7 +112,7 @@ amplitude_equation:       # Fig. 5: the rescaled amplitude equation eq:ampEq2 (t
   mu_tilde: [1.0e-3, 1.0e-2, 1.0e-1]  # the paper's three values
   points: 400             # samples per curve
 
-loading_rate:             # Fig. 14 (issue 14): mode selected under a ramp P(t) = P_f min(t/tau, 1)
+loading_rate:             # Fig. 14: mode selected under a ramp P(t) = P_f min(t/tau, 1)
   pressures: [32, 128, 256]  # final pressures P_f: n* = 4, 8, 11
   tau_sigma_min: 0.01     # fastest ramp, tau sigma_max = 1e-2 (the sudden limit)
   tau_sigma_max: 100      # slowest ramp, tau sigma_max = 1e2 (towards the quasi-static limit n = 2)
@@ -124,7 +124,7 @@ loading_rate:             # Fig. 14 (issue 14): mode selected under a ramp P(t) 
   frame_sigma: 0.1        # a frame every 0.1 growth times (at least every step): visibility interpolated, lobes read on the next frame
   prediction_seeds: 64    # the prediction's median and quartiles over 64 seeds
   prediction_points: 25   # on 25 values of tau sigma_max
-long_time:                # Fig. 11, long_time.csv: the WNA orbit over many periods, BDF2 vs the nondissipative scheme (issue 13)
+long_time:                # Fig. 11, long_time.csv: the WNA orbit over many periods, BDF2 vs the nondissipative scheme
   alpha0: 0.01            # alpha(0), the Figs 6-9 seed (eqn:WNA_IC)
   orbits: 5               # run for 5 periods T = T~/sigma of the amplitude equation (eq:ampEq)
   nodes: 128              # N = 128 (the check case is repeated at check_nodes)

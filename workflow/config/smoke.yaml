@@ -83,7 +83,7 @@ length:                   # Fig. 10
     - {nodes: 32, dt: 4.0e-3}
     - {nodes: 64, dt: 4.0e-3}
 
-mode_statistics:          # issue 12
+mode_statistics:          #
   pressures: null         # Fig. 4's pressures
   seeds: 4                # seeds 0..3 (0-1 shared with Fig. 4)
   sigma_t_end: 8          # the count is read at first visibility
@@ -96,7 +96,7 @@ mode_statistics:          # issue 12
     pressures: [32]       # one pressure
     seeds: 2              # seeds 0..1
 
-coarsening:               # issue 12
+coarsening:               #
   pressures: [128, 256]   # two pressures
   seeds: 2                # seeds 0..1
   sigma_t_end: 40         # to the first self-contact
@@ -112,7 +112,7 @@ amplitude_equation:       # Fig. 5
   mu_tilde: [1.0e-3, 1.0e-2, 1.0e-1]  # the paper's values
   points: 200             # samples per curve
 
-loading_rate:             # Fig. 14 (issue 14): ramped pressure
+loading_rate:             # Fig. 14: ramped pressure
   pressures: [32, 128]    # two final pressures
   tau_sigma_min: 0.01     # fastest ramp
   tau_sigma_max: 100      # slowest ramp
@@ -124,7 +124,7 @@ loading_rate:             # Fig. 14 (issue 14): ramped pressure
   frame_sigma: 0.1        # frame spacing in growth times
   prediction_seeds: 8     # prediction over 8 seeds
   prediction_points: 7    # on 7 values
-long_time:                # Fig. 11, long_time.csv (issue 13), reduced
+long_time:                # Fig. 11, long_time.csv, reduced
   alpha0: 0.01            # alpha(0)
   orbits: 2               # two orbit periods only
   nodes: 32               # N = 32

@@ -340,7 +340,7 @@ properties:
     additionalProperties: false
     default: {}
     description: >
-      Fig. 14 (issue 14) - the mode selected under a ramp P(t) = P_f min(t/tau, 1)
+      Fig. 14 - the mode selected under a ramp P(t) = P_f min(t/tau, 1)
       (ringbuckle simulate --ramp-time), against tau sigma_max(P_f)
     properties:
       pressures:
@@ -393,7 +393,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: issue 12 - seed ensembles of noise runs, the lobe count against n* and the linear prediction
+    description: seed ensembles of noise runs, the lobe count against n* and the linear prediction
     properties:
       pressures:
         oneOf: [{type: "null"}, {$ref: "#/$defs/pressures"}]
@@ -438,7 +438,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: issue 12 - noise runs to the first self-contact, crests counted and tracked, mergers
+    description: noise runs to the first self-contact, crests counted and tracked, mergers
     properties:
       pressures:
         $ref: "#/$defs/pressures"
@@ -492,7 +492,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: Fig. 11, long_time.csv - the weakly nonlinear orbit (eq:ampEq) over many periods with both time schemes (issue 13)
+    description: Fig. 11, long_time.csv - the weakly nonlinear orbit (eq:ampEq) over many periods with both time schemes
     properties:
       alpha0:
         type: number

@@ -1,4 +1,4 @@
-r"""Claims of issue 12: mode selection restated as statistics, and the coarsening.
+r"""Claims of the statistics study: mode selection restated as statistics, and the coarsening.
 
 Registered in :func:`ringbuckle.analysis.claims.claim_builders`. Each row
 names its source in the paper, the numeric reading of the phrase, and a
@@ -26,7 +26,7 @@ TOL = {
     # Fig. 4 "the numerics follow n*" at low P (n* <= 4 for P <= 32): n* in a majority of runs
     "exact_low": 0.5,
     # the linear prediction of a seed is "right" if it agrees with the solver in at least 75 %
-    # of runs (issue 12 reports 15 of 18 for the first three seeds)
+    # of runs (the predictor's first check: 15 of 18 for the first three seeds)
     "agreement": 0.75,
     # "an error in n of 1" does not say which way: no bias means |mean(n_obs - n*)| < 0.5
     # (half a mode, the resolution of an integer count) and the interval contains 0 or stays inside
@@ -92,7 +92,7 @@ def claims_mode_statistics(tables, config):
     worst = both.groupby("P").apply(lambda g: float((g["n_observed"] == g["n_predicted"]).mean()),
                                     include_groups=False)
     out.append(_row("the linear evolution of the same initial noise predicts each seed's lobe count",
-                    "issue 12 (not in the paper: eq:Sigma applied per seed, eq:Init_Conditions)",
+                    "measured here (not in the paper: eq:Sigma applied per seed, eq:Init_Conditions)",
                     f"agreement >= {TOL['agreement']}", _fmt_p(ka, na), TOL["agreement"],
                     na > 0 and hia >= TOL["agreement"],
                     f"95 % Wilson interval, {_verdict(loa, hia, TOL['agreement'])}; lowest per P: "

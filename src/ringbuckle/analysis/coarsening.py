@@ -1,4 +1,4 @@
-r"""Coarsening: crests of the buckled ring counted, tracked and merged in time (issue 12).
+r"""Coarsening: crests of the buckled ring counted, tracked and merged in time.
 
 The paper (§III.D, the conclusion) sees, in the P = 256 panel of Fig. 3,
 "several events in which two crests merge into a single crest", hypothesises

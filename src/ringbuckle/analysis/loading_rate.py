@@ -1,4 +1,4 @@
-r"""The loading-rate study (issue 14): the mode selected under a ramp, simulated and predicted.
+r"""The loading-rate study: the mode selected under a ramp, simulated and predicted.
 
 After `eqn:sigmaDim` the paper resolves the paradox "inertia is needed to see
 high modes, yet the selected mode does not depend on inertia" by the loading

@@ -1,4 +1,4 @@
-r"""Mode selection as statistics: seed ensembles, the linear prediction per seed (issue 12).
+r"""Mode selection as statistics: seed ensembles, the linear prediction per seed.
 
 Fig. 4's agreement between the observed lobe count and the most unstable
 integer mode n* of `eq:Sigma` is a probability: which mode wins depends on how

@@ -108,7 +108,7 @@ def _units(args):
     return 0
 
 
-# -- issue 14: the loading time below which the sudden-load mode is expected --
+# -- the loading time below which the sudden-load mode is expected --
 LOADING_NODES = 128      # the loading-rate sweep's N (workflow/config/paper.yaml: loading_rate.nodes)
 LOADING_SEEDS = 8        # and its seeds; ~5 s for both definitions
 

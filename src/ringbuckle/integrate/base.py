@@ -17,7 +17,7 @@ counters and the retries):
   step (< 1 + √2, BDF2's zero-stability bound), landing on the macro-step
   times. (Growth 1.5 cannot return onto the Δt grid: after (Δt/2, Δt/2) a
   macro step would need a last sub-step ≥ 2Δt/3 after ones summing to ≤ Δt/3.)
-  Until issue 10 the step after a retry returned to full size at once, a ratio
+  Before the retry grew back within the bound, the step after a retry returned to full size at once, a ratio
   of up to 16. A run without failures takes exactly the steps it took before.
 * :meth:`TimeStepper.step_adaptive` (error control, :mod:`.control`): one
   accepted step towards a target time, rejected and retried while the local

@@ -66,7 +66,7 @@ class BDF2Stepper(TimeStepper):
         self.v = self._vh[0].copy()
         h = float(state["h_prev"])
         self._h_prev = None if np.isnan(h) else h
-        # runs saved before issue 10 had equal steps (or no history) behind them
+        # runs saved by earlier versions had equal steps (or no history) behind them
         h2 = float(state["h_prev2"]) if "h_prev2" in state else h
         self._h_prev2 = None if np.isnan(h2) or len(self._zh) < 3 else h2
 

@@ -24,7 +24,7 @@ An iteration that stalls at the rounding floor (contraction rate ≥ 0.5 and the
 scaled residual below ``NEWTON_STALL_RTOL``) is accepted and counted in
 :attr:`NewtonStats.stalled`, so that a run file says how often this happened.
 
-Why the iterations rise with Δt (issue 10; N = 256, measured over whole runs)
+Why the iterations rise with Δt (N = 256, measured over whole runs)
 ---------------------------------------------------------------------------
 * Growth case (mode-3 seed α0 = 1e-4, P = 8.7, T = 2): at Δt = 1e-3, 2.0 → 2.75
   iterations per step from the first to the last quarter of the run and at most

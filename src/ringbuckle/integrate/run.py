@@ -77,7 +77,7 @@ class RunParams:
     contact_distance: float = contact_mod.DEFAULT_CONTACT_DISTANCE
     max_newton_iter: int = NEWTON_MAXITER
     checkpoint_seconds: float = 60.0
-    # issue 10 (None = off; left out of params_hash when None, so older hashes hold)
+    # error control (None = off; left out of params_hash when None, so older hashes hold)
     save_dt: float | None = None     # snapshot interval (default save_every * dt)
     rtol: float | None = None        # error-controlled steps (dt = the first step)
     atol: float | None = None        # absolute position tolerance (default control.ATOL_PER_RTOL * rtol)
@@ -199,7 +199,7 @@ class RunParams:
         return self.save_every if self.save_dt is None else int(round(self.save_dt / self.dt))
 
     def hash_dict(self) -> dict:
-        """The parameters that enter ``params_hash``: the issue-10 ones only when set."""
+        """The parameters that enter ``params_hash``: the error-control ones only when set."""
         d = asdict(self)
         for name in ("save_dt", "rtol", "atol", "dt_max"):
             if d[name] is None:

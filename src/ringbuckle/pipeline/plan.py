@@ -97,7 +97,7 @@ def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None, 
 
 
 def loading_rate_specs(cfg) -> list:
-    """Issue 14: noise runs under the ramp P(t) = P_f min(t/tau, 1), tau sigma_max(P_f) on a log grid."""
+    """The loading-rate study: noise runs under the ramp P(t) = P_f min(t/tau, 1), tau sigma_max(P_f) on a log grid."""
     from ..analysis.loading_rate import run_length, tau_sigma_grid
 
     lr = cfg["loading_rate"]
@@ -210,7 +210,7 @@ def zoology_spec(cfg, pressure):
     return noise_spec(cfg, pressure, z["seed"], sigma_t_end=z["sigma_t_end"], snapshots=z["snapshots"])
 
 
-# ---------------------------------------------------------------- issue 12: statistics, coarsening
+# ---------------------------------------------------------------- mode statistics, coarsening
 def coarsening_spec(cfg, pressure, seed):
     """A coarsening run (``coarsening`` section): noise, to the first self-contact, every step saved."""
     c = cfg["coarsening"]

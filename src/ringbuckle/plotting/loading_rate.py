@@ -1,4 +1,4 @@
-"""Fig. 14 (issue 14): the mode selected under a ramped pressure against tau sigma_max(P_f).
+"""Fig. 14: the mode selected under a ramped pressure against tau sigma_max(P_f).
 
 Reads ``loading_rate.csv`` (one row per run) and ``loading_rate_prediction.csv``
 (:mod:`ringbuckle.analysis.loading_rate`); one panel per final pressure P_f.

@@ -1,4 +1,4 @@
-"""Fig. 11: the weakly nonlinear orbit over many periods with both time schemes (issue 13).
+"""Fig. 11: the weakly nonlinear orbit over many periods with both time schemes.
 
 Top row: α_num(t) (`eqn:AlphaNum`) of the BDF2 and the nondissipative runs, and the
 amplitude equation `eq:ampEq` (closed form, :func:`ringbuckle.theory.wna.amplitude`),

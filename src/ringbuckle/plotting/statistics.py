@@ -1,4 +1,4 @@
-"""Figures of issue 12: mode selection as statistics (fig12) and the coarsening (fig13)."""
+"""Figures of the statistics study: mode selection as statistics (fig12) and the coarsening (fig13)."""
 
 from __future__ import annotations
 
