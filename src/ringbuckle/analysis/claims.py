@@ -136,18 +136,9 @@ def majority(values):
 def _claims_modes(tables, config):
     df = tables["mode_selection"]
     seen = df.dropna(subset=["n_observed"])
-    unseen = len(df) - len(seen)
-    err = (seen["n_observed"].astype(float) - seen["n_star"]).abs()
-    off = seen[err > TOL["mode_error"]]
-    offs = "; ".join(f"P={r.P:g} seed {int(r.seed)}: {int(r.n_observed)} vs {int(r.n_star)}"
-                     for r in off.itertuples())
-    out = [_claim("the observed mode is the most unstable integer mode n* of eq:Sigma, within 1, "
-                  "in every noise run (every P, every seed)",
-                  "Fig. 4, §III.A", "|n_obs - n*| <= 1 for every run",
-                  f"max |n_obs - n*| = {err.max():.0f}; exact in {int((err == 0).sum())}/{len(seen)}",
-                  TOL["mode_error"], len(seen) > 0 and err.max() <= TOL["mode_error"] and unseen == 0,
-                  "mode_error", f"{len(df)} runs ({_statuses(df)}); {unseen} never became visible"
-                  + (f"; off by more than 1: {offs}" if offs else ""))]
+    # "within 1 of n*" and "mode 4 at P = 32" are probabilities: measured over seed ensembles,
+    # with intervals, in analysis.claims_statistics (three seeds per pressure cannot decide them)
+    out = []
     med = seen.groupby("P").agg(n=("n_observed", "median"), tv=("t_visible", "median"),
                                 n_c=("n_c", "first"))
     drops = int((np.diff(med["n"].to_numpy(float)) < 0).sum())
@@ -159,17 +150,6 @@ def _claims_modes(tables, config):
                       "median t_visible decreasing in P", f"{rises} non-decreases over {len(med)} pressures",
                       0, rises == 0 and len(med) > 1, "sign",
                       f"visible = max radial deviation >= {config['mode_selection']['visible_threshold']}"))
-    at32 = seen[np.isclose(seen["P"], 32.0)]
-    if len(at32):
-        vals = [int(v) for v in at32["n_observed"]]
-        top, count = majority(vals)
-        measured = (f"n = {top} in {count} of {len(vals)} seeds" if top is not None
-                    else f"no majority: {'/'.join(str(v) for v in sorted(vals))}")
-        out.append(_claim("from noise at P = 32 the ring forms mode 4 (= n* of eq:Sigma), "
-                          "in a strict majority of seeds",
-                          "Fig. 3 (P = 32 panel, 4 lobes), eq:Sigma", "n = 4", measured, 0, top == 4, "sign",
-                          f"seeds {list(at32['seed'].astype(int))} give {vals}; "
-                          + _statuses(df[np.isclose(df['P'], 32.0)])))
     # n_c "gives a very good account of the numerical results": against the OBSERVED modes
     d = med["n"] - med["n_c"]
     worst = d.abs().idxmax()
