@@ -35,9 +35,15 @@ TOL = {
 P_SPLIT = 32.0      # §III.A's "large n" read as P > 32 (n* >= 5)
 
 
+#: where every tolerance of this module comes from (one rule for all rows)
+WHY = ("the measured quantity's 95 % interval (Wilson for fractions, Student-t for means) is its "
+       "sampling error over the seed ensemble; the row holds when that interval is compatible with "
+       "the numeric reading of the paper's phrase given under 'expected'")
+
+
 def _row(claim, source, expected, measured, tolerance, holds, note=""):
     return {"claim": claim, "source": source, "expected": expected, "measured": measured,
-            "tolerance": tolerance, "holds": bool(holds), "note": note}
+            "tolerance": tolerance, "holds": bool(holds), "why_tolerance": WHY, "note": note}
 
 
 def _main(tables):
@@ -107,7 +113,7 @@ def claims_mode_statistics(tables, config):
         per_p = ((dd["n"] - dd["n_star"]) * dd["predicted_fraction"]).groupby(dd["P"]).sum()
         pred_many = (f"; linear prediction over {int(dd['prediction_seeds'].iloc[0])} seeds per P: "
                      f"{per_p.mean():+.3f} (pooled)")
-    out.append(_row("the error of 1 at large n has no bias (mean n_obs - n* over P > 32)",
+    out.append(_row("for large n the error in n is below one lobe on average (mean n_obs - n* over P > 32)",
                     "§III.A ('an error in n of 1'), Fig. 4", f"|mean| < {TOL['bias']}",
                     f"{m:+.3f} [{lo:+.3f}, {hi_:+.3f}]", TOL["bias"],
                     n > 1 and lo < TOL["bias"] and hi_ > -TOL["bias"],
@@ -118,6 +124,14 @@ def claims_mode_statistics(tables, config):
                     f"percentile bootstrap [{blo:+.3f}, {bhi:+.3f}]; the interval "
                     + ("contains 0" if lo <= 0 <= hi_ else "excludes 0: a bias, " + ("too many lobes" if m > 0 else "too few lobes"))
                     + f"; linear prediction for the same seeds: {pred_same:+.3f}" + pred_many))
+    # the question behind the row above: is the "error of 1" a spread around n* or a bias?
+    out.append(_row("the error in n at large n is unbiased (mean n_obs - n* over P > 32 is 0)",
+                    "§III.A ('an error in n of 1, perhaps because one lobe disappears'), Fig. 4",
+                    "0 inside the 95 % interval", f"{m:+.3f} [{lo:+.3f}, {hi_:+.3f}]", 0.0,
+                    n > 1 and lo <= 0 <= hi_,
+                    "a negative mean is a bias towards fewer lobes; the linear prediction for the same "
+                    f"seeds has mean {pred_same:+.3f}, so the bias is already in the linear growth from "
+                    "the noise"))
     return out
 
 

@@ -171,9 +171,15 @@ TABLE_BUILDERS = {"tabulate_loading_rate": tabulate_loading_rate,
 _SOURCE = "conclusion after eqn:sigmaDim (loading rate below eqn:sigmaDim selects lower modes)"
 
 
+#: where the tolerances come from
+WHY = ("lobe counts: +-1, the paper's own 'error in n of 1' (§III.A); crossovers: one step of the "
+       "sweep's tau sigma_max grid, its resolution; the rise near tau sigma_max ~ 2: its sign, as the "
+       "linear prediction gives it")
+
+
 def _claim(claim, expected, measured, tolerance, holds, note=""):
     return {"claim": claim, "source": _SOURCE, "expected": expected, "measured": measured,
-            "tolerance": tolerance, "holds": bool(holds), "note": note}
+            "tolerance": tolerance, "holds": bool(holds), "why_tolerance": WHY, "note": note}
 
 
 def _medians(g, col):

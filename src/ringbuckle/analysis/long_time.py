@@ -237,9 +237,15 @@ TOL = {
 }
 
 
+#: where the tolerances come from (a row's note adds its own reason where it has one)
+WHY = ("conventions stated once: 10 % where the paper says 'quantitatively' (n = 2), 50 % where it says "
+       "'qualitatively' (n = 3), 5 % for BDF2's fidelity (a visible difference in Fig. 11), energy "
+       "drifts by their sign or against each other; see the note for the row's own reason")
+
+
 def _claim(claim, source, expected, measured, tolerance, holds, note=""):
-    return {"claim": claim, "source": source, "expected": expected,
-            "measured": measured, "tolerance": tolerance, "holds": bool(holds), "note": note}
+    return {"claim": claim, "source": source, "expected": expected, "measured": measured,
+            "tolerance": tolerance, "holds": bool(holds), "why_tolerance": WHY, "note": note}
 
 
 def claims_long_time(tables, config):
