@@ -33,7 +33,7 @@ def fig11(tables, config):
         for scheme, gs in g.groupby("scheme"):
             gs = gs.sort_values("t")
             if first:
-                ax.plot(gs["t"], gs["alpha_theory"], color="k", lw=0.6, ls=":", label="eq:ampEq")
+                ax.plot(gs["t"], gs["alpha_theory"], color="k", lw=0.6, ls=":", label="amplitude equation")
                 first = False
             tag = scheme + STATUS_MARK.get(gs["status"].iloc[0], "")
             ax.plot(gs["t"], gs["alpha"], label=tag, **SCHEME_STYLE.get(scheme, {}))
