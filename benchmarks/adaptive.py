@@ -15,19 +15,14 @@ Usage: ``python benchmarks/adaptive.py [--rtol-growth 1e-5 ...] [--rtol-noise 1e
 from __future__ import annotations
 
 import argparse
-import csv
 import math
-import os
-import platform
 import time
-from pathlib import Path
 
 import numpy as np
 
-from ringbuckle import __version__
 from ringbuckle.analysis import diagnostics as dg
 from ringbuckle.integrate.run import RunParams, simulate
-from ringbuckle.io import atomic_write, git_commit
+from benchtable import write_table  # benchmarks/benchtable.py (scripts run from benchmarks/)
 from ringbuckle.theory import linear
 
 GROWTH = dict(pressure=8.7, nodes=256, dt=1e-3, t_end=2.0, init="mode", mode=3, alpha0=1e-4, save_every=50)
@@ -89,17 +84,8 @@ def main():
     rows = growth_case(args.rtol_growth) + noise_case(args.rtol_noise)
     keys = ["case", "rtol", "answer", "vs_fixed", "vs_theory", "equal", "cpu_s", "t_reached", "cpu_per_unit_t",
             "steps", "rejected", "h_min", "h_max", "ratio_max", "newton_it_per_step", "lu_per_step"]
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_write(out, "w") as fh:
-        fh.write(f"# ringbuckle {__version__} {git_commit()} on {platform.processor() or platform.machine()}, "
-                 f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d')}; CPU seconds (process_time); "
-                 f"equal = same answer as the fixed dt=1e-3 run (sigma to 0.05 %; lobes, contact time to 1 %)\n")
-        w = csv.DictWriter(fh, fieldnames=keys, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    print(f"wrote {out}")
+    write_table(args.out, rows, keys, "CPU seconds (process_time); equal = same answer as the fixed "
+                "dt=1e-3 run (sigma to 0.05 %; lobes, contact time to 1 %)")
 
 
 if __name__ == "__main__":

@@ -76,7 +76,7 @@ def main():
     n = st.stats.steps - s0
     print(f"N={args.nodes} P={args.pressure:g} dt={args.dt:g}: {(st.stats.iterations - it0) / n:.2f} Newton "
           f"iterations, {(st.stats.factorizations - lu0) / n:.3f} factorisations per step")
-    print(f"| piece | µs/call | calls/step | µs/step | share |\n|---|---|---|---|---|")
+    print("| piece | µs/call | calls/step | µs/step | share |\n|---|---|---|---|---|")
     acc = 0.0
     for name in sorted(ACC, key=ACC.get, reverse=True):
         per_step = ACC[name] / args.steps

@@ -12,18 +12,13 @@ Usage: ``python benchmarks/solver.py [--quick] [--out results/benchmarks/solver.
 from __future__ import annotations
 
 import argparse
-import csv
-import os
-import platform
 import time
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import fsolve
 
-from ringbuckle import __version__
 from ringbuckle.model.initial import initial_state
-from ringbuckle.io import atomic_write, git_commit
+from benchtable import write_table  # benchmarks/benchtable.py (scripts run from benchmarks/)
 from ringbuckle.model.physics import DiscreteRing
 from ringbuckle.integrate.bdf2 import BDF2Stepper
 
@@ -49,11 +44,9 @@ def time_fsolve(P, N, dt=1e-3, warmup=20):
     """One BDF2 step as a dense fsolve (finite-difference Jacobian), from the stepper's state."""
     row, st = time_stepper(P, N, dt, warmup=warmup, steps=1)
     ring = st.ring
-    b0, gx, gv = st._coefficients(dt)
-    c2 = b0 * b0
-    h = b0 * gx + gv
+    a_coef, hx, hy = st._coefficients(dt)         # the acceleration a = a_coef x + h of the step
     guess = st._predict(dt).ravel()
-    f = lambda z: ring.residual(z.reshape(6, N), c2, h[0], h[1]).ravel()
+    f = lambda z: ring.residual(z.reshape(6, N), a_coef, hx, hy).ravel()
     t0 = time.perf_counter()
     sol, info, ier, msg = fsolve(f, guess, full_output=True, xtol=1e-13)
     el = time.perf_counter() - t0
@@ -86,16 +79,7 @@ def main():
               f"max |diff| {row['max_diff_vs_ours']:.1e}", flush=True)
     keys = ["method", "P", "N", "dt", "steps", "median_ms", "mean_ms", "newton_iter_per_step", "lu_per_step",
             "speedup_vs_ours", "max_diff_vs_ours"]
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_write(out, "w") as fh:
-        fh.write(f"# ringbuckle {__version__} {git_commit()} on {platform.processor() or platform.machine()}, "
-                 f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d')}\n")
-        w = csv.DictWriter(fh, fieldnames=keys, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    print(f"wrote {out}")
+    write_table(args.out, rows, keys)
 
 
 if __name__ == "__main__":

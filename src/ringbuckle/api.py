@@ -26,8 +26,6 @@ from __future__ import annotations
 import dataclasses
 
 import math
-import os
-from pathlib import Path
 
 __all__ = ["simulate", "load_run", "physical_ring", "PHYSICAL_REQUIRED", "PHYSICAL_LOADS"]
 
@@ -111,14 +109,9 @@ def physical_ring(pressure=None, t_end=None, t_end_ms=None, **phys):
 
 
 def _check_out(path):
-    out = Path(path)
-    if out.is_dir():
-        raise ValueError(f"out {path} is a directory")
-    if not out.parent.exists():
-        raise ValueError(f"out {path}: directory {out.parent} does not exist")
-    if not os.access(out.parent, os.W_OK):
-        raise ValueError(f"out {path}: directory {out.parent} is not writable")
-    return out
+    from .io import check_output
+
+    return check_output(path, "out")
 
 
 def run_params(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps=5e-3, seed=0,

@@ -159,6 +159,28 @@ def output_lock(path, wait=False, on_wait=None):
         os.close(fd)
 
 
+def check_output(path, label: str = "--out") -> Path:
+    """The output file ``path`` if it can be written, else ``ValueError`` with one line.
+
+    Refuses a directory (or a name ending in ``/``), a parent that is missing,
+    not a directory or not writable: checked before any computing, so nothing
+    is lost to a bad path. ``label`` names the flag in the message.
+    """
+    text = os.fspath(path)
+    out = Path(text)
+    if text.endswith(("/", os.sep)) or out.is_dir():
+        raise ValueError(f"{label} {text} is a directory; give a file name such as "
+                         f"{text.rstrip('/')}/{'run.npz' if label == '--out' else 'out' + (out.suffix or '')}")
+    parent = out.parent
+    if parent.exists() and not parent.is_dir():
+        raise ValueError(f"{label} {text}: {parent} is not a directory")
+    if not parent.exists():
+        raise ValueError(f"{label} {text}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"{label} {text}: directory {parent} is not writable")
+    return out
+
+
 def write_text_atomic(path, text: str) -> None:
     """Write ``text`` to ``path`` atomically."""
     with atomic_write(path, "w") as fh:

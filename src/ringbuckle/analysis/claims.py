@@ -67,8 +67,13 @@ WHY = {
 
 def _claim(claim, source, expected, measured, tolerance, holds, why, note=""):
     """One row of claims.csv; ``why`` says where the tolerance comes from (:data:`WHY`)."""
+    return claim_row(claim, source, expected, measured, tolerance, holds, WHY.get(why, why), note)
+
+
+def claim_row(claim, source, expected, measured, tolerance, holds, why_tolerance, note=""):
+    """One row of claims.csv (the one layout every claim builder, of every study, writes)."""
     return {"claim": claim, "source": source, "expected": expected, "measured": measured,
-            "tolerance": tolerance, "holds": bool(holds), "why_tolerance": WHY.get(why, why), "note": note}
+            "tolerance": tolerance, "holds": bool(holds), "why_tolerance": why_tolerance, "note": note}
 
 
 def _statuses(df):

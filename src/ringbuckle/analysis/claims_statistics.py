@@ -42,8 +42,9 @@ WHY = ("the measured quantity's 95 % interval (Wilson for fractions, Student-t f
 
 
 def _row(claim, source, expected, measured, tolerance, holds, note=""):
-    return {"claim": claim, "source": source, "expected": expected, "measured": measured,
-            "tolerance": tolerance, "holds": bool(holds), "why_tolerance": WHY, "note": note}
+    from .claims import claim_row
+
+    return claim_row(claim, source, expected, measured, tolerance, holds, WHY, note)
 
 
 def _main(tables):

@@ -178,8 +178,9 @@ WHY = ("lobe counts: +-1, the paper's own 'error in n of 1' (§III.A); crossover
 
 
 def _claim(claim, expected, measured, tolerance, holds, note=""):
-    return {"claim": claim, "source": _SOURCE, "expected": expected, "measured": measured,
-            "tolerance": tolerance, "holds": bool(holds), "why_tolerance": WHY, "note": note}
+    from .claims import claim_row
+
+    return claim_row(claim, _SOURCE, expected, measured, tolerance, holds, WHY, note)
 
 
 def _medians(g, col):

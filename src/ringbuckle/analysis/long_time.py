@@ -244,8 +244,9 @@ WHY = ("conventions stated once: 10 % where the paper says 'quantitatively' (n =
 
 
 def _claim(claim, source, expected, measured, tolerance, holds, note=""):
-    return {"claim": claim, "source": source, "expected": expected, "measured": measured,
-            "tolerance": tolerance, "holds": bool(holds), "why_tolerance": WHY, "note": note}
+    from .claims import claim_row
+
+    return claim_row(claim, source, expected, measured, tolerance, holds, WHY, note)
 
 
 def claims_long_time(tables, config):

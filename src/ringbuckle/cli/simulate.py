@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
 
 from . import UsageError, finite_float
 
@@ -91,17 +89,12 @@ def _register_physical(p):
 
 
 def _check_out(path):
-    out = Path(path)
-    if path.endswith(("/", os.sep)) or out.is_dir():
-        raise UsageError(f"--out {path} is a directory; give a file name such as {path.rstrip('/')}/run.npz")
-    parent = out.parent
-    if parent.exists() and not parent.is_dir():
-        raise UsageError(f"--out {path}: {parent} is not a directory")
-    if not parent.exists():
-        raise UsageError(f"--out {path}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise UsageError(f"--out {path}: directory {parent} is not writable")
-    return out
+    from ..io import check_output
+
+    try:
+        return check_output(path, "--out")
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _given(args, names):

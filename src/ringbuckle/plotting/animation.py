@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import FIELDS, RunFileError
+from ..io import FIELDS, RunFileError, check_output
 
 __all__ = ["open_run_lazy", "LazyRun", "RowReader", "frame_indices", "animate", "StreamingGifWriter",
            "COLORS", "UNITS", "SUFFIXES"]
@@ -404,12 +404,7 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
         raise ValueError(f"--units must be one of {', '.join(UNITS)}, got {units!r}")
     if not (fps > 0 and np.isfinite(fps)):
         raise ValueError(f"--fps must be > 0, got {fps}")
-    if out.is_dir():
-        raise ValueError(f"-o {out} is a directory")
-    if not out.parent.is_dir():
-        raise ValueError(f"-o {out}: directory {out.parent} does not exist")
-    if not os.access(out.parent, os.W_OK):
-        raise ValueError(f"-o {out}: directory {out.parent} is not writable")
+    check_output(out, "-o")
     if suffix == ".mp4" and shutil.which("ffmpeg") is None:
         raise ValueError("MP4 needs ffmpeg on PATH (not found); write a .gif instead")
     px = int(round(size * dpi))

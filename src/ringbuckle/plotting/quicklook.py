@@ -20,7 +20,6 @@ The title carries the status, the contact time and the parameters.
 from __future__ import annotations
 
 import logging
-import os
 from pathlib import Path
 
 import numpy as np
@@ -66,19 +65,14 @@ def quicklook(path, out, units="dimensionless"):
     """
     import matplotlib.pyplot as plt
 
-    from ..io import atomic_write
+    from ..io import atomic_write, check_output
     from .style import STYLE
 
     out = Path(out)
     suffix = out.suffix.lower()
     if suffix not in SUFFIXES:
         raise ValueError(f"-o {out}: output must end in .png or .pdf")
-    if out.is_dir():
-        raise ValueError(f"-o {out} is a directory")
-    if not out.parent.is_dir():
-        raise ValueError(f"-o {out}: directory {out.parent} does not exist")
-    if not os.access(out.parent, os.W_OK):
-        raise ValueError(f"-o {out}: directory {out.parent} is not writable")
+    check_output(out, "-o")
     fig, info = quicklook_figure(path, units)
     # fontTools logs a warning per subset font about zero font timestamps: noise on stderr
     logging.getLogger("fontTools").setLevel(logging.ERROR)
