@@ -1,9 +1,20 @@
-import matplotlib
+import importlib.util
+import os
 
-matplotlib.use("Agg")
+import pytest
+
+# The tests need the project's environment; without it, say so in one line rather than with
+# an import error per test module.
+_MISSING = [m for m in ("ringbuckle", "numpy", "scipy", "pandas", "matplotlib", "yaml")
+            if importlib.util.find_spec(m) is None]
+if _MISSING:
+    pytest.exit(f"missing {', '.join(_MISSING)}: install the environment first "
+                "(pip install -r environment.txt)", returncode=4)
+
+# the Agg backend for every test that draws (set before matplotlib is first imported)
+os.environ.setdefault("MPLBACKEND", "Agg")
 
 import numpy as np
-import pytest
 
 
 @pytest.fixture(autouse=True)

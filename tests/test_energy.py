@@ -125,7 +125,8 @@ def _ramp_balance(dt):
     e_work, e_naive = [], []
     for _ in range(int(round(4.0 / dt))):
         st.step()
-        w = work.advance(st.t, st.z[0], st.z[1])
+        work.advance(st.t, st.z[0], st.z[1])
+        w = work.value(st.t, st.z[0], st.z[1])
         kb = energy.kinetic(*st.v) + energy.bending(st.z[3])
         e_work.append(kb + w)
         e_naive.append(kb + load(st.t) * energy.polygon_area(st.z[0], st.z[1]))

@@ -145,10 +145,7 @@ def run_params(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", e
     if unknown:
         raise ValueError(f"unknown option(s): {', '.join(unknown)}")
     kw.update(options)
-    params = RunParams(**kw).validate()
-    if params.checkpoint_seconds <= 0:
-        raise ValueError(f"checkpoint_seconds must be > 0, got {params.checkpoint_seconds}")
-    return params, physical
+    return RunParams(**kw).validate(), physical
 
 
 def simulate(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps=5e-3, seed=0, mode=2,

@@ -466,12 +466,8 @@ def _claims_area(tables, config):
 
 def _n_peaks(values):
     """Number of local maxima of a periodic signal with prominence >= 2 % of its range."""
-    from scipy.signal import find_peaks
     v = np.asarray(values, float)
-    m = len(v)
-    tiled = np.concatenate([v, v, v])
-    peaks, _ = find_peaks(tiled, prominence=0.02 * np.ptp(v))
-    return int(((peaks >= m) & (peaks < 2 * m)).sum())
+    return int(diagnostics.periodic_peaks(v, 0.02 * np.ptp(v)).size)
 
 
 def _asymmetry(v, lam0):

@@ -32,7 +32,6 @@ import math
 import numpy as np
 import pandas as pd
 from scipy.optimize import linear_sum_assignment
-from scipy.signal import find_peaks
 
 from ..theory import linear
 from . import diagnostics
@@ -60,9 +59,9 @@ def crests(d, prominence=PROMINENCE):
     r"""Crest positions :math:`s\in[0, 2\pi)` of one radial deviation d (shape (N,)).
 
     Crests are the maxima of :math:`-d` (inward displacement) of prominence
-    >= ``prominence`` x max|d|, found by :func:`scipy.signal.find_peaks` on the
-    signal tiled three times (periodic), each position refined by the vertex
-    of the parabola through the node and its two neighbours.
+    >= ``prominence`` x max|d| (:func:`ringbuckle.analysis.diagnostics.periodic_peaks`),
+    each position refined by the vertex of the parabola through the node and
+    its two neighbours.
 
     Returns
     -------
@@ -73,8 +72,7 @@ def crests(d, prominence=PROMINENCE):
     amp = float(np.max(np.abs(v)))
     if amp == 0.0:
         return np.empty(0)
-    peaks, _ = find_peaks(np.concatenate([v, v, v]), prominence=prominence * amp)
-    i = peaks[(peaks >= N) & (peaks < 2 * N)] - N
+    i = diagnostics.periodic_peaks(v, prominence * amp)
     left, mid, right = v[(i - 1) % N], v[i], v[(i + 1) % N]
     den = left - 2.0 * mid + right
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -26,6 +26,7 @@ __all__ = [
     "energy",
     "mean_radius",
     "crest_count",
+    "periodic_peaks",
     "mode_growth_rate",
     "FitError",
     "VISIBLE_THRESHOLD",
@@ -212,6 +213,21 @@ def mean_radius(x, y):
     return np.hypot(xc, yc).mean(axis=-1)
 
 
+def periodic_peaks(values, prominence):
+    """Indices (0 .. N-1) of the local maxima of a periodic signal with at least this prominence.
+
+    ``prominence`` is absolute; the signal is tiled three times so that maxima
+    next to the seam are found with their true prominence
+    (:func:`scipy.signal.find_peaks` on the middle copy).
+    """
+    from scipy.signal import find_peaks
+
+    v = np.asarray(values, dtype=float)
+    m = v.size
+    peaks, _ = find_peaks(np.concatenate([v, v, v]), prominence=prominence)
+    return peaks[(peaks >= m) & (peaks < 2 * m)] - m
+
+
 def crest_count(x, y, prominence=0.1):
     r"""Number of crests (outward bumps) of one shape: the lobes a reader counts in a drawing.
 
@@ -221,15 +237,11 @@ def crest_count(x, y, prominence=0.1):
     for small deformations) it counts folded, strongly nonlinear shapes as
     they look.
     """
-    from scipy.signal import find_peaks
-
     x, y = _xy(x, y)
     r = np.hypot(x - x.mean(), y - y.mean())
-    m = r.size
     if np.ptp(r) == 0:
         return 0
-    peaks, _ = find_peaks(np.concatenate([r, r, r]), prominence=prominence * np.ptp(r))
-    return int(((peaks >= m) & (peaks < 2 * m)).sum())
+    return int(periodic_peaks(r, prominence * np.ptp(r)).size)
 
 
 def mode_growth_rate(t, x, y, n, hi):

@@ -98,6 +98,8 @@ class RunParams:
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool):
                 bad(f"{name} must be an integer, got {v!r}")
+        if self.checkpoint_seconds <= 0:
+            bad(f"checkpoint_seconds must be > 0, got {self.checkpoint_seconds}")
         if self.pressure < 0:
             bad(f"pressure must be >= 0 (external pressure), got {self.pressure}")
         if self.pressure > linear.MAX_PRESSURE:
@@ -528,9 +530,9 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
                         if refining is not None:
                             ctl.dt_max, refining = refining, None
                 # after the contact check: a redone contact step must not count its load work twice
-                w_now = work.advance(stepper.t, stepper.z[0], stepper.z[1])
+                work.advance(stepper.t, stepper.z[0], stepper.z[1])
                 if snap or hit:
-                    rec.add(stepper.t, stepper.z, stepper.v, w_now)
+                    rec.add(stepper.t, stepper.z, stepper.v, work.value(stepper.t, stepper.z[0], stepper.z[1]))
                 if hit and not params.continue_after_contact:
                     status, message = "contact", f"self-contact at t={contact_time:.6g}"
                     break
@@ -551,7 +553,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
         if status == "interrupted":
             extra = rec.t[-1] != stepper.t       # show the last state; dropped again on resume
             if extra:
-                rec.add(stepper.t, stepper.z, stepper.v, work.work)
+                rec.add(stepper.t, stepper.z, stepper.v, work.value(stepper.t, stepper.z[0], stepper.z[1]))
             result = partial(j, status, message)
             result.state["extra_snapshot"] = np.array(extra)
         else:

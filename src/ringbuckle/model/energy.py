@@ -105,7 +105,8 @@ class LoadWork:
     :math:`W_h^0 = P(0)A_h^0`, then :math:`W_h^{n+1} = W_h^n + \tfrac12(P^n+P^{n+1})
     (A_h^{n+1}-A_h^n)` every step (trapezoid in time, second order like the
     schemes). For a constant load :math:`W_h = P A_h` to rounding, so the
-    step-by-step sum is skipped and :math:`P A_h` is used directly.
+    step-by-step sum is skipped (:meth:`advance` does nothing) and
+    :math:`P A_h` is evaluated only at the saved levels (:meth:`value`).
     """
 
     def __init__(self, load, t0: float, area0: float):
@@ -115,15 +116,18 @@ class LoadWork:
         self.area = float(area0)
         self.work = float(load(t0)) * self.area
 
-    def advance(self, t: float, x, y) -> float:
-        """Move to time ``t`` with the new positions; return :math:`W_h(t)`."""
+    def advance(self, t: float, x, y) -> None:
+        """Move to time ``t`` with the new positions (every accepted step; free for a constant load)."""
         if self.constant:
-            self.t, self.area = float(t), float(polygon_area(x, y))
-            self.work = float(self.load(t)) * self.area
-            return self.work
+            return
         a_new = float(polygon_area(x, y))
         self.work += 0.5 * (float(self.load(self.t)) + float(self.load(t))) * (a_new - self.area)
         self.t, self.area = float(t), a_new
+
+    def value(self, t: float, x, y) -> float:
+        """:math:`W_h` at the level just reached (time ``t``, positions x, y)."""
+        if self.constant:
+            return float(self.load(t)) * float(polygon_area(x, y))
         return self.work
 
     def get_state(self) -> dict:
