@@ -61,13 +61,14 @@ def test_rule_names_are_verb_noun_and_every_rule_logs():
     # `verify` only collects targets (like `all`): no verb_noun name, no log
     named = [r for r in re.findall(r"^rule (\w+):", text, flags=re.M) if r != "verify"]
     generated = ([r.rule for r in pipeline.TABLE_RULES] + [f.rule for f in pipeline.FIGURE_RULES]
-                 + [a.rule for a in pipeline.ANIMATION_RULES])
+                 + [a.rule for a in pipeline.ANIMATION_RULES]
+                 + [f"simulate_ring_{job}" for job in pipeline.batches(pipeline.plan(PAPER), 20000)])
     rules = named + generated
     assert len(rules) >= 20 and len(set(rules)) == len(rules)
     for name in rules:
         assert re.fullmatch(r"(simulate|tabulate|plot|animate|write|verify|benchmark)_[a-z0-9_]+", name), name
-    # one log: per named rule and per generated block (analyse.smk, plot.smk, animate.smk)
-    assert text.count("    log:") == len(named) + 3
+    # one log: per named rule and per generated block (simulate, analyse, plot, animate .smk)
+    assert text.count("    log:") == len(named) + 4
 
 
 def test_plan_shares_runs_and_ids_are_unique():

@@ -10,6 +10,7 @@ solver:                   # options of every `ringbuckle simulate` call
   contact_distance: null  # self-contact tolerance; null = the solver's default
   rtol: null              # error-controlled steps (relative tolerance of the shape); null = fixed dt
   quiet: true             # no progress bar in the logs
+  steps_per_job: 20000    # runs packed into jobs of ~20000 fixed N = 256 steps (one process each); 0 = a job per run
 
 resolution:               # grid and time step of every run unless a section says otherwise
   nodes: 256              # N, as in the caption of Fig. 3

@@ -11,6 +11,7 @@ solver:                   # options of every `ringbuckle simulate` call
   contact_distance: null  # the solver's default tolerance
   rtol: null              # error-controlled steps (relative tolerance of the shape); null = fixed dt
   quiet: true             # no progress bar in the logs
+  steps_per_job: 20000    # runs packed into jobs of ~20000 fixed N = 256 steps (one process each); 0 = a job per run
 
 resolution:               # coarse grid and step
   nodes: 64               # N = 64

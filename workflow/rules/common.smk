@@ -8,6 +8,9 @@ ENV = "../envs/ringbuckle.yaml"  # for --use-conda; see the file
 LAYOUT = pipeline.Layout(config["root"])
 GROUPS = pipeline.plan(config)
 RUNS = pipeline.all_runs(GROUPS)
+JOBS = pipeline.batches(GROUPS, config["solver"]["steps_per_job"])
+# what a run's result depends on (how runs are packed into jobs does not)
+SOLVER = {k: v for k, v in config["solver"].items() if k != "steps_per_job"}
 
 
 def runs_of(group):

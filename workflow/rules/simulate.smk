@@ -1,20 +1,26 @@
-# Simulation: one `ringbuckle simulate` per run of the plan.
+# Simulation: the runs of the plan, packed into jobs (ringbuckle.pipeline.batches:
+# about solver.steps_per_job fixed steps each, one job per run if 0); a job runs
+# its runs one after another in one process (ringbuckle.pipeline.simulate_batch).
 
 
-rule simulate_ring:
-    output:
-        run=LAYOUT.run("{run}"),
-    conda:
-        ENV
-    log:
-        LAYOUT.log("simulate_ring", "{run}"),
-    benchmark:
-        LAYOUT.benchmark("simulate_ring", "{run}"),
-    params:
-        spec=lambda wildcards: RUNS[wildcards.run],
-        solver=config["solver"],
-    wildcard_constraints:
-        run=r"[A-Za-z0-9_.\-]+",
-    threads: 1
-    script:
-        "../scripts/simulate_ring.py"
+for _job, _rids in JOBS.items():
+
+    rule:
+        name:
+            f"simulate_ring_{_job}"
+        output:
+            runs=[LAYOUT.run(rid) for rid in _rids],
+        conda:
+            ENV
+        log:
+            LAYOUT.log("simulate_ring", _job),
+        benchmark:
+            LAYOUT.benchmark("simulate_ring", _job),
+        params:
+            specs=[RUNS[rid] for rid in _rids],
+            solver=SOLVER,
+        threads: 1
+        resources:
+            runtime=pipeline.job_runtime_minutes([RUNS[rid] for rid in _rids]),
+        script:
+            "../scripts/simulate_ring.py"

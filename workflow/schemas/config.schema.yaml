@@ -91,6 +91,15 @@ properties:
         type: boolean
         default: true
         description: suppress the solver's progress bar in the logs
+      steps_per_job:
+        type: integer
+        minimum: 0
+        maximum: 100000000
+        default: 20000
+        description: >
+          pack the runs into simulate jobs of about this many fixed time steps
+          (N = 256-equivalent, t_end / dt x N / 256; ringbuckle.pipeline.batches),
+          each job one process; 0 = one job per run. Does not change any result
 
   resolution:
     $ref: "#/$defs/resolution"

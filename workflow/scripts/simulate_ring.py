@@ -1,4 +1,4 @@
-"""simulate_ring: one `ringbuckle simulate` run (see ringbuckle.pipeline.simulate)."""
+"""simulate_ring_*: the runs of one job, in turn (see ringbuckle.pipeline.simulate_batch)."""
 
 import os
 import sys
@@ -9,6 +9,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from ringbuckle import pipeline  # noqa: E402
 
 with pipeline.logged(snakemake.log[0]) as log:  # noqa: F821 (snakemake is injected)
-    status = pipeline.simulate(snakemake.params.spec, snakemake.output.run,  # noqa: F821
-                               snakemake.params.solver, log=log)  # noqa: F821
+    status = pipeline.simulate_batch(snakemake.params.specs, snakemake.output.runs,  # noqa: F821
+                                     snakemake.params.solver, log=log)  # noqa: F821
 sys.exit(status)

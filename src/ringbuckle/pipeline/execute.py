@@ -1,4 +1,4 @@
-"""Running one simulation of the plan, logging a workflow script, timing a build.
+"""Running the simulations of one job of the plan, logging a workflow script, timing a build.
 
 The status policy of the pipeline: a run that ends ``completed`` or
 ``contact`` is a result; a run that ends ``failed`` is a result too (it is
@@ -6,6 +6,13 @@ kept, and shown with its status in every table and figure that uses it); only
 an ``interrupted`` run, or no file at all, makes the rule fail. An interrupted
 run is kept beside the output as a partial file and resumed by the next
 invocation, so no computed work is lost.
+
+A simulate job runs several runs in turn (:func:`simulate_batch`). Snakemake
+deletes every output of a job that fails, the finished runs too; so each
+finished run is also hard-linked to a kept copy (:func:`kept_path`, no extra
+disk space), which the next attempt of the job takes instead of recomputing it
+(if it was made by the same clean commit with the same parameters), and which
+is removed once the whole job has succeeded.
 """
 
 from __future__ import annotations
@@ -24,6 +31,12 @@ def partial_path(out) -> Path:
     """Where an interrupted run waits to be resumed (beside the output, hidden)."""
     out = Path(out)
     return out.with_name(f".{out.stem}.partial.npz")
+
+
+def kept_path(out) -> Path:
+    """Where a finished run of a job that has not yet succeeded is kept (beside the output, hidden)."""
+    out = Path(out)
+    return out.with_name(f".{out.stem}.kept.npz")
 
 
 def _same_params(meta_params: dict, argv: list) -> bool:
@@ -133,6 +146,76 @@ def _simulate_locked(argv, out, cfg_solver, log) -> int:
     if run.status == "failed":
         print("pipeline: WARNING: run failed; kept, and reported with status 'failed'", file=log)
     return 0
+
+
+def _restore_kept(out, argv, commit) -> bool:
+    """Put back a kept copy of ``out`` if it is a final run of these parameters by this clean commit."""
+    from .. import io
+
+    kept = kept_path(out)
+    if not kept.exists() or not _clean(commit):
+        return False
+    try:
+        run = io.load_run(kept)
+    except io.RunFileError:
+        return False
+    if (run.status not in ("completed", "contact", "failed") or run.meta.get("git_commit") != commit
+            or not _same_params(run.params, argv)):
+        return False
+    tmp = out.with_name(f".{out.stem}.restore.npz")
+    tmp.unlink(missing_ok=True)
+    os.link(kept, tmp)
+    os.replace(tmp, out)
+    return True
+
+
+def _clean(commit: str) -> bool:
+    return commit not in ("", "unknown") and not commit.endswith("-dirty")
+
+
+def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr) -> int:
+    """Run every ``(spec, out)`` of one simulate job in turn; return an exit status.
+
+    Each run as :func:`simulate`. A run whose kept copy (:func:`kept_path`)
+    was made by this clean commit with the same parameters is restored instead
+    of recomputed. Each finished run is kept (a hard link) until every run of
+    the job has a result; then the kept copies are removed. A run that raises
+    is logged and the job goes on with the next run; the status is 0 only if
+    every run gave a result, else the first non-zero status.
+    """
+    import time
+
+    from .. import io
+
+    cfg_solver = cfg_solver or {}
+    commit = io.git_commit()
+    status, outs = 0, [Path(o) for o in outs]
+    t0 = time.perf_counter()
+    for i, (spec, out) in enumerate(zip(specs, outs), 1):
+        t = time.perf_counter()
+        out.parent.mkdir(parents=True, exist_ok=True)
+        print(f"pipeline: [{i}/{len(outs)}] {out.name}", file=log, flush=True)
+        try:
+            if _restore_kept(out, simulate_argv(spec, cfg_solver), commit):
+                print(f"pipeline: restored {out} from its kept copy", file=log)
+                code = 0
+            else:
+                code = simulate(spec, out, cfg_solver, log=log)
+        except Exception:                       # one broken run does not cost the others
+            traceback.print_exc(file=log)
+            code = 1
+        if code == 0 and _clean(commit) and out.exists() and not kept_path(out).exists():
+            with contextlib.suppress(OSError):  # no hard links here: the run is just not kept
+                os.link(out, kept_path(out))
+        status = status or code
+        print(f"pipeline: [{i}/{len(outs)}] status {code} after {time.perf_counter() - t:.2f} s",
+              file=log, flush=True)
+    if status == 0:
+        for out in outs:
+            kept_path(out).unlink(missing_ok=True)
+    print(f"pipeline: {len(outs)} runs in {time.perf_counter() - t0:.1f} s, job status {status}",
+          file=log, flush=True)
+    return status
 
 
 @contextlib.contextmanager

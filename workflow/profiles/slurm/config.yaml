@@ -35,14 +35,13 @@ default-resources:
   # slurm_account: "ACCOUNT"      # sbatch -A
   # slurm_partition: "PARTITION"  # sbatch -p
 
-# The one rule that needs more: a solver run (<= 45 s and 100 MB at paper
-# resolution), single-threaded. tests/test_slurm_profile.py checks that every
-# rule named here exists.
-set-resources:
-  simulate_ring:
-    runtime: 10
-    mem_mb: 500
-    cpus_per_task: 1
+# The simulate jobs (rules simulate_ring_<group>_<i>, each several runs in
+# turn, about solver.steps_per_job fixed steps) carry their own time limit,
+# pipeline.job_runtime_minutes: 10 ms per N = 256 step (~10x this machine)
+# plus 5 minutes; they use < 200 MB. To override one: set-resources with its
+# rule name under set-resources, e.g.
+#   set-resources:
+#     simulate_ring_loading_rate_0: {runtime: 60}
 
 # Each SLURM job costs a queue wait plus ~5 s of start-up, and the tables and
 # figures take seconds: every analysis and plot rule is in the group "post"

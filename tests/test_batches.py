@@ -1,0 +1,134 @@
+"""Runs packed into simulate jobs (pipeline.batches) and one job's runs in turn (pipeline.simulate_batch)."""
+
+import copy
+import math
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ringbuckle import io, pipeline
+from ringbuckle.pipeline.plan import run_cost
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = yaml.safe_load((ROOT / "workflow/config/paper.yaml").read_text())
+SMOKE = yaml.safe_load((ROOT / "workflow/config/smoke.yaml").read_text())
+
+
+@pytest.mark.parametrize("cfg", [PAPER, SMOKE], ids=["paper", "smoke"])
+@pytest.mark.parametrize("steps", [0, 5000, 20000])
+def test_every_run_is_in_exactly_one_job(cfg, steps):
+    groups = pipeline.plan(cfg)
+    jobs = pipeline.batches(groups, steps)
+    listed = [rid for rids in jobs.values() for rid in rids]
+    assert len(listed) == len(set(listed))                     # no run twice
+    assert set(listed) == set(pipeline.all_runs(groups))       # none left out
+    assert all(name.isidentifier() for name in jobs)           # they are rule names
+
+
+def test_one_job_per_run_at_zero():
+    groups = pipeline.plan(SMOKE)
+    jobs = pipeline.batches(groups, 0)
+    assert all(len(rids) == 1 for rids in jobs.values())
+    assert len(jobs) == len(pipeline.all_runs(groups))
+
+
+def test_a_group_is_cut_into_ceil_of_its_cost_over_the_budget():
+    """The independent count: a group of total cost C gives ceil(C / budget) jobs (capped by its
+    run count), each run in the job of the first group that lists it."""
+    groups = pipeline.plan(PAPER)
+    budget = 20000
+    jobs = pipeline.batches(groups, budget)
+    seen = set()
+    for group, items in groups.items():
+        rids = {rid for rid, _ in items} - seen
+        seen |= rids
+        if not rids:
+            continue
+        specs = dict(items)
+        total = sum(run_cost(specs[r]) for r in rids)
+        mine = {k: v for k, v in jobs.items() if k.rsplit("_", 1)[0] == group}
+        assert set().union(*map(set, mine.values())) == rids
+        # empty pieces are dropped, so at most (not exactly) ceil(C / budget)
+        assert 1 <= len(mine) <= max(1, min(len(rids), math.ceil(total / budget)))
+        # balanced: no piece costs more than its share plus its largest run
+        biggest = max(run_cost(specs[r]) for r in rids)
+        for piece in mine.values():
+            assert sum(run_cost(specs[r]) for r in piece) <= total / len(mine) + biggest + 1e-9
+
+
+def test_a_run_added_to_one_group_leaves_the_other_groups_jobs_alone():
+    cfg = copy.deepcopy(PAPER)
+    before = pipeline.batches(pipeline.plan(cfg), 20000)
+    cfg["loading_rate"]["seeds"] = cfg["loading_rate"]["seeds"] + [8]
+    after = pipeline.batches(pipeline.plan(cfg), 20000)
+    for name, rids in before.items():
+        if not name.startswith("loading_rate_"):
+            assert after[name] == rids, name
+
+
+def test_runtime_limit_covers_ten_ms_per_step():
+    specs = [pipeline.noise_spec(PAPER, 32, s, sigma_t_end=12, snapshots=100) for s in range(3)]
+    steps = sum(s["t_end"] / s["dt"] for s in specs)            # N = 256: one cost unit per step
+    assert pipeline.job_runtime_minutes(specs) >= steps * 0.010 / 60
+    with pytest.raises(ValueError, match="steps_per_job"):
+        pipeline.batches(pipeline.plan(SMOKE), -1)
+
+
+# ----------------------------------------------------------------- one job, several runs
+@pytest.fixture
+def clean_commit(monkeypatch):
+    """A clean commit stamp, so that finished runs are kept (a dirty tree keeps none)."""
+    monkeypatch.setattr(io, "git_commit", lambda cwd=None: "0" * 40)
+    return "0" * 40
+
+
+def _tiny(seed):
+    return pipeline.noise_spec(SMOKE, 20.0, seed, sigma_t_end=None, snapshots=1, nodes=16, dt=0.01,
+                               t_end=0.05, save_every=1)
+
+
+def test_a_failing_run_keeps_the_finished_ones_for_the_next_attempt(tmp_path, clean_commit):
+    good, bad = _tiny(0), dict(_tiny(1), nodes=3)       # N = 3: `ringbuckle simulate` refuses it
+    outs = [tmp_path / "a.npz", tmp_path / "b.npz"]
+    assert pipeline.simulate_batch([good, bad], outs, {"quiet": True}, log=sys.stderr) != 0
+    assert outs[0].exists() and not outs[1].exists()
+    first = outs[0].read_bytes()
+    kept = pipeline.kept_path(outs[0])
+    assert kept.exists() and kept.stat().st_ino == outs[0].stat().st_ino   # a hard link: no extra disk
+    outs[0].unlink()                                    # what Snakemake does to a failed job's outputs
+    log = tmp_path / "log"
+    with open(log, "w") as fh:
+        assert pipeline.simulate_batch([good], outs[:1], {"quiet": True}, log=fh) == 0
+    assert "restored" in log.read_text()                # not recomputed
+    assert outs[0].read_bytes() == first
+    assert not kept.exists()                            # the job succeeded: nothing left behind
+
+
+def test_a_kept_copy_of_other_parameters_or_commit_is_not_restored(tmp_path, clean_commit, monkeypatch):
+    outs = [tmp_path / "a.npz"]
+    assert pipeline.simulate_batch([_tiny(0), dict(_tiny(1), nodes=3)], outs + [tmp_path / "b.npz"],
+                                   {"quiet": True}, log=sys.stderr) != 0
+    outs[0].unlink()
+    log = tmp_path / "log"
+    with open(log, "w") as fh:                          # seed 2 at the same path: recomputed
+        assert pipeline.simulate_batch([_tiny(2)], outs, {"quiet": True}, log=fh) == 0
+    assert "restored" not in log.read_text()
+    assert io.load_run(outs[0]).params["seed"] == 2
+    # made by another commit: recomputed too
+    assert pipeline.simulate_batch([_tiny(0), dict(_tiny(1), nodes=3)], outs + [tmp_path / "b.npz"],
+                                   {"quiet": True}, log=sys.stderr) != 0
+    outs[0].unlink()
+    monkeypatch.setattr(io, "git_commit", lambda cwd=None: "1" * 40)
+    with open(log, "w") as fh:
+        assert pipeline.simulate_batch([_tiny(0)], outs, {"quiet": True}, log=fh) == 0
+    assert "restored" not in log.read_text()
+
+
+def test_a_dirty_tree_keeps_nothing(tmp_path, monkeypatch):
+    monkeypatch.setattr(io, "git_commit", lambda cwd=None: "0" * 40 + "-dirty")
+    out = tmp_path / "a.npz"
+    assert pipeline.simulate_batch([_tiny(0), dict(_tiny(1), nodes=3)], [out, tmp_path / "b.npz"],
+                                   {"quiet": True}, log=sys.stderr) != 0
+    assert out.exists() and not pipeline.kept_path(out).exists()
