@@ -183,9 +183,11 @@ def test_every_claim_row_says_why_its_tolerance(tmp_path):
 
 def test_growth_rate_fit_raises_when_least_squares_fails(monkeypatch):
     # least_squares stopped by a one-evaluation budget reports success = False: that is no measurement
+    import scipy.optimize
     from scipy.optimize import least_squares as real
 
-    monkeypatch.setattr(diagnostics, "least_squares", lambda *a, **k: real(*a, **{**k, "max_nfev": 1}))
+    # diagnostics imports it on first use, from scipy.optimize: patch it there
+    monkeypatch.setattr(scipy.optimize, "least_squares", lambda *a, **k: real(*a, **{**k, "max_nfev": 1}))
     t = np.linspace(0, 2, 50)
     with pytest.raises(diagnostics.FitError, match="did not converge"):
         diagnostics.growth_rate_fit(t, 1e-3 * np.cosh(2.0 * t))

@@ -20,6 +20,14 @@ def test_wilson_against_scipy(k, n):
     assert ms.wilson(k, n) == pytest.approx((ci.low, ci.high), abs=1e-12)
 
 
+def test_z95_is_scipys_normal_quantile():
+    # the literal stands for scipy.stats.norm.ppf(0.975) (not imported by the module, for speed):
+    # equal to the last bit, so the intervals of the tables do not move
+    from scipy.stats import norm
+
+    assert ms.Z95 == float(norm.ppf(0.975))
+
+
 def test_wilson_by_hand():
     # k = 0: the interval is [0, z^2/(n + z^2)]; z = 1.959964, n = 10 -> 3.841459/13.841459
     assert ms.wilson(0, 10) == pytest.approx((0.0, 3.841459 / 13.841459), abs=1e-6)

@@ -31,7 +31,6 @@ import math
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import linear_sum_assignment
 
 from ..theory import linear
 from . import diagnostics
@@ -48,6 +47,13 @@ MIN_FRAMES = 3
 
 TWO_PI = 2.0 * math.pi
 
+
+
+def _assignment(cost):
+    """:func:`scipy.optimize.linear_sum_assignment`, imported on first use (0.3 s per process)."""
+    from scipy.optimize import linear_sum_assignment
+
+    return linear_sum_assignment(cost)
 
 def circular_distance(a, b):
     """Signed-free distance on the circle of circumference 2 pi between arrays ``a`` and ``b``."""
@@ -127,7 +133,7 @@ def track(positions, max_jump=MAX_JUMP, min_frames=MIN_FRAMES):
         new_live = {}
         if len(prev) and len(cur):
             cost = circular_distance(prev[:, None], cur[None, :])
-            rows, cols = linear_sum_assignment(cost)
+            rows, cols = _assignment(cost)
             ok = cost[rows, cols] <= max_jump * TWO_PI / len(prev)
             for a, b in zip(rows[ok], cols[ok]):
                 tid = live[a]

@@ -10,7 +10,6 @@ The undeformed ring is ``x = sin s``, ``y = -cos s`` (counter-clockwise).
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import least_squares
 
 __all__ = [
     "displacements",
@@ -306,6 +305,8 @@ def growth_rate_fit(t, alpha, window=None, offset=False, full=False):
         return p[1] * np.cosh(p[0] * t) + (p[2] if offset else 0.0)
 
     p0 = [s0, A0] + ([0.0] if offset else [])
+    from scipy.optimize import least_squares  # here: 0.3 s to import, for the few callers that fit
+
     res = least_squares(lambda p: model(p) / a - 1.0, p0, x_scale="jac", xtol=1e-14, ftol=1e-14)
     if not res.success:
         # a fit stopped by its evaluation budget (or a bad model) is no measurement

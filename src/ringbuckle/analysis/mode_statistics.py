@@ -40,7 +40,6 @@ import math
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from ..theory import linear
 from . import diagnostics, predict
@@ -48,8 +47,9 @@ from . import diagnostics, predict
 __all__ = ["wilson", "t_interval", "bootstrap_interval", "spec_frames", "observe", "predict_seeds",
            "summarize_variant", "tabulate_mode_statistics", "TABLE_BUILDERS", "Z95"]
 
-#: two-sided 95 % normal quantile
-Z95 = float(stats.norm.ppf(0.975))
+#: two-sided 95 % normal quantile, scipy.stats.norm.ppf(0.975) to the last bit (a literal: importing
+#: scipy.stats costs 0.3 s in every analysis job; tests/test_mode_statistics.py checks the value)
+Z95 = 1.959963984540054
 #: seeds evolved at once by the no-solver prediction (memory: BATCH x 128 frames x N doubles)
 BATCH = 100
 
@@ -79,6 +79,8 @@ def t_interval(x, level=0.95):
     x = x[np.isfinite(x)]
     if x.size < 2:
         return (float(x.mean()) if x.size else float("nan")), float("nan"), float("nan")
+    from scipy import stats
+
     m = float(x.mean())
     half = float(stats.t.ppf(0.5 + level / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
     return m, m - half, m + half

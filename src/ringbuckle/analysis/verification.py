@@ -19,13 +19,14 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
-from ..integrate.run import RunParams, simulate
 from ..io import git_commit
 from ..theory import linear
 from . import diagnostics as dg
 
 
 def _run(**kw):
+    from ..integrate.run import RunParams, simulate  # the solver only where a check runs it
+
     return simulate(RunParams(**kw), progress=False)
 
 

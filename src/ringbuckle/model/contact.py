@@ -20,7 +20,6 @@ N = 256) or, without numba, a k-d tree (:class:`scipy.spatial.cKDTree`).
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from . import _kernels
 
@@ -68,6 +67,8 @@ def min_separation(x, y, distance=DEFAULT_CONTACT_DISTANCE, radius=None):
         return _kernels.min_separation(np.ascontiguousarray(x, dtype=float),
                                        np.ascontiguousarray(y, dtype=float), radius, min_sep)
     pts = np.column_stack([x, y])
+    from scipy.spatial import cKDTree  # the fallback only: scipy.spatial costs 0.3 s to import
+
     pairs = cKDTree(pts).query_pairs(radius, output_type="ndarray")
     if pairs.size == 0:
         return np.inf, -1, -1

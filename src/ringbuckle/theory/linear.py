@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 __all__ = [
     "sigma2",
@@ -179,6 +178,8 @@ def _continuous_scalar(P):
     if 1.0 + P == 1.0:  # bracket (1, 1 + P) collapses: n_c -> 1 as P -> 0 (g(1 + e) = 0 gives n_c^2 = 1 + P/2 + O(P^2))
         return float(np.sqrt(1.0 + P / 2.0))
     # x = n^2 in (1, P+1): rhs(1) = 0 < P and rhs(P+1) > P (see docstring)
+    from scipy.optimize import brentq  # here: importing scipy.optimize costs 0.3 s per process
+
     x = brentq(lambda x: mode_selection_rhs(np.sqrt(x)) - P, 1.0, P + 1.0, xtol=1e-14, rtol=1e-15)
     return float(np.sqrt(x))
 

@@ -18,7 +18,6 @@ recorded in ``notes/paper_formulas.md``.
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.special import ellipj, ellipk
 
 from .linear import sigma2  # eqn:ampEqVars gives the same sigma^2 as eq:Sigma
@@ -38,6 +37,13 @@ __all__ = [
     "initial_shape",
 ]
 
+
+
+def _solve_ivp(*args, **kw):
+    """:func:`scipy.integrate.solve_ivp`, imported on first use (0.45 s per process otherwise)."""
+    from scipy.integrate import solve_ivp
+
+    return solve_ivp(*args, **kw)
 
 def _mode(n):
     n = np.asarray(n, dtype=float)
@@ -265,7 +271,7 @@ def amplitude_rescaled_numeric(t_tilde, mu_tilde, rtol=1e-12, atol=1e-14):
     t_end = float(flat.max()) if flat.size else 0.0
     if t_end == 0.0:
         return np.ones_like(tt)
-    sol = solve_ivp(
+    sol = _solve_ivp(
         lambda t, y: [y[1], y[0] - 2.0 * mt * y[0] ** 3],
         (0.0, t_end), [1.0, 0.0], method="DOP853",
         rtol=rtol, atol=atol, dense_output=True,
@@ -300,7 +306,7 @@ def amplitude(t, n, pressure, alpha0, method="closed"):
         t_end = float(t.max()) if t.size else 0.0
         if t_end == 0.0:
             return np.full_like(t, a0)
-        sol = solve_ivp(
+        sol = _solve_ivp(
             lambda _, y: [y[1], s2 * y[0] - m * y[0] ** 3],
             (0.0, t_end), [a0, 0.0], method="DOP853",
             rtol=1e-12, atol=1e-14 * max(abs(a0), 1e-300), dense_output=True,
