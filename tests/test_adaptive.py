@@ -219,21 +219,39 @@ def test_bad_adaptive_input_is_one_line_exit_2(tmp_path, capsys, extra, needle):
 
 # -- the pipeline key --------------------------------------------------------------------
 
-def test_pipeline_rtol_key_changes_ids_only_when_set():
+def test_pipeline_stepping_key_changes_ids_only_when_adaptive():
     import yaml
     from pathlib import Path
 
     smoke = yaml.safe_load((Path(__file__).resolve().parents[1] / "workflow/config/smoke.yaml").read_text())
-    assert smoke["solver"]["rtol"] is None
+    smoke["solver"]["stepping"] = "fixed"
     spec = pipeline.noise_spec(smoke, 32.0, 1, sigma_t_end=12, snapshots=100)
     assert "rtol" not in spec and "rtol" not in pipeline.run_id(spec)
     assert "--rtol" not in pipeline.simulate_argv(spec, smoke["solver"])
     cfg = copy.deepcopy(smoke)
-    cfg["solver"]["rtol"] = 1e-3
+    cfg["solver"]["stepping"] = "adaptive"
+    cfg["solver"]["rtol"] = {"noise": 1e-3, "mode": 1e-6}
     spec2 = pipeline.noise_spec(cfg, 32.0, 1, sigma_t_end=12, snapshots=100)
     assert pipeline.run_id(spec2) == pipeline.run_id(spec) + "_rtol0.001"
     argv = pipeline.simulate_argv(spec2, cfg["solver"])
     assert argv[argv.index("--rtol") + 1] == "0.001"
+    # the seeded runs take their own tolerance
+    mode = pipeline.mode_spec(cfg, 8.7, 3, 0.01, 1.0, 10)
+    assert mode["rtol"] == 1e-6
+
+
+def test_adaptive_stepping_spares_the_studies_of_the_time_step():
+    """Fig. 10 (length error at given (N, dt)) and Fig. 11 (BDF2 against the trapezoidal rule at
+    one dt) keep fixed steps; every other group is error-controlled."""
+    import yaml
+    from pathlib import Path
+
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "workflow/config/paper.yaml").read_text())
+    cfg["solver"]["stepping"] = "adaptive"
+    groups = pipeline.plan(cfg)
+    for name, items in groups.items():
+        has = {spec.get("rtol") is not None for _, spec in items}
+        assert has == ({False} if name in ("length", "long_time") else {True}), name
 
 
 # -- the contact watch -------------------------------------------------------------------

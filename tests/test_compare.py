@@ -117,6 +117,24 @@ def test_missing_row_and_table_are_named(tmp_path, capsys):
     assert "lam_num" not in out
 
 
+def test_strip_run_id_pairs_runs_that_differ_only_in_a_suffix(tmp_path, capsys):
+    # the adaptive build names its runs ..._rtol1e-05: without stripping, every row is unmatched
+    b = _folder(tmp_path / "b")
+    a = _folder(tmp_path / "a")
+    for name in ("growth_rates.csv", "lambda.csv", "runs.csv"):
+        path = a / name
+        path.write_text(path.read_text().replace("mode_P8.7_N256", "mode_P8.7_N256_rtol1e-05"))
+    code, out = _compare(capsys, a, b)
+    assert code == 1 and "row(s) only in B: run=mode_P8.7_N256" in out
+    code, out = _compare(capsys, a, b, "--strip-run-id", "_rtol[^_]*$")
+    assert code == 0, out
+    # a value difference is still found once rows are paired
+    path = a / "growth_rates.csv"
+    path.write_text(path.read_text().replace("2.2345", "2.3"))
+    code, out = _compare(capsys, a, b, "--strip-run-id", "_rtol[^_]*$")
+    assert code == 1 and "sigma_measured" in out
+
+
 def test_extra_table_is_named(tmp_path, capsys):
     b = _folder(tmp_path / "b")
     a = _folder(tmp_path / "a")
@@ -154,6 +172,7 @@ def test_json_value_and_key_differences(tmp_path, capsys):
     (["{a}", "{a}/growth_rates.csv"], "not a folder"),
     (["{a}", "{a}", "--rtol=-1e-6"], "must be finite and >= 0"),
     (["{a}", "{a}", "--atol", "nan"], "must be finite and >= 0"),
+    (["{a}", "{a}", "--strip-run-id", "_rtol("], "not a regular expression"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, args, message):
     a = _folder(tmp_path / "a")

@@ -9,7 +9,10 @@ solver:                   # options of every `ringbuckle simulate` call
   start: consistent       # consistent start, as in the paper build
   continue_after_contact: false  # stop at the first self-contact
   contact_distance: null  # the solver's default tolerance
-  rtol: null              # error-controlled steps (relative tolerance of the shape); null = fixed dt
+  stepping: fixed         # fixed: every run at its dt; adaptive: error-controlled steps (not for Fig. 10, Fig. 11)
+  rtol:                   # tolerances of the adaptive steps, per kind of run
+    noise: 1.0e-2         # noise runs: lobe counts, first-visible and contact times to 1 %
+    mode: 1.0e-5          # seeded runs: growth rates to 0.03 % (benchmarks/adaptive.py)
   quiet: true             # no progress bar in the logs
   steps_per_job: 20000    # runs packed into jobs of ~20000 fixed N = 256 steps (one process each); 0 = a job per run
 

@@ -9,8 +9,9 @@ LAYOUT = pipeline.Layout(config["root"])
 GROUPS = pipeline.plan(config)
 RUNS = pipeline.all_runs(GROUPS)
 JOBS = pipeline.batches(GROUPS, config["solver"]["steps_per_job"])
-# what a run's result depends on (how runs are packed into jobs does not)
-SOLVER = {k: v for k, v in config["solver"].items() if k != "steps_per_job"}
+# the solver options of `ringbuckle simulate` (stepping and rtol are in each run's spec;
+# how runs are packed into jobs changes no result)
+SOLVER = {k: v for k, v in config["solver"].items() if k not in ("steps_per_job", "stepping", "rtol")}
 
 
 def runs_of(group):

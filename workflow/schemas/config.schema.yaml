@@ -78,15 +78,37 @@ properties:
         exclusiveMinimum: 0
         default: null
         description: self-contact tolerance (null = the solver's default)
-      rtol:
-        type: [number, "null"]
-        exclusiveMinimum: 0
-        exclusiveMaximum: 1
-        default: null
+      stepping:
+        type: string
+        enum: [fixed, adaptive]
+        default: fixed
         description: >
-          error-controlled steps with this relative tolerance of the shape
-          (`ringbuckle simulate --rtol`, resolution dt = the first step);
-          null = fixed steps of the resolution's dt
+          fixed = every run takes steps of its dt; adaptive = error-controlled
+          BDF2 (`ringbuckle simulate --rtol`, dt = the first step) for every run
+          except those whose study is the time step (Fig. 10's (N, dt) pairs and
+          the time schemes of Fig. 11), with the tolerance rtol[init]
+      rtol:
+        type: object
+        additionalProperties: false
+        default: {noise: 1.0e-2, mode: 1.0e-5}
+        description: relative tolerance of the shape per kind of run (with stepping adaptive)
+        properties:
+          noise:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 1.0e-2
+            description: >
+              noise runs: their answers are lobe counts and times (first
+              visibility, contact) to 1 %
+          mode:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 1.0e-5
+            description: >
+              seeded runs: growth rates, alpha(t) and lambda(s, t) against the
+              theory to better than the N = 256 spatial error (0.5 %)
       quiet:
         type: boolean
         default: true

@@ -190,12 +190,28 @@ def _rel(a, b):
     return abs(a - b) / abs(b) if b != 0 else math.inf
 
 
+def _strip_run_ids(header, rows, pattern):
+    """Remove the matches of ``pattern`` from the ``run`` column (e.g. the ``_rtol...`` suffix)."""
+    if pattern is None or "run" not in header:
+        return rows
+    import re
+
+    j, rx = header.index("run"), re.compile(pattern)
+    return [r[:j] + [rx.sub("", r[j])] + r[j + 1:] for r in rows]
+
+
 def compare_tables(name, path_a, path_b, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
-                   cost_patterns=COST_PATTERNS, strict_cost=False):
-    """Compare two CSV tables; a :class:`FileReport`."""
+                   cost_patterns=COST_PATTERNS, strict_cost=False, strip_run_id=None):
+    """Compare two CSV tables; a :class:`FileReport`.
+
+    ``strip_run_id``: a regular expression removed from the ``run`` column of both
+    tables before rows are matched, so that runs differing only in a solver setting
+    that is part of their id (``_rtol1e-05``: adaptive against fixed steps) are paired.
+    """
     rep = FileReport(name, "table")
     ha, ra = read_table(path_a)
     hb, rb = read_table(path_b)
+    ra, rb = _strip_run_ids(ha, ra, strip_run_id), _strip_run_ids(hb, rb, strip_run_id)
     rep.rows = len(rb)
     missing_cols = [c for c in hb if c not in ha]
     extra_cols = [c for c in ha if c not in hb]
@@ -299,7 +315,7 @@ def _files(root):
 
 
 def compare_dirs(dir_a, dir_b, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, ignore_patterns=IGNORE_PATTERNS,
-                 cost_patterns=COST_PATTERNS, strict_cost=False):
+                 cost_patterns=COST_PATTERNS, strict_cost=False, strip_run_id=None):
     """Compare every ``*.csv`` and ``*.json`` under two folders; a list of :class:`FileReport`."""
     a, b = Path(dir_a), Path(dir_b)
     for d in (a, b):
@@ -309,6 +325,13 @@ def compare_dirs(dir_a, dir_b, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, ignore_patt
             raise CompareError(f"not a folder: {d}")
     if not (rtol >= 0 and atol >= 0):  # also rejects NaN
         raise CompareError(f"tolerances must be >= 0 (rtol={rtol}, atol={atol})")
+    if strip_run_id is not None:
+        import re
+
+        try:
+            re.compile(strip_run_id)
+        except re.error as exc:
+            raise CompareError(f"--strip-run-id is not a regular expression: {exc}") from None
     fa, fb = _files(a), _files(b)
     reports = []
     for name in sorted(fa | fb):
@@ -317,7 +340,8 @@ def compare_dirs(dir_a, dir_b, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, ignore_patt
         elif name not in fb:
             reports.append(FileReport(name, "extra", problems=["only in A"]))
         elif name.endswith(".csv"):
-            reports.append(compare_tables(name, a / name, b / name, rtol, atol, cost_patterns, strict_cost))
+            reports.append(compare_tables(name, a / name, b / name, rtol, atol, cost_patterns, strict_cost,
+                                          strip_run_id))
         else:
             reports.append(compare_json(name, a / name, b / name, rtol, atol, ignore_patterns, cost_patterns,
                                         strict_cost))

@@ -27,7 +27,7 @@ def _compare(args):
     try:
         reports = compare.compare_dirs(args.dir_a, args.dir_b, rtol=args.rtol, atol=args.atol,
                                        ignore_patterns=args.ignore, cost_patterns=args.cost_columns,
-                                       strict_cost=args.strict_cost)
+                                       strict_cost=args.strict_cost, strip_run_id=args.strip_run_id)
     except compare.CompareError as exc:
         raise UsageError(str(exc)) from None
     for line in compare.format_report(reports, args.rtol, args.atol, args.strict_cost, show=args.show):
@@ -59,5 +59,8 @@ def register(sub):
     p.add_argument("--ignore", type=_patterns, default=compare.IGNORE_PATTERNS, metavar="PATTERNS",
                    help="comma-separated glob patterns of JSON keys (leaf or dotted path) reported but not "
                         f"failing; replaces the default {','.join(compare.IGNORE_PATTERNS)}")
+    p.add_argument("--strip-run-id", default=None, metavar="REGEX",
+                   help="remove matches of REGEX from the run ids of both folders before matching rows, "
+                        "e.g. '_rtol[^_]*$' to compare an adaptive build with a fixed-step one")
     p.add_argument("--show", type=int, default=3, help="differing columns listed per file (default 3)")
     p.set_defaults(handler=_compare)

@@ -54,7 +54,11 @@ def run_id(spec: dict) -> str:
 
 
 def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=None,
-          mode=None, alpha0=None, ramp_time=0.0, scheme="bdf2"):
+          mode=None, alpha0=None, ramp_time=0.0, scheme="bdf2", fixed_dt=False):
+    """A run specification. With ``solver.stepping: adaptive`` it gets ``rtol =
+    solver.rtol[init]`` (error-controlled steps, ``dt`` the first one) unless
+    ``fixed_dt``: the studies of the time step itself (Fig. 10's (N, dt) pairs, the
+    time schemes of Fig. 11) keep their fixed steps."""
     spec = {
         "init": init, "pressure": float(pressure), "nodes": int(nodes), "dt": float(dt),
         "t_end": float(t_end), "eps": None, "seed": None, "mode": None, "alpha0": None,
@@ -65,13 +69,18 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
         spec.update(eps=float(eps), seed=int(seed))
     else:
         spec.update(mode=int(mode), alpha0=float(alpha0))
-    if cfg["solver"].get("rtol") is not None:   # only when set: fixed-step specs are unchanged
-        spec["rtol"] = float(cfg["solver"]["rtol"])
+    if adaptive(cfg) and not fixed_dt:          # only then: fixed-step specs are unchanged
+        spec["rtol"] = float(cfg["solver"]["rtol"][init])
     return spec
 
 
+def adaptive(cfg) -> bool:
+    """True if ``solver.stepping`` is ``adaptive`` (error-controlled steps wherever dt is not the study)."""
+    return cfg["solver"].get("stepping", "fixed") == "adaptive"
+
+
 def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=None,
-               t_end=None, save_every=None):
+               t_end=None, save_every=None, fixed_dt=False):
     """A run from the noisy circle `eq:Init_Conditions`.
 
     Unless ``t_end`` is given, it runs to ``sigma_t_end / sigma_max(P)`` (a fixed
@@ -86,14 +95,15 @@ def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=No
     steps = max(1, int(round(t_end / dt)))
     return _spec(cfg, init="noise", pressure=pressure, nodes=nodes, dt=dt, t_end=t_end,
                  save_every=steps // snapshots if save_every is None else save_every,
-                 eps=cfg["noise"]["eps"], seed=seed)
+                 eps=cfg["noise"]["eps"], seed=seed, fixed_dt=fixed_dt)
 
 
-def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None, scheme="bdf2"):
+def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None, scheme="bdf2",
+              fixed_dt=False):
     """A run seeded with the weakly nonlinear shape of mode n, `eqn:WNA_IC`."""
     return _spec(cfg, init="mode", pressure=pressure, nodes=nodes or cfg["resolution"]["nodes"],
                  dt=dt or cfg["resolution"]["dt"], t_end=t_end, save_every=save_every,
-                 mode=n, alpha0=alpha0, scheme=scheme)
+                 mode=n, alpha0=alpha0, scheme=scheme, fixed_dt=fixed_dt)
 
 
 def loading_rate_specs(cfg) -> list:
@@ -170,9 +180,11 @@ def plan(cfg) -> dict:
                                     g["save_every"], nodes=res["nodes"], dt=res["dt"]))
     groups["growth"] = growth
     ln = cfg["length"]
-    length = [zoology_spec(cfg, p) for p in ln["pressures"]]
+    # fixed steps: Fig. 10 is about the (N, dt) of the discretisation (with fixed stepping
+    # these are the Fig. 3 runs; with adaptive stepping runs of their own)
+    length = [zoology_spec(cfg, p, fixed_dt=True) for p in ln["pressures"]]
     length += [noise_spec(cfg, ln["resolution_pressure"], z["seed"], sigma_t_end=z["sigma_t_end"],
-                          snapshots=z["snapshots"], nodes=r["nodes"], dt=r["dt"])
+                          snapshots=z["snapshots"], nodes=r["nodes"], dt=r["dt"], fixed_dt=True)
                for r in ln["resolutions"]]
     groups["length"] = length
     groups.update(statistics_groups(cfg))
@@ -196,26 +208,30 @@ def long_time_specs(cfg) -> list:
         P = round(n * n - 1 + case["delta_pressure"], 10)
         t_end = c["orbits"] * orbit_theory(n, P, c["alpha0"])[1]
         grids = [c["nodes"]] + ([c["check_nodes"]] if i == c["check_case"] else [])
-        specs += [mode_spec(cfg, P, n, c["alpha0"], t_end, c["save_every"], nodes=N, dt=c["dt"], scheme=sch)
+        # fixed steps: the study is BDF2's dissipation per step against the trapezoidal rule
+        specs += [mode_spec(cfg, P, n, c["alpha0"], t_end, c["save_every"], nodes=N, dt=c["dt"], scheme=sch,
+                            fixed_dt=True)
                   for N in grids for sch in c["schemes"]]
     return specs
 
 
-def zoology_spec(cfg, pressure):
-    """A Fig. 3 panel's run (shared with Fig. 10a); the panels of ``zoology.to_contact`` are
-    coarsening runs (to the first self-contact, every step saved), so that its mergers show."""
+def zoology_spec(cfg, pressure, fixed_dt=False):
+    """A Fig. 3 panel's run (shared with Fig. 10a under fixed stepping); the panels of
+    ``zoology.to_contact`` are coarsening runs (to the first self-contact, every step saved),
+    so that its mergers show."""
     z = cfg["zoology"]
     if pressure in z.get("to_contact", ()):
-        return coarsening_spec(cfg, pressure, z["seed"])
-    return noise_spec(cfg, pressure, z["seed"], sigma_t_end=z["sigma_t_end"], snapshots=z["snapshots"])
+        return coarsening_spec(cfg, pressure, z["seed"], fixed_dt=fixed_dt)
+    return noise_spec(cfg, pressure, z["seed"], sigma_t_end=z["sigma_t_end"], snapshots=z["snapshots"],
+                      fixed_dt=fixed_dt)
 
 
 # ---------------------------------------------------------------- mode statistics, coarsening
-def coarsening_spec(cfg, pressure, seed):
+def coarsening_spec(cfg, pressure, seed, fixed_dt=False):
     """A coarsening run (``coarsening`` section): noise, to the first self-contact, every step saved."""
     c = cfg["coarsening"]
     return noise_spec(cfg, pressure, seed, sigma_t_end=c["sigma_t_end"], snapshots=1,
-                      save_every=c["save_every"])
+                      save_every=c["save_every"], fixed_dt=fixed_dt)
 
 
 def ensemble_dt(cfg, pressure):
