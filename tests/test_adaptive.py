@@ -84,14 +84,30 @@ def test_step_ratio_bound_and_counts_over_a_noise_run(step_sizes, monkeypatch):
     r = sim(**NOISE, rtol=1e-3)
     st = r.meta["steps"]
     w = ratios(step_sizes)
-    # the controller's own limit, with rounding of h * 1.5; well inside 1 + sqrt(2)
-    assert w.max() <= control.GROW_MAX * (1 + 1e-12) < BOUND
+    # the controller's own limit, or a step onto a save time (control: landing), with
+    # rounding; inside 1 + sqrt(2)
+    assert w.max() <= control.LAND_GROW * (1 + 1e-12) < BOUND
     assert st["accepted"] == len(step_sizes) == r.meta["newton"]["steps"]
     assert st["rejected"] == len(rejected) > 0            # the noise start makes it reject
     assert st["h_min"] == min(step_sizes) and st["h_max"] == max(step_sizes)
     # snapshots at the multiples of save_every * dt, reached by stepping onto them: the
     # very times of the fixed-step run (and its t_end)
     assert np.array_equal(r.t, sim(**NOISE).t)
+
+
+def test_steps_reach_the_save_interval_instead_of_halving_for_good(step_sizes):
+    """A smooth seeded run whose error allows more than the save interval S must settle at one
+    step per frame. Reference: S itself. Landing alone (halve a step that would leave a sliver)
+    kept it at S/2 for good, since from S/2 the controller's 1.5 reaches only 0.75 S (404 steps
+    instead of 206 here before the landing step)."""
+    S = 0.01
+    r = sim(pressure=8.7, nodes=64, dt=1e-3, t_end=2.0, init="mode", mode=3, alpha0=1e-4, save_dt=S,
+            rtol=1e-3)
+    h = np.array(step_sizes)
+    assert r.status == "completed"
+    assert np.allclose(h[-50:], S, rtol=1e-9)               # one step per frame at the end
+    assert len(h) < 1.2 * 2.0 / S                           # about t_end / S steps in all
+    assert ratios(h).max() <= control.LAND_GROW * (1 + 1e-12) < BOUND
 
 
 def test_fixed_steps_are_unchanged_by_the_new_options():
@@ -147,7 +163,7 @@ def test_forced_newton_failure_under_error_control(monkeypatch, step_sizes):
     _fail_calls(monkeypatch, {30})
     r = sim(**NOISE, rtol=1e-3)
     assert r.status == "completed" and r.meta["steps"]["newton_failures"] == 1
-    assert ratios(step_sizes).max() <= control.GROW_MAX * (1 + 1e-12)
+    assert ratios(step_sizes).max() <= control.LAND_GROW * (1 + 1e-12)
 
 
 # -- determinism and resume --------------------------------------------------------------
@@ -225,13 +241,13 @@ def test_pipeline_stepping_key_changes_ids_only_when_adaptive():
 
     smoke = yaml.safe_load((Path(__file__).resolve().parents[1] / "workflow/config/smoke.yaml").read_text())
     smoke["solver"]["stepping"] = "fixed"
-    spec = pipeline.noise_spec(smoke, 32.0, 1, sigma_t_end=12, snapshots=100)
+    spec = pipeline.noise_spec(smoke, 32.0, 1, sigma_t_end=12, snapshots=10)
     assert "rtol" not in spec and "rtol" not in pipeline.run_id(spec)
     assert "--rtol" not in pipeline.simulate_argv(spec, smoke["solver"])
     cfg = copy.deepcopy(smoke)
     cfg["solver"]["stepping"] = "adaptive"
     cfg["solver"]["rtol"] = {"noise": 1e-3, "mode": 1e-6}
-    spec2 = pipeline.noise_spec(cfg, 32.0, 1, sigma_t_end=12, snapshots=100)
+    spec2 = pipeline.noise_spec(cfg, 32.0, 1, sigma_t_end=12, snapshots=10)
     assert pipeline.run_id(spec2) == pipeline.run_id(spec) + "_rtol0.001"
     argv = pipeline.simulate_argv(spec2, cfg["solver"])
     assert argv[argv.index("--rtol") + 1] == "0.001"
@@ -241,8 +257,9 @@ def test_pipeline_stepping_key_changes_ids_only_when_adaptive():
 
 
 def test_adaptive_stepping_spares_the_studies_of_the_time_step():
-    """Fig. 10 (length error at given (N, dt)) and Fig. 11 (BDF2 against the trapezoidal rule at
-    one dt) keep fixed steps; every other group is error-controlled."""
+    """Fig. 10 (length error at given (N, dt)), Fig. 11 (BDF2 against the trapezoidal rule at
+    one dt) and the runs saving every step (coarsening) keep fixed steps; the rest is
+    error-controlled."""
     import yaml
     from pathlib import Path
 
@@ -250,8 +267,9 @@ def test_adaptive_stepping_spares_the_studies_of_the_time_step():
     cfg["solver"]["stepping"] = "adaptive"
     groups = pipeline.plan(cfg)
     for name, items in groups.items():
-        has = {spec.get("rtol") is not None for _, spec in items}
-        assert has == ({False} if name in ("length", "long_time") else {True}), name
+        for rid, spec in items:
+            fixed = name in ("length", "long_time") or spec["save_every"] == 1
+            assert (spec.get("rtol") is None) == fixed, rid
 
 
 # -- the contact watch -------------------------------------------------------------------

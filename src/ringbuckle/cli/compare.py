@@ -61,6 +61,6 @@ def register(sub):
                         f"failing; replaces the default {','.join(compare.IGNORE_PATTERNS)}")
     p.add_argument("--strip-run-id", default=None, metavar="REGEX",
                    help="remove matches of REGEX from the run ids of both folders before matching rows, "
-                        "e.g. '_rtol[^_]*$' to compare an adaptive build with a fixed-step one")
+                        "e.g. '_rtol[^_]*' to compare an adaptive build with a fixed-step one")
     p.add_argument("--show", type=int, default=3, help="differing columns listed per file (default 3)")
     p.set_defaults(handler=_compare)

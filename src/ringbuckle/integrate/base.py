@@ -73,6 +73,7 @@ class TimeStepper:
         self.newton = BandedNewton(ring, max_iter=max_iter, stats=self.stats, compiled=compiled)
         self.compiled = self.newton.compiled
         self.h_next = self.dt          # the size of the next attempt (controller state)
+        self.h_onto = False            # the next step may go onto a save time (control: landing)
         self.log = control.StepLog()
         self._init_history()
 
@@ -111,7 +112,8 @@ class TimeStepper:
     # -- checkpoint / resume -------------------------------------------------------
     def get_state(self) -> dict:
         """Everything needed to continue bit for bit (arrays only)."""
-        state = {"t": np.array(self.t), **self._history_state(), "h_next": np.array(self.h_next)}
+        state = {"t": np.array(self.t), **self._history_state(), "h_next": np.array(self.h_next),
+                 "h_onto": np.array(self.h_onto)}
         state.update(self.log.get_state())
         state.update(self.newton.get_state())
         return state
@@ -120,6 +122,7 @@ class TimeStepper:
         self.t = float(state["t"])
         self._set_history(state)
         self.h_next = float(state["h_next"]) if "h_next" in state else self.dt
+        self.h_onto = bool(state["h_onto"]) if "h_onto" in state else False
         self.log.set_state(state)
         self.newton.set_state(state)
 
@@ -199,6 +202,9 @@ class TimeStepper:
         for _ in range(control.MAX_REJECTIONS):
             remaining = t_target - self.t
             h = control.land(min(self.h_next, ctl.dt_max), remaining)
+            if (self.h_onto and not rejected and h < remaining <= ctl.dt_max
+                    and remaining <= control.LAND_GROW * self.log.h_last):
+                h = remaining                          # onto the save time (control: landing)
             saved = self._snapshot()
             ok, msg, err = self._attempt(h, ctl.norm)
             if not ok:                                 # Newton failed: halve, like a rejection
@@ -217,6 +223,8 @@ class TimeStepper:
             # steps (no estimate yet) keep the given first step
             f = 1.0 if err is None else ctl.factor(err)
             self.h_next = min(h * (min(f, 1.0) if rejected else f), ctl.dt_max)
+            # the error would allow full growth: the next step may go onto a save time
+            self.h_onto = not rejected and f >= control.GROW_MAX
             if h == remaining:
                 self.t = float(t_target)
             return

@@ -66,7 +66,14 @@ collapsing the step.
 Landing (:func:`land`): snapshots are taken by stepping onto the save times,
 so every saved state is an exact solution of the scheme (no interpolation
 error added to what the tables read); a step that would overshoot is clipped,
-and one that would leave a sliver is split into two halves.
+and one that would leave a sliver is split into two halves. Halving is a trap
+once the error allows a whole save interval S: from S/2 the controller's
+GROW_MAX = 1.5 reaches only 0.75 S, which lands as S/2 again, so such a run
+took two steps per frame for good. Hence the one exception to GROW_MAX: when
+the error would allow full growth and the save time is within ``LAND_GROW =
+2`` steps of the last one, the step goes onto it (ratio ≤ 2, inside 1 + √2,
+the same bound as the regrowth after a Newton failure; a single such step,
+then ratio 1).
 """
 
 from __future__ import annotations
@@ -80,6 +87,7 @@ SHRINK_MIN = 0.2      # smallest ratio (on rejection)
 SAFETY = 0.9
 HOLD = 1.25           # keep h (and Newton's factorisation) when the proposed growth is below this
 RETRY_GROW = 2.0      # growth back to Δt after a failed fixed step (see base.py), < 1 + √2
+LAND_GROW = 2.0       # largest ratio of a step that goes onto a save time (module docstring), < 1 + √2
 ATOL_PER_RTOL = 1e-6  # default atol = this * rtol (units of the radius)
 MAX_REJECTIONS = 30   # consecutive rejections / Newton failures before giving up
 ZERO_STABILITY_BOUND = 1.0 + math.sqrt(2.0)

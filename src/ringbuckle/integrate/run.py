@@ -520,7 +520,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
                         if adaptive and refining is None and stepper.log.h_last > params.dt * (1 + 1e-9):
                             saved, h_next, k_save = pre
                             stepper._restore(saved)
-                            stepper.h_next = min(h_next, params.dt)
+                            stepper.h_next, stepper.h_onto = min(h_next, params.dt), False
                             refining, ctl.dt_max = ctl.dt_max, min(ctl.dt_max, params.dt)
                             stepper.log.contact_redone += 1
                             j -= 1

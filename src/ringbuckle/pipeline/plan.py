@@ -57,8 +57,9 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
           mode=None, alpha0=None, ramp_time=0.0, scheme="bdf2", fixed_dt=False):
     """A run specification. With ``solver.stepping: adaptive`` it gets ``rtol =
     solver.rtol[init]`` (error-controlled steps, ``dt`` the first one) unless
-    ``fixed_dt``: the studies of the time step itself (Fig. 10's (N, dt) pairs, the
-    time schemes of Fig. 11) keep their fixed steps."""
+    ``fixed_dt`` (the studies of the time step itself: Fig. 10's (N, dt) pairs, the
+    time schemes of Fig. 11) or ``save_every == 1`` (a frame every step: the
+    coarsening runs)."""
     spec = {
         "init": init, "pressure": float(pressure), "nodes": int(nodes), "dt": float(dt),
         "t_end": float(t_end), "eps": None, "seed": None, "mode": None, "alpha0": None,
@@ -69,7 +70,9 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
         spec.update(eps=float(eps), seed=int(seed))
     else:
         spec.update(mode=int(mode), alpha0=float(alpha0))
-    if adaptive(cfg) and not fixed_dt:          # only then: fixed-step specs are unchanged
+    # only then: fixed-step specs are unchanged. A run that saves every step (the coarsening
+    # runs) keeps its fixed steps too: its frames set its steps, error control only adds cost
+    if adaptive(cfg) and not fixed_dt and spec["save_every"] > 1:
         spec["rtol"] = float(cfg["solver"]["rtol"][init])
     return spec
 
