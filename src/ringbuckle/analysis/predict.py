@@ -104,13 +104,15 @@ def snapshot_times(pressure, *, sigma_t_end=SIGMA_T_END, snapshots=SNAPSHOTS, dt
     return j * float(dt)
 
 
-def initial_modes(pressure, nodes, eps, seed):
+def initial_modes(pressure, nodes, eps, seed, noise_nodes=None):
     r"""Complex Fourier coefficients of the radial deviation of the solver's initial state.
 
     The shape is the one :func:`ringbuckle.model.initial.initial_state` builds for
     ``init="noise", start="consistent"`` (`eq:Init_Conditions`, low-pass,
     projection; the positions do not depend on the pressure, which only sets
-    the t = 0 force, so that step is skipped). Normalisation as
+    the t = 0 force, so that step is skipped), with the noise drawn on
+    ``noise_nodes`` nodes and resampled to ``nodes`` if given (the run parameter
+    of the same name). Normalisation as
     :func:`ringbuckle.analysis.diagnostics.mode_spectrum`:
 
     .. math:: \hat d_k = \frac2N\sum_{i} d_i\,e^{-\mathrm i k s_i},\quad k = 0..N/2,
@@ -127,8 +129,10 @@ def initial_modes(pressure, nodes, eps, seed):
     eps = float(eps)
     if not math.isfinite(eps) or eps < 0:
         raise ValueError(f"eps must be finite and >= 0, got {eps!r}")
+    if noise_nodes is not None:
+        noise_nodes = _check_int("noise_nodes", noise_nodes, 8)
     s = 2.0 * np.pi * np.arange(nodes) / nodes
-    x, y, _, _ = project_shape(*lowpass_shape(*noise_shape(s, eps, seed)))
+    x, y, _, _ = project_shape(*lowpass_shape(*noise_shape(s, eps, seed, noise_nodes)))
     d = diagnostics.radial_deviation(x, y)
     return 2.0 / nodes * np.fft.rfft(d)
 

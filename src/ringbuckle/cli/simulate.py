@@ -10,16 +10,17 @@ from . import UsageError, finite_float
 #: so that conflicting flags can be told apart from defaults
 DEFAULTS = dict(nodes=256, dt=1e-3, init="noise", eps=5e-3, seed=0, mode=2, alpha0=0.01, save_every=1,
                 start="consistent", checkpoint_seconds=60.0)
-NOISE_ONLY = ("eps", "seed")
+NOISE_ONLY = ("eps", "seed", "noise_nodes")
 MODE_ONLY = ("mode", "alpha0")
 #: flags that make no sense with --resume (the run file holds every parameter, and is the output)
 RUN_FLAGS = ("pressure", "nodes", "dt", "t_end", "init", "eps", "seed", "mode", "alpha0", "save_every",
              "start", "continue_after_contact", "contact_distance", "max_newton_iter",
              "checkpoint_seconds", "out", "youngs", "density", "radius", "thickness", "section", "tension",
-             "pressure_load", "t_end_ms", "save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme")
+             "pressure_load", "t_end_ms", "save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme",
+             "noise_nodes")
 #: RunParams fields set by flags of their own, passed only when given (a flag left out keeps
 #: the RunParams default, so runs without it keep their parameters and their params hash)
-RUN_OPTIONS = ("save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme")
+RUN_OPTIONS = ("save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme", "noise_nodes")
 PHYSICAL = ("youngs", "density", "radius", "thickness", "section", "tension", "pressure_load")
 
 
@@ -39,6 +40,9 @@ def register(sub):
                    help="noise on the radius (eq:Init_Conditions, default) or the WNA seed (eqn:WNA_IC)")
     p.add_argument("--eps", type=finite_float, help="noise amplitude (default 5e-3; --init noise)")
     p.add_argument("--seed", type=int, help="integer seed of the noise (default 0; --init noise)")
+    p.add_argument("--noise-nodes", type=int, default=None, metavar="M",
+                   help="draw the noise on M nodes and carry it to --nodes by Fourier resampling, so that "
+                        "one seed is one noise on every grid (default: on the run's own nodes; --init noise)")
     p.add_argument("--mode", type=int, help="mode number n of the WNA seed (default 2; --init mode)")
     p.add_argument("--alpha0", type=finite_float, help="WNA seed amplitude (default 0.01; --init mode)")
     p.add_argument("--save-every", type=int, help="save every K-th step (default 1)")
@@ -119,7 +123,7 @@ def params_from_args(args):
     wrong = _given(args, MODE_ONLY if init == "noise" else NOISE_ONLY)
     if wrong:
         raise UsageError(f"{', '.join(wrong)} cannot be combined with --init {init} "
-                         f"(--eps/--seed belong to --init noise, --mode/--alpha0 to --init mode)")
+                         f"(--eps/--seed/--noise-nodes belong to --init noise, --mode/--alpha0 to --init mode)")
     kw = {k: (getattr(args, k) if getattr(args, k) is not None else d) for k, d in DEFAULTS.items()}
     kw.update(t_end=args.t_end, t_end_ms=args.t_end_ms, continue_after_contact=bool(args.continue_after_contact),
               contact_distance=args.contact_distance, max_newton_iter=args.max_newton_iter, **phys)

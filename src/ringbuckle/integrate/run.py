@@ -84,6 +84,7 @@ class RunParams:
     dt_max: float | None = None      # largest step under error control
     ramp_time: float = 0.0           # tau of the ramp P(t) = P min(t/tau, 1); 0 = the sudden load
     scheme: str = "bdf2"             # time scheme: "bdf2" (the paper's) or "nondissipative"
+    noise_nodes: int | None = None   # draw the noise on this many nodes, resample to N; None = N
 
     def validate(self) -> "RunParams":
         """Raise ``ValueError`` with a one-line message for the first bad value."""
@@ -179,6 +180,12 @@ class RunParams:
                     "use more nodes")
         if self.ramp_time < 0:
             bad(f"ramp_time must be >= 0 (0 = sudden load), got {self.ramp_time}")
+        if self.noise_nodes is not None:
+            v = self.noise_nodes
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < MIN_NODES:
+                bad(f"noise_nodes must be an integer >= {MIN_NODES} or None, got {v!r}")
+            if self.init != "noise":
+                bad(f"noise_nodes belongs to init 'noise' (the noise of eq:Init_Conditions), got init {self.init!r}")
         return self
 
     def load(self):
@@ -210,6 +217,8 @@ class RunParams:
             del d["ramp_time"]
         if d["scheme"] == "bdf2":         # BDF2 runs keep the hash they had before schemes existed
             del d["scheme"]
+        if d["noise_nodes"] in (None, d["nodes"]):   # the noise as printed: hashes do not change
+            del d["noise_nodes"]
         return d
 
     @property
@@ -226,7 +235,7 @@ class RunParams:
 
         ``checkpoint_seconds`` only decides when the run is written, not what it computes.
         """
-        cast = {"float": float, "int": int, "bool": bool, "str": str}
+        cast = {"float": float, "int": int, "bool": bool, "str": str, "int | None": int}
         # 5 and 5.0 are the same pressure: hash the values as their declared types (options
         # that are unset are left out, as in params_hash)
         types = {f.name: f.type for f in fields(self)}
@@ -393,7 +402,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
         print(f"ringbuckle: warning: {w}", file=sys.stderr)
     if _resume is None:
         kw = dict(eps=params.eps, seed=params.seed, mode=params.mode, alpha0=params.alpha0,
-                  start=params.start)
+                  start=params.start, noise_nodes=params.noise_nodes)
         # the t = 0 state is at rest under P(0) (0 on a ramp); the first Newton guess is the
         # circle's -P R t at the first step's pressure P(dt), where the stepper evaluates the load
         z0 = initial_state(ring, params.init, pressure=load(0.0), **kw)   # reported at t = 0

@@ -5,6 +5,9 @@ Two shapes are provided, both at rest:
 * ``noise``: the circle with a uniformly distributed random number
   :math:`\mathcal R_i\in[-\varepsilon,\varepsilon]` added to the radius at each
   node (`eq:Init_Conditions`), drawn from ``numpy.random.default_rng(seed)``;
+  with ``noise_nodes`` = M the numbers are drawn on M nodes and carried to the
+  run's N by Fourier resampling (:func:`noise_radius`), so that one seed is one
+  noise on every grid (the N-sensitivity runs of the mode statistics);
 * ``mode``: the weakly nonlinear seed of mode n with amplitude
   :math:`\alpha(0)` (`eqn:WNA_IC`, :func:`ringbuckle.theory.wna.initial_shape`).
 
@@ -58,10 +61,45 @@ LOWPASS_KMAX = 32
 CLOSURE_MAXITER = 20
 
 
-def noise_shape(s: np.ndarray, eps: float, seed: int):
-    """`eq:Init_Conditions`: x = (1+R_i) sin s_i, y = −(1+R_i) cos s_i."""
+def resample_periodic(f: np.ndarray, nodes: int) -> np.ndarray:
+    """Fourier resampling of a periodic sequence f (M values) to ``nodes`` equispaced values.
+
+    Keeps the modes |k| < min(M, nodes)/2 with their amplitudes (the Nyquist mode of an
+    even grid is dropped: its phase is not defined on the other grid) and sets the rest to
+    zero; for nodes > M it is band-limited (zero-padding) interpolation, for nodes < M the
+    truncation of the spectrum. The result is the trigonometric polynomial of those modes
+    sampled at s_i = 2π i / nodes.
+    """
+    f = np.asarray(f, float)
+    m = f.size
+    kmax = (min(m, nodes) - 1) // 2          # the largest |k| < min(M, nodes)/2
+    fh = np.zeros(nodes // 2 + 1, dtype=complex)
+    fh[:kmax + 1] = np.fft.rfft(f)[:kmax + 1] * (nodes / m)
+    return np.fft.irfft(fh, n=nodes)
+
+
+def noise_radius(nodes: int, eps: float, seed: int, noise_nodes: int | None = None) -> np.ndarray:
+    r"""The radius perturbation :math:`\mathcal R_i` of `eq:Init_Conditions` on ``nodes`` nodes.
+
+    ``noise_nodes`` None (or equal to ``nodes``): one uniform number in [−ε, ε] per node from
+    ``numpy.random.default_rng(seed)``, as printed. Otherwise the numbers are drawn, the same
+    way, on ``noise_nodes`` nodes and carried to ``nodes`` by :func:`resample_periodic`, so
+    that runs on different grids with the same seed and ``noise_nodes`` start from the same
+    function R(s) (up to the modes one of the grids cannot hold); the resampled values are
+    no longer bounded by ε (band-limited overshoot) but have the same low modes.
+    """
     rng = np.random.default_rng(seed)
-    radius = 1.0 + rng.uniform(-eps, eps, size=s.shape)
+    if noise_nodes is None or noise_nodes == nodes:
+        return rng.uniform(-eps, eps, size=nodes)
+    return resample_periodic(rng.uniform(-eps, eps, size=noise_nodes), nodes)
+
+
+def noise_shape(s: np.ndarray, eps: float, seed: int, noise_nodes: int | None = None):
+    """`eq:Init_Conditions`: x = (1+R_i) sin s_i, y = −(1+R_i) cos s_i (R_i by :func:`noise_radius`)."""
+    radius = 1.0 + noise_radius(s.size, eps, seed, noise_nodes)
+    if radius.min() <= 0:        # only possible when resampled (eps < 1 is checked in RunParams)
+        raise ValueError(f"the noise resampled from noise_nodes={noise_nodes} to {s.size} nodes "
+                         f"makes the radius negative (eps = {eps} is too large)")
     return radius * np.sin(s), -radius * np.cos(s)
 
 
@@ -186,7 +224,7 @@ def _spectral_derivative(f, ds):
 
 def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3, seed: int = 0,
                   mode: int = 2, alpha0: float = 0.01, start: str = "consistent",
-                  pressure: float | None = None) -> np.ndarray:
+                  pressure: float | None = None, noise_nodes: int | None = None) -> np.ndarray:
     """The (6, N) initial state (x, y, theta, kappa, Fx, Fy) of a run.
 
     Parameters
@@ -194,6 +232,11 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
     ring : DiscreteRing
     init : ``"noise"`` (`eq:Init_Conditions`) or ``"mode"`` (`eqn:WNA_IC`)
     eps, seed : noise amplitude and integer seed (``init="noise"``)
+    noise_nodes : int, optional
+        Draw the noise on this many nodes and carry it to ``ring.nodes`` by Fourier
+        resampling (:func:`noise_radius`; default: on the run's own nodes, as
+        `eq:Init_Conditions`). The consistent start's low-pass then acts on it as on
+        any shape.
     mode, alpha0 : mode number n and amplitude α(0) (``init="mode"``)
     start : ``"consistent"`` (projected, default) or ``"paper"`` (as printed)
     pressure : float, optional
@@ -206,7 +249,7 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
     """
     s = ring.s
     if init == "noise":
-        xt, yt = noise_shape(s, eps, seed)
+        xt, yt = noise_shape(s, eps, seed, noise_nodes)
     elif init == "mode":
         from ..theory import wna
         xt, yt = wna.initial_shape(s, mode, alpha0)
