@@ -11,6 +11,7 @@ from ringbuckle.analysis import diagnostics, predict
 from ringbuckle.integrate.run import RunParams
 from ringbuckle.model import initial
 from ringbuckle.model.physics import DiscreteRing
+from ringbuckle.pipeline.plan import SPEC_KEYS, ensemble_spec, noise_spec, run_id, simulate_argv
 
 EPS = 5e-3
 
@@ -115,7 +116,7 @@ def test_consistent_start_is_the_same_function_of_s_on_both_grids(seed):
     np.testing.assert_allclose(c, 2 / 128 * np.fft.rfft(d128), rtol=0, atol=1e-15)
 
 
-# -- parameters, command line -------------------------------------------------------------
+# -- parameters, command line, plan -------------------------------------------------------
 @pytest.mark.parametrize("value,msg", [(4, "noise_nodes must be an integer >= 8 or None, got 4"),
                                        (128.0, "noise_nodes must be an integer >= 8 or None, got 128.0"),
                                        (True, "noise_nodes must be an integer >= 8 or None, got True")])
@@ -171,3 +172,39 @@ def test_cli_runs_with_resampled_noise(tmp_path):
     # the t = 0 frame is the resampled noise's consistent start (the reference: initial_state)
     z = initial.initial_state(DiscreteRing(32, 32.0), "noise", eps=EPS, seed=0, noise_nodes=64)
     assert np.array_equal(r.x[0], z[0]) and np.array_equal(r.y[0], z[1])
+
+
+CFG = {"solver": {"start": "consistent"}, "resolution": {"nodes": 64, "dt": 1e-3}, "noise": {"eps": 5e-3},
+       "mode_statistics": {"sigma_t_end": 8, "snapshots": 100, "steps_per_growth_time": 64},
+       "mode_selection": {"pressures": [32.0], "seeds": [0, 1], "sigma_t_end": 12, "snapshots": 200},
+       "coarsening": {"pressures": [128.0], "seeds": 2, "sigma_t_end": 40, "save_every": 1}}
+
+
+def test_run_ids_do_not_change_without_noise_nodes():
+    spec = noise_spec(CFG, 32.0, 0, sigma_t_end=None, snapshots=10, t_end=0.5)
+    # the id every existing run file carries (as in test_ramp_run), and the spec's keys
+    assert run_id(spec) == "noise_P32_N64_dt0.001_T0.5_eps0.005_seed0_k50_consistent"
+    assert set(spec) == set(SPEC_KEYS)
+    assert "--noise-nodes" not in simulate_argv(spec, {})
+    # M = N is the printed noise: no key, same id
+    assert noise_spec(CFG, 32.0, 0, sigma_t_end=None, snapshots=10, t_end=0.5, noise_nodes=64) == spec
+    res = noise_spec(CFG, 32.0, 0, sigma_t_end=None, snapshots=10, t_end=0.5, nodes=32, noise_nodes=64)
+    assert run_id(res) == "noise_P32_N32_dt0.001_T0.5_eps0.005_seed0_k50_consistent_noiseN64"
+    argv = simulate_argv(res, {})
+    assert argv[argv.index("--noise-nodes") + 1] == "64"
+
+
+@pytest.mark.parametrize("P,seed", [(32.0, 1), (128.0, 0), (64.0, 3)])
+def test_ensemble_n_check_runs_carry_the_main_noise(P, seed):
+    from ringbuckle.cli.simulate import params_from_argv
+
+    main = ensemble_spec(CFG, P, seed)
+    chk = ensemble_spec(CFG, P, seed, nodes=32)
+    assert "noise_nodes" not in main                       # the main ensemble is unchanged
+    assert chk["noise_nodes"] == main["nodes"] == 64 and chk["nodes"] == 32
+    # only N (and the noise's grid) differ
+    assert {k: v for k, v in chk.items() if k not in ("nodes", "noise_nodes")} == \
+        {k: v for k, v in main.items() if k != "nodes"}
+    # the command line the pipeline runs gives RunParams with the same noise
+    params = params_from_argv(simulate_argv(chk, {}) + ["--out", "x.npz"])
+    assert params.noise_nodes == 64 and params.nodes == 32

@@ -17,7 +17,8 @@ import math
 from ..theory import linear, units
 from .config import check_keys, check_runs
 
-#: keys of a run specification, in the order used by :func:`run_id`
+#: keys of a run specification, in the order used by :func:`run_id` (``rtol`` and
+#: ``noise_nodes`` are added only when set, so the specs and ids of other runs do not change)
 SPEC_KEYS = ("init", "pressure", "nodes", "dt", "t_end", "eps", "seed", "mode", "alpha0",
              "save_every", "start", "ramp_time", "scheme")
 
@@ -50,11 +51,13 @@ def run_id(spec: dict) -> str:
         parts.append(f"ramp{_fmt(spec['ramp_time'])}")
     if spec.get("scheme", "bdf2") != "bdf2":     # BDF2 ids are those from before schemes existed
         parts.append(spec["scheme"])
+    if spec.get("noise_nodes") is not None:      # only resampled noise: other ids do not change
+        parts.append(f"noiseN{spec['noise_nodes']}")
     return "_".join(parts)
 
 
 def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=None,
-          mode=None, alpha0=None, ramp_time=0.0, scheme="bdf2", fixed_dt=False):
+          mode=None, alpha0=None, ramp_time=0.0, scheme="bdf2", fixed_dt=False, noise_nodes=None):
     """A run specification. With ``solver.stepping: adaptive`` it gets ``rtol =
     solver.rtol[init]`` (error-controlled steps, ``dt`` the first one) unless
     ``fixed_dt``: the studies of the time step itself (Fig. 10's (N, dt) pairs, the
@@ -67,6 +70,10 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
     }
     if init == "noise":
         spec.update(eps=float(eps), seed=int(seed))
+        # the noise drawn on noise_nodes nodes and resampled to N (initial.noise_radius); only
+        # when it differs from N, where it is the noise of eq:Init_Conditions as printed
+        if noise_nodes is not None and int(noise_nodes) != int(nodes):
+            spec["noise_nodes"] = int(noise_nodes)
     else:
         spec.update(mode=int(mode), alpha0=float(alpha0))
     if adaptive(cfg) and not fixed_dt:          # only then: fixed-step specs are unchanged
@@ -80,13 +87,14 @@ def adaptive(cfg) -> bool:
 
 
 def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=None,
-               t_end=None, save_every=None, fixed_dt=False):
+               t_end=None, save_every=None, fixed_dt=False, noise_nodes=None):
     """A run from the noisy circle `eq:Init_Conditions`.
 
     Unless ``t_end`` is given, it runs to ``sigma_t_end / sigma_max(P)`` (a fixed
     number of linear growth times, so every pressure reaches the same stage;
     self-contact usually stops it earlier), saving about ``snapshots`` frames
-    (or every ``save_every``-th step if given).
+    (or every ``save_every``-th step if given). ``noise_nodes``: the noise is drawn on
+    that many nodes and resampled to ``nodes`` (:func:`ringbuckle.model.initial.noise_radius`).
     """
     nodes = nodes or cfg["resolution"]["nodes"]
     dt = dt or cfg["resolution"]["dt"]
@@ -95,7 +103,7 @@ def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=No
     steps = max(1, int(round(t_end / dt)))
     return _spec(cfg, init="noise", pressure=pressure, nodes=nodes, dt=dt, t_end=t_end,
                  save_every=steps // snapshots if save_every is None else save_every,
-                 eps=cfg["noise"]["eps"], seed=seed, fixed_dt=fixed_dt)
+                 eps=cfg["noise"]["eps"], seed=seed, fixed_dt=fixed_dt, noise_nodes=noise_nodes)
 
 
 def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None, scheme="bdf2",
@@ -253,7 +261,9 @@ def ensemble_spec(cfg, pressure, seed, nodes=None):
     coarsening run (``coarsening`` pressure and seed) likewise (its frames up
     to first visibility are those of a shorter run: every step, same dt);
     otherwise a run of ``mode_statistics.sigma_t_end`` growth times. An
-    N-sensitivity run (``nodes`` given) is that run with only N changed.
+    N-sensitivity run (``nodes`` given) is that run with only N changed: its noise is
+    the reference run's, drawn on the reference's nodes with the same seed and resampled
+    to ``nodes`` (``noise_nodes``), so that the two runs compare seed by seed.
     """
     m, ms, co = cfg["mode_statistics"], cfg["mode_selection"], cfg["coarsening"]
     if pressure in ms["pressures"] and seed in ms["seeds"]:
@@ -266,7 +276,7 @@ def ensemble_spec(cfg, pressure, seed, nodes=None):
     if nodes is None:
         return ref
     return noise_spec(cfg, pressure, seed, sigma_t_end=None, snapshots=1, nodes=nodes, dt=ref["dt"],
-                      t_end=ref["t_end"], save_every=ref["save_every"])
+                      t_end=ref["t_end"], save_every=ref["save_every"], noise_nodes=ref["nodes"])
 
 
 def statistics_pressures(cfg):
@@ -319,6 +329,8 @@ def simulate_argv(spec: dict, cfg_solver: dict) -> list:
         argv += ["--ramp-time", repr(spec["ramp_time"])]
     if spec.get("scheme", "bdf2") != "bdf2":
         argv += ["--scheme", spec["scheme"]]
+    if spec.get("noise_nodes") is not None:
+        argv += ["--noise-nodes", str(spec["noise_nodes"])]
     if cfg_solver.get("continue_after_contact"):
         argv.append("--continue-after-contact")
     if cfg_solver.get("contact_distance") is not None:
