@@ -66,7 +66,7 @@ def test_bias_interval_on_synthetic_counts():
 def _linear_run(P, N, eps, seed, spec, tmp_path):
     """A synthetic run file whose frames ARE the linear evolution of the seed's initial state."""
     t = ms.spec_frames(spec)
-    c = predict.initial_modes(P, N, eps, seed)
+    c = predict.initial_modes(P, N, eps, seed, spec.get("noise_nodes"))
     x, y = predict.shapes_from_deviation(predict.evolve(c, t, P))
     z = np.zeros_like(x)
     res = SimpleNamespace(t=t, s=2 * np.pi * np.arange(N) / N, x=x, y=y, theta=z, kappa=z, Fx=z, Fy=z, lam=z,
@@ -138,3 +138,41 @@ def test_spec_frames_match_the_solver_convention():
     steps = round(12 / sig / 1e-3)
     spec = {"t_end": 12 / sig, "dt": 1e-3, "save_every": steps // 200}
     assert ms.spec_frames(spec) == pytest.approx(predict.snapshot_times(32.0))
+
+
+def test_n_rows_compare_seed_by_seed_with_the_main_rows(tmp_path):
+    # the N = 32 runs carry the N = 64 noise (noise_nodes = 64, as plan.ensemble_spec makes them);
+    # their frames are the linear evolution of that initial state. Two checks, each against a
+    # reference computed here: (1) the table's prediction for an N row starts from the same
+    # resampled noise, so observed = predicted with the visible time equal to rounding (a prediction
+    # from the N = 32 grid's own noise would give other times); (2) the summary's same_as_main is
+    # the fraction of seeds whose N = 32 count equals the main count, with its Wilson interval
+    N, eps, P = 64, 5e-3, 64.0
+    sig = linear.sigma_max(P)
+    runs = []
+    for seed in range(6):
+        for nodes in (N, 32):
+            spec = {"pressure": P, "seed": seed, "nodes": nodes, "eps": eps, "dt": 1e-3, "t_end": 8 / sig,
+                    "save_every": 2, **({"noise_nodes": N} if nodes != N else {})}
+            runs.append(_linear_run(P, nodes, eps, seed, spec, tmp_path))
+    out = ms.tabulate_mode_statistics(runs, _config(6, thresholds=(0.02,)))
+    df = out["mode_statistics"]
+    rows = df[df["variant"] == "N=32"].set_index("seed")
+    assert (rows["noise_nodes"] == N).all() and (df[df["variant"] == "main"]["noise_nodes"] == N).all()
+    assert (rows["n_observed"] == rows["n_predicted"]).all()
+    assert np.allclose(rows["t_visible"], rows["t_predicted"], rtol=1e-9)
+    main = df[df["variant"] == "main"].set_index("seed")["n_observed"]
+    assert (rows["n_observed_main"] == main).all()
+    k = int((rows["n_observed"] == main).sum())
+    summ = out["mode_statistics_summary"].set_index("variant").loc["N=32"]
+    assert (summ["same"], summ["compared_main"]) == (k, 6)
+    assert summ["same_as_main"] == pytest.approx(k / 6)
+    assert (summ["same_as_main_lo"], summ["same_as_main_hi"]) == pytest.approx(ms.wilson(k, 6))
+    # the claim row counts the same pairs; it holds only for N rows that carry the main noise
+    (row,) = claims_statistics.claims_nodes_check({"mode_statistics": df}, {})
+    assert row["measured"].startswith(f"{k}/6") and row["tolerance"] == claims_statistics.TOL["nodes_check"]
+    assert row["holds"] == (ms.wilson(k, 6)[1] >= claims_statistics.TOL["nodes_check"])
+    assert row["why_tolerance"] == claims_statistics.WHY_NODES
+    old = df.assign(noise_nodes=np.where(df["variant"] == "N=32", 32, N))    # own-grid noise
+    (row_old,) = claims_statistics.claims_nodes_check({"mode_statistics": old}, {})
+    assert not row_old["holds"] and "not a discretisation check" in row_old["note"]

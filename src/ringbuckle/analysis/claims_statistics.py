@@ -31,7 +31,20 @@ TOL = {
     # "an error in n of 1" does not say which way: no bias means |mean(n_obs - n*)| < 0.5
     # (half a mode, the resolution of an integer count) and the interval contains 0 or stays inside
     "bias": 0.5,
+    # the N-sensitivity runs repeat a main run on another grid from the same (resampled) noise:
+    # the same lobe count in at least 75 % of seeds (the bar of "agreement": a per-seed comparison
+    # whose misses are seeds near a tie of two modes)
+    "nodes_check": 0.75,
 }
+
+#: why the N-check row's tolerance is what it is (its own, not :data:`WHY`)
+WHY_NODES = ("the two runs of a seed start from the same noise (resampled; the initial shapes agree to "
+             "O(eps ds^2)), but the grid moves the discrete growth rates by O((n ds)^2) (2 % at n = 3, "
+             "N = 128, growth_rates.csv), which at large n is comparable to the gaps between sigma(n*) and "
+             "sigma(n* +- 1): a seed near a tie of two modes may flip, so not every seed can be required to "
+             "keep its count; read as at least 75 % of the paired seeds, the bar of the prediction-vs-solver "
+             "agreement (also per seed, also missed near ties), held when the 95 % Wilson interval "
+             "reaches it")
 P_SPLIT = 32.0      # §III.A's "large n" read as P > 32 (n* >= 5)
 
 
@@ -136,6 +149,37 @@ def claims_mode_statistics(tables, config):
     return out
 
 
+def claims_nodes_check(tables, config):
+    """Per seed, the N-sensitivity run gives the lobe count of the main run of the same seed."""
+    from .claims import claim_row
+
+    df = tables.get("mode_statistics")
+    if df is None or not len(df) or "noise_nodes" not in df:
+        return []
+    main = df[df["variant"] == "main"]
+    if not len(main):
+        return []
+    main_nodes = int(main["N"].iloc[0])
+    out = []
+    for variant, g in df[df["variant"].str.startswith("N=")].groupby("variant", sort=True):
+        resampled = bool((g["noise_nodes"] == main_nodes).all())
+        paired = g[(g["n_observed"] > 0) & (g["n_observed_main"] > 0)]
+        k, n = int((paired["n_observed"] == paired["n_observed_main"]).sum()), len(paired)
+        lo, hi = wilson(k, n)
+        per = ", ".join(f"{P:g}: {int((h['n_observed'] == h['n_observed_main']).sum())}/{len(h)}"
+                        for P, h in paired.groupby("P"))
+        out.append(claim_row(f"the lobe count does not depend on the grid: per seed, {variant} gives the "
+                             f"count of N = {main_nodes} (the same noise, resampled)",
+                             "Appendix A (the discretisation; the paper uses one grid), Fig. 4",
+                             f"fraction same count >= {TOL['nodes_check']}", _fmt_p(k, n), TOL["nodes_check"],
+                             resampled and n > 0 and hi >= TOL["nodes_check"], WHY_NODES,
+                             f"95 % Wilson interval, {_verdict(lo, hi, TOL['nodes_check'])}; per P: {per}; "
+                             f"seeds not visible in one of the two runs: {len(g) - n}"
+                             + ("" if resampled else "; the N runs do not start from the main runs' noise "
+                                "(noise_nodes), so the comparison is not a discretisation check")))
+    return out
+
+
 def claims_coarsening(tables, config):
     """Mergers at P = 256, the coarsening time scale in growth times, lobes at contact vs n*."""
     if "coarsening" not in tables or not len(tables["coarsening"]):
@@ -207,4 +251,4 @@ def power_law(P, y):
     return float(r.slope), float(r.slope - half), float(r.slope + half), float(sp.statistic), float(sp.pvalue)
 
 
-CLAIM_BUILDERS = (claims_mode_statistics, claims_coarsening)
+CLAIM_BUILDERS = (claims_mode_statistics, claims_nodes_check, claims_coarsening)

@@ -17,15 +17,22 @@ Tables (:func:`tabulate_mode_statistics`):
   (the same runs reread at another visibility threshold, with the
   prediction at that threshold) and ``N=M`` (the N-sensitivity subset: the
   same run spec with only N changed). `eq:Init_Conditions` draws one uniform
-  number per node, so the same seed on another grid is *another* noise
-  realisation (and its mode amplitudes scale as N^-1/2): the N rows are
-  compared through their agreement with their own linear prediction and
-  their distribution, not seed by seed (``same_as_main`` is reported but is
-  not a discretisation check);
+  number per node, so the same seed on another grid would be *another* noise
+  realisation (with mode amplitudes scaling as N^-1/2); the N-sensitivity
+  runs therefore draw the main run's noise on the main grid and resample it
+  to their N (run parameter ``noise_nodes``,
+  :func:`ringbuckle.model.initial.noise_radius`): after the consistent
+  start's low-pass both grids start from the same shape up to O(ε Δs²), and
+  the N rows compare seed by seed with the main rows (``n_observed_main``,
+  the main count of the same (P, seed); ``noise_nodes``, the grid the noise
+  was drawn on);
 * ``mode_statistics_summary.csv``: per (variant, P) the fraction of runs
   with n = n* and with \|n − n*\| <= 1, the per-seed agreement of prediction
-  and simulation, each with a 95 % Wilson interval (:func:`wilson`), the mean
-  of n − n*, and the predicted fractions over ``prediction_seeds`` seeds;
+  and simulation, the per-seed agreement with the main count of the same seed
+  (``same_as_main``, over the seeds visible in both: for an ``N=M`` variant the
+  discretisation check, for a ``threshold=X`` variant the threshold's), each
+  with a 95 % Wilson interval (:func:`wilson`), the mean of n − n*, and the
+  predicted fractions over ``prediction_seeds`` seeds;
 * ``mode_statistics_distribution.csv``: per (P, n) the observed and the
   predicted frequency (P(n | P) from ``prediction_seeds`` seeds, no solver).
 
@@ -150,7 +157,8 @@ def summarize_variant(df):
         both = seen[seen["n_predicted"] > 0]
         fa = _prop(both["n_observed"].to_numpy(int) == both["n_predicted"].to_numpy(int))
         modes, counts = np.unique(n_obs, return_counts=True)
-        fm = _prop(seen["n_observed"].to_numpy(int) == seen["n_observed_main"].to_numpy(int))
+        paired = seen[seen["n_observed_main"] > 0]          # visible in both runs of the seed
+        fm = _prop(paired["n_observed"].to_numpy(int) == paired["n_observed_main"].to_numpy(int))
         rows.append({"variant": g["variant"].iloc[0], "P": float(P), "n_star": n_star,
                      "n_c": float(linear.continuous_mode(P)), "runs": len(g), "visible": len(seen),
                      "frac_n_star": f0[0], "frac_n_star_lo": f0[1], "frac_n_star_hi": f0[2],
@@ -158,6 +166,7 @@ def summarize_variant(df):
                      "agreement": fa[0], "agreement_lo": fa[1], "agreement_hi": fa[2], "agree": fa[3],
                      "compared": fa[4], "mean_n_minus_n_star": float(np.mean(n_obs - n_star)) if len(n_obs) else np.nan,
                      "same_as_main": fm[0], "same_as_main_lo": fm[1], "same_as_main_hi": fm[2],
+                     "same": fm[3], "compared_main": fm[4],
                      "observed": ";".join(f"{m}:{c}" for m, c in zip(modes, counts)),
                      "median_t_visible": float(seen["t_visible"].median()) if len(seen) else np.nan,
                      "statuses": ";".join(f"{k}:{v}" for k, v in sorted(g["status"].value_counts().items()))})
@@ -176,11 +185,13 @@ def tabulate_mode_statistics(runs, config):
     batches = {}
     for run in runs:
         sp = run.spec
-        key = (sp["pressure"], int(sp["nodes"]), sp["eps"], sp["dt"], sp["t_end"], sp["save_every"])
+        key = (sp["pressure"], int(sp["nodes"]), sp["eps"], sp.get("noise_nodes"), sp["dt"], sp["t_end"],
+               sp["save_every"])
         batches.setdefault(key, []).append(run)
-    for (P, N, eps, *_), group in batches.items():
+    for (P, N, eps, noise_nodes, *_), group in batches.items():
         frames = spec_frames(group[0].spec)
-        coeffs = np.array([predict.initial_modes(P, N, eps, int(r.spec["seed"])) for r in group])
+        # the initial state of the run itself: an N-sensitivity run's noise is resampled from noise_nodes
+        coeffs = np.array([predict.initial_modes(P, N, eps, int(r.spec["seed"]), noise_nodes) for r in group])
         for thr in (thresholds if N == main_nodes else [main_thr]):
             n_p, t_p = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs)
             for r, a, b in zip(group, n_p, t_p):
@@ -199,14 +210,15 @@ def tabulate_mode_statistics(runs, config):
                 variant = "main" if thr == main_thr else f"threshold={thr:g}"
             rows.append({"variant": variant, "P": P, "seed": seed, "n_observed": int(nv), "t_visible": tv,
                          "n_predicted": npred, "t_predicted": tpred, "n_star": n_star,
-                         "threshold": thr, "N": N, "dt": run.spec["dt"], "t_end": run.spec["t_end"],
+                         "threshold": thr, "N": N, "noise_nodes": int(run.spec.get("noise_nodes") or N),
+                         "dt": run.spec["dt"], "t_end": run.spec["t_end"],
                          "save_every": run.spec["save_every"], **run.base()})
             if variant == "main":
                 by_key[(P, seed)] = nv
     df = pd.DataFrame(rows).sort_values(["variant", "P", "seed"], kind="stable").reset_index(drop=True)
-    # the N-sensitivity rows carry the main count of the same (P, seed); NB eq:Init_Conditions draws
-    # one number per node, so the same seed at another N is another noise realisation: compare
-    # the N rows by their agreement with their own prediction and by distribution, not seed by seed
+    # every row carries the main count of the same (P, seed): the N-sensitivity runs start from the
+    # main run's noise (drawn on the main grid, resampled: plan.ensemble_spec), so an N row and its
+    # main row differ only by the grid and compare seed by seed
     df["n_observed_main"] = [by_key.get((p, s), 0) for p, s in zip(df["P"], df["seed"])]
     summary = [r for _, g in df.groupby("variant", sort=True) for r in summarize_variant(g)]
     summary = pd.DataFrame(summary)
