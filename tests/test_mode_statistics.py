@@ -173,6 +173,8 @@ def test_n_rows_compare_seed_by_seed_with_the_main_rows(tmp_path):
     assert row["measured"].startswith(f"{k}/6") and row["tolerance"] == claims_statistics.TOL["nodes_check"]
     assert row["holds"] == (ms.wilson(k, 6)[1] >= claims_statistics.TOL["nodes_check"])
     assert row["why_tolerance"] == claims_statistics.WHY_NODES
+    # N = 32 keeps modes <= 8 at the consistent start, N = 64 modes <= 16 (min(N/4, 32)): said in the note
+    assert "modes 9-16" in row["note"]
     old = df.assign(noise_nodes=np.where(df["variant"] == "N=32", 32, N))    # own-grid noise
     (row_old,) = claims_statistics.claims_nodes_check({"mode_statistics": old}, {})
     assert not row_old["holds"] and "not a discretisation check" in row_old["note"]

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..model.initial import LOWPASS_KMAX
 from .mode_statistics import bootstrap_interval, t_interval, wilson
 
 #: Tolerances fixed with their reasons, never tuned to pass.
@@ -168,13 +169,18 @@ def claims_nodes_check(tables, config):
         lo, hi = wilson(k, n)
         per = ", ".join(f"{P:g}: {int((h['n_observed'] == h['n_observed_main']).sum())}/{len(h)}"
                         for P, h in paired.groupby("P"))
+        # the consistent start keeps modes |k| <= min(N/4, 32): the same on both grids only for N >= 128
+        nodes = int(g["N"].iloc[0])
+        kmax, kmain = (min(n // 4, LOWPASS_KMAX) for n in (nodes, main_nodes))
+        band = ("" if kmax == kmain else f"; the consistent start keeps modes <= {kmax} at N = {nodes} and "
+                f"<= {kmain} at N = {main_nodes}, so the initial shapes also differ in modes {kmax + 1}-{kmain}")
         out.append(claim_row(f"the lobe count does not depend on the grid: per seed, {variant} gives the "
                              f"count of N = {main_nodes} (the same noise, resampled)",
-                             "Appendix A (the discretisation; the paper uses one grid), Fig. 4",
+                             "Appendix A (the discretisation), Fig. 4",
                              f"fraction same count >= {TOL['nodes_check']}", _fmt_p(k, n), TOL["nodes_check"],
                              resampled and n > 0 and hi >= TOL["nodes_check"], WHY_NODES,
                              f"95 % Wilson interval, {_verdict(lo, hi, TOL['nodes_check'])}; per P: {per}; "
-                             f"seeds not visible in one of the two runs: {len(g) - n}"
+                             f"seeds not visible in one of the two runs: {len(g) - n}" + band
                              + ("" if resampled else "; the N runs do not start from the main runs' noise "
                                 "(noise_nodes), so the comparison is not a discretisation check")))
     return out
