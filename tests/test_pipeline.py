@@ -1,5 +1,6 @@
 """The workflow: dry runs, the run plan, the simulate status policy, and (slow) the smoke build."""
 
+import copy
 import json
 import math
 import re
@@ -74,10 +75,15 @@ def test_rule_names_are_verb_noun_and_every_rule_logs():
 def test_plan_shares_runs_and_ids_are_unique():
     groups = pipeline.plan(PAPER)
     runs = pipeline.all_runs(groups)
-    # the P = 8, 32, 128 runs of Fig. 10a are the Fig. 3 runs (the Fig. 10b resolutions keep
-    # 12 growth times, so P = 128 at N = 256 is a run of its own once Fig. 3's runs to contact)
+    # with fixed steps the P = 8, 32, 128 runs of Fig. 10a are the Fig. 3 runs (the Fig. 10b
+    # resolutions keep 12 growth times, so P = 128 at N = 256 is a run of its own once Fig. 3's
+    # runs to contact); with adaptive steps Fig. 10 has fixed-step runs of its own
     zoo = {rid for rid, _ in groups["zoology"]}
-    assert {rid for rid, _ in groups["length"][:len(PAPER["length"]["pressures"])]} <= zoo
+    fixed = copy.deepcopy(PAPER)
+    fixed["solver"]["stepping"] = "fixed"
+    fixed_groups = pipeline.plan(fixed)
+    assert ({rid for rid, _ in fixed_groups["length"][:len(PAPER["length"]["pressures"])]}
+            <= {rid for rid, _ in fixed_groups["zoology"]})
     # seed-0 mode-selection runs at the Fig. 3 pressures are the Fig. 3 runs, except the panels
     # run to contact, which are coarsening runs
     to_contact = {rid for rid, s in groups["zoology"] if s["pressure"] in PAPER["zoology"]["to_contact"]}

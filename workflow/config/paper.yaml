@@ -8,7 +8,7 @@ solver:                   # options of every `ringbuckle simulate` call
   start: consistent       # project the initial shape onto the discrete constraint (no force spike at t = 0)
   continue_after_contact: false  # stop each run at the first self-contact (the model has no contact force)
   contact_distance: null  # self-contact tolerance; null = the solver's default
-  stepping: fixed         # fixed: every run at its dt; adaptive: error-controlled steps (not for Fig. 10, Fig. 11)
+  stepping: adaptive      # error-controlled BDF2 (dt = first step), except Fig. 10, Fig. 11 and runs saving every step; fixed = the paper's dt everywhere
   rtol:                   # tolerances of the adaptive steps, per kind of run
     noise: 1.0e-2         # noise runs: lobe counts, first-visible and contact times to 1 %
     mode: 1.0e-5          # seeded runs: growth rates to 0.03 % (benchmarks/adaptive.py)
