@@ -9,7 +9,7 @@ solver:                   # options of every `ringbuckle simulate` call
   start: consistent       # consistent start, as in the paper build
   continue_after_contact: false  # stop at the first self-contact
   contact_distance: null  # the solver's default tolerance
-  stepping: fixed         # fixed: every run at its dt; adaptive: error-controlled steps (not for Fig. 10, Fig. 11)
+  stepping: adaptive      # as the paper build: error-controlled BDF2 except Fig. 10, Fig. 11 and runs saving every step
   rtol:                   # tolerances of the adaptive steps, per kind of run
     noise: 1.0e-2         # noise runs: lobe counts, first-visible and contact times to 1 %
     mode: 1.0e-5          # seeded runs: growth rates to 0.03 % (benchmarks/adaptive.py)
