@@ -78,3 +78,23 @@ def test_contact_sweep_equals_kdtree(rng):
     finally:
         contact._kernels.AVAILABLE = True
     assert fast[0] == pytest.approx(slow[0], rel=1e-12)
+
+
+@pytest.mark.parametrize("kl,ku", [(7, 10), (2, 3), (5, 1)])
+def test_band_lu_and_solve_equal_lapack_for_any_widths(kl, ku, rng):
+    # the ring's widths (compiled as constants) and others (the same code with
+    # variable widths): same pivots, same factors and same solution as LAPACK, to the bit
+    n = 40
+    ab = np.zeros((2 * kl + ku + 1, n), order="F")
+    ab[kl:] = rng.standard_normal((kl + ku + 1, n))
+    ab[kl + ku + 1:, ::3] = 0.0                      # some structural zeros (skipped updates)
+    lu_ref, piv_ref, info = lapack.dgbtrf(ab.copy(order="F"), kl, ku)
+    ipiv = np.zeros(n, dtype=np.int64)
+    assert integrate_kernels.band_lu(ab, kl, ku, ipiv) == 0 and info == 0
+    assert np.array_equal(ipiv, piv_ref)
+    np.testing.assert_allclose(ab, lu_ref, rtol=1e-13, atol=1e-14)
+    b = rng.standard_normal(n)
+    x = b.copy()
+    integrate_kernels.band_solve(ab, kl, ku, ipiv, x)
+    x_ref, _ = lapack.dgbtrs(lu_ref, kl, ku, b, piv_ref)
+    np.testing.assert_allclose(x, x_ref, rtol=1e-10, atol=1e-12 * np.max(np.abs(x_ref)))

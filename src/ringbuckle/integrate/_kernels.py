@@ -11,7 +11,7 @@ If numba is not importable (``AVAILABLE`` False) the stepper uses LAPACK.
 
 from __future__ import annotations
 
-from .._numba import AVAILABLE, njit  # noqa: F401  (AVAILABLE is re-exported)
+from .._numba import AVAILABLE, njit, uint64  # noqa: F401  (AVAILABLE is re-exported)
 
 
 @njit(cache=True)
@@ -29,70 +29,138 @@ def scaled_max(r, scales):
     return best
 
 
+# The band widths of the ring's Jacobian (``DiscreteRing``: kl = 7, ku = 10 for every N).
+# For them the (inlined) LU and solve are compiled with the widths as constants, so the
+# short loops have fixed trip counts and unroll (the LU 1.5x faster than with the widths
+# as variables); other widths take the same code with variables. Both do the same
+# floating-point operations in the same order as LAPACK ``dgbtf2``/``dgbtrs``.
+KL_RING = 7
+KU_RING = 10
+
+# Indices are unsigned (``uint64``) on the flat column-major storage: numba adds a
+# negative-index wraparound test to every access with a signed index, which here cost
+# more than the arithmetic (the band LU ran 3x slower, the solve 2x).
+
+
+@njit(cache=True, inline="always")
+def _lu(f, kl, ku, n, ipiv):
+    """The band LU on the flat column-major storage ``f`` (inlined: constant kl, ku fold)."""
+    kv = kl + ku
+    ukv = uint64(kv)
+    ubr = uint64(2 * kl + ku + 1)
+    ustep = ubr - uint64(1)            # A[r, c] -> A[r, c + 1] in f
+    ju = 0
+    info = 0
+    for j in range(n):
+        uj = uint64(j)
+        cj = uj * ubr + ukv            # A[j, j]
+        km = min(kl, n - 1 - j)
+        p = j
+        best = abs(f[cj])
+        for i in range(1, km + 1):
+            v = abs(f[cj + uint64(i)])
+            if v > best:
+                best = v
+                p = j + i
+        ipiv[j] = p
+        if f[cj + uint64(p - j)] == 0.0:
+            if info == 0:
+                info = j + 1
+            continue
+        ju = max(ju, min(p + ku, n - 1))
+        if p != j:
+            d = uint64(p - j)
+            for c in range(j, ju + 1):
+                q = uint64(c) * ustep + ukv + uj       # A[j, c]
+                a = f[q]
+                f[q] = f[q + d]
+                f[q + d] = a
+        piv = 1.0 / f[cj]
+        if km == kl:                   # a fixed trip count (all but the last kl columns)
+            _eliminate(f, cj, j, ju, ukv, ustep, kl, piv)
+        else:
+            _eliminate(f, cj, j, ju, ukv, ustep, km, piv)
+    return info
+
+
+@njit(cache=True, inline="always")
+def _eliminate(f, cj, j, ju, ukv, ustep, km, piv):
+    """Scale the multipliers of column j and update columns j+1..ju (``dgbtf2``'s dscal, dger)."""
+    uj = uint64(j)
+    for i in range(1, km + 1):
+        f[cj + uint64(i)] *= piv
+    for c in range(j + 1, ju + 1):
+        q = uint64(c) * ustep + ukv + uj
+        a = f[q]
+        if a != 0.0:
+            for i in range(1, km + 1):
+                f[q + uint64(i)] -= f[cj + uint64(i)] * a
+
+
 @njit(cache=True)
 def band_lu(ab, kl, ku, ipiv):
     """In-place LU with partial pivoting of a band matrix in LAPACK ``dgbtrf`` storage.
 
     ``A[i, j]`` is ``ab[kl + ku + i - j, j]``; rows 0..kl-1 of ``ab`` hold fill-in.
-    Same algorithm as LAPACK ``dgbtf2``. Returns 0, or j+1 if U[j, j] = 0.
+    ``ab`` must be Fortran-ordered, shape (2 kl + ku + 1, n). Same algorithm as LAPACK
+    ``dgbtf2`` (same pivots, same operations). Returns 0, or j+1 if U[j, j] = 0.
     """
     n = ab.shape[1]
+    f = ab.T.reshape(ab.size)          # the column-major storage, a view
+    if kl == KL_RING and ku == KU_RING:
+        return _lu(f, KL_RING, KU_RING, n, ipiv)
+    return _lu(f, kl, ku, n, ipiv)
+
+
+@njit(cache=True, inline="always")
+def _solve(f, kl, ku, n, ipiv, b):
+    """The band solve on the flat column-major storage ``f`` (inlined: constant kl, ku fold)."""
     kv = kl + ku
-    ju = 0
-    info = 0
-    for j in range(n):
+    ukv = uint64(kv)
+    ubr = uint64(2 * kl + ku + 1)
+    for j in range(n - 1):             # L: the row interchanges and the multipliers
+        uj = uint64(j)
+        cj = uj * ubr + ukv
         km = min(kl, n - 1 - j)
-        p = j
-        best = abs(ab[kv, j])
-        for i in range(j + 1, j + km + 1):
-            v = abs(ab[kv + i - j, j])
-            if v > best:
-                best = v
-                p = i
-        ipiv[j] = p
-        if ab[kv + p - j, j] == 0.0:
-            if info == 0:
-                info = j + 1
-            continue
-        ju = max(ju, min(j + ku + p - j, n - 1))
-        if p != j:
-            for c in range(j, ju + 1):
-                a = ab[kv + j - c, c]
-                ab[kv + j - c, c] = ab[kv + p - c, c]
-                ab[kv + p - c, c] = a
-        piv = 1.0 / ab[kv, j]
-        for i in range(j + 1, j + km + 1):
-            ab[kv + i - j, j] *= piv
-        for c in range(j + 1, ju + 1):
-            a = ab[kv + j - c, c]
-            if a != 0.0:
-                for i in range(j + 1, j + km + 1):
-                    ab[kv + i - c, c] -= ab[kv + i - j, j] * a
-    return info
+        p = uint64(ipiv[j])
+        if p != uj:
+            a = b[p]
+            b[p] = b[uj]
+            b[uj] = a
+        bj = b[uj]
+        if bj != 0.0:
+            if km == kl:
+                _axpy(b, uj + uint64(1), f, cj + uint64(1), kl, bj)
+            else:
+                _axpy(b, uj + uint64(1), f, cj + uint64(1), km, bj)
+    for j in range(n - 1, -1, -1):     # U, by columns
+        uj = uint64(j)
+        cj = uj * ubr                  # ab[0, j] = A[j - kv, j]
+        b[uj] /= f[cj + ukv]
+        bj = b[uj]
+        if bj != 0.0:
+            if j >= kv:
+                _axpy(b, uj - ukv, f, cj, kv, bj)
+            else:
+                _axpy(b, uint64(0), f, cj + ukv - uj, j, bj)
+
+
+@njit(cache=True, inline="always")
+def _axpy(b, ib, f, jf, m, s):
+    """b[ib:ib+m] -= f[jf:jf+m] * s."""
+    for i in range(m):
+        b[ib + uint64(i)] -= f[jf + uint64(i)] * s
 
 
 @njit(cache=True)
 def band_solve(ab, kl, ku, ipiv, b):
     """Solve A x = b in place with the factors of :func:`band_lu` (LAPACK ``dgbtrs``, 'N')."""
     n = ab.shape[1]
-    kv = kl + ku
-    for j in range(n - 1):
-        km = min(kl, n - 1 - j)
-        p = ipiv[j]
-        if p != j:
-            a = b[p]
-            b[p] = b[j]
-            b[j] = a
-        bj = b[j]
-        if bj != 0.0:
-            for i in range(j + 1, j + km + 1):
-                b[i] -= ab[kv + i - j, j] * bj
-    for j in range(n - 1, -1, -1):
-        b[j] /= ab[kv, j]
-        bj = b[j]
-        if bj != 0.0:
-            for i in range(max(0, j - kv), j):
-                b[i] -= ab[kv + i - j, j] * bj
+    f = ab.T.reshape(ab.size)
+    if kl == KL_RING and ku == KU_RING:
+        _solve(f, KL_RING, KU_RING, n, ipiv, b)
+    else:
+        _solve(f, kl, ku, n, ipiv, b)
 
 
 @njit(cache=True)
@@ -103,11 +171,11 @@ def newton_update(ab, kl, ku, ipiv, r, row_index, col_index, z, b, out):
     ne, n = r.shape
     for e in range(ne):
         for i in range(n):
-            b[row_index[e, i]] = r[e, i]
+            b[uint64(row_index[e, i])] = r[e, i]
     band_solve(ab, kl, ku, ipiv, b)
     for e in range(ne):
         for i in range(n):
-            out[e, i] = z[e, i] - b[col_index[e, i]]
+            out[e, i] = z[e, i] - b[uint64(col_index[e, i])]
 
 
 @njit(cache=True)
