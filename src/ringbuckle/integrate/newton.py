@@ -56,6 +56,15 @@ Why the iterations rise with Δt (N = 256, measured over whole runs)
   compiled call. Not done: a Newton tolerance tied to ``rtol`` (≈ 2
   iterations instead of 5 in the noise runs, but it loosens the 1e-12
   inextensibility and changes every fixed-step bit).
+* Tried, does not pay: factorising at the guess whenever the previous step
+  found its old factorisation stale (saving the one stale solve per step).
+  The guess is far from the solution in the multiplier, and an LU made there
+  contracts at ~1e-2 per iteration, against ~1e-4 for the LU made at the first
+  iterate (after one stale solve); noise run P = 32, N = 256, 500 steps: 5.37
+  instead of 4.98 iterations and 1.36 instead of 1.01 factorisations per step.
+  With the LU made at the first iterate the errors fall as e_{k+1} ≈ C e₁ e_k
+  (C ≈ 2, measured), so the three fresh solves per step are what the
+  rounding-floor tolerance costs.
 """
 
 from __future__ import annotations
