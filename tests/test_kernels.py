@@ -98,3 +98,23 @@ def test_band_lu_and_solve_equal_lapack_for_any_widths(kl, ku, rng):
     integrate_kernels.band_solve(ab, kl, ku, ipiv, x)
     x_ref, _ = lapack.dgbtrs(lu_ref, kl, ku, b, piv_ref)
     np.testing.assert_allclose(x, x_ref, rtol=1e-10, atol=1e-12 * np.max(np.abs(x_ref)))
+
+
+@pytest.mark.parametrize("kl,ku", [(7, 10), (2, 3)])
+def test_band_solve_exact_with_zero_entries(kl, ku, rng):
+    # a unit upper-triangular band with entries in {-1, 0, 1} and an integer right-hand
+    # side: every operation is exact, so the solve equals LAPACK's bit for bit, and exact
+    # zeros appear on the way (the branches that skip a zero column of the update)
+    n = 30
+    kv = kl + ku
+    ab = np.zeros((2 * kl + ku + 1, n), order="F")
+    ab[kl:kv] = rng.choice([-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0], size=(ku, n))
+    ab[kv] = 1.0
+    ipiv = np.arange(n, dtype=np.int64)
+    b = rng.choice([-1.0, 0.0, 0.0, 1.0], size=n)
+    x = b.copy()
+    integrate_kernels.band_solve(ab, kl, ku, ipiv, x)
+    x_ref, _ = lapack.dgbtrs(ab, kl, ku, b, ipiv.astype(np.int32))
+    assert np.max(np.abs(x_ref)) < 2.0**40
+    assert np.array_equal(x, x_ref)
+    assert np.count_nonzero(x == 0.0) > 5

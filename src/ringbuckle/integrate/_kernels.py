@@ -133,9 +133,34 @@ def _solve(f, kl, ku, n, ipiv, b):
                 _axpy(b, uj + uint64(1), f, cj + uint64(1), kl, bj)
             else:
                 _axpy(b, uj + uint64(1), f, cj + uint64(1), km, bj)
-    for j in range(n - 1, -1, -1):     # U, by columns
+    # U, by columns, two at a time: b[j], then b[j-1], then each entry above gets column
+    # j's and column j-1's terms in one pass, in that order (dgbtrs' operations, in the
+    # same order for every entry, with half the loads and stores of b)
+    j = n - 1
+    one = uint64(1)
+    while j > kv:
         uj = uint64(j)
         cj = uj * ubr                  # ab[0, j] = A[j - kv, j]
+        ck = cj - ubr                  # ab[0, j - 1] = A[j - 1 - kv, j - 1]
+        b[uj] /= f[cj + ukv]
+        bj = b[uj]
+        if bj != 0.0:
+            b[uj - one] -= f[cj + ukv - one] * bj
+        b[uj - one] /= f[ck + ukv]
+        bk = b[uj - one]
+        r0 = uj - ukv                  # rows j-kv .. j-2: both columns
+        if bj != 0.0 and bk != 0.0:
+            b[r0 - one] -= f[ck] * bk
+            for i in range(kv - 1):
+                b[r0 + uint64(i)] = (b[r0 + uint64(i)] - f[cj + uint64(i)] * bj) - f[ck + uint64(i + 1)] * bk
+        elif bj != 0.0:
+            _axpy(b, r0, f, cj, kv - 1, bj)
+        elif bk != 0.0:
+            _axpy(b, r0 - one, f, ck, kv, bk)
+        j -= 2
+    while j >= 0:
+        uj = uint64(j)
+        cj = uj * ubr
         b[uj] /= f[cj + ukv]
         bj = b[uj]
         if bj != 0.0:
@@ -143,6 +168,7 @@ def _solve(f, kl, ku, n, ipiv, b):
                 _axpy(b, uj - ukv, f, cj, kv, bj)
             else:
                 _axpy(b, uint64(0), f, cj + ukv - uj, j, bj)
+        j -= 1
 
 
 @njit(cache=True, inline="always")
