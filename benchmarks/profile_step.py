@@ -1,10 +1,14 @@
 """Where the time of one step goes: the N = 256 noise step, piece by piece.
 
-Every piece is timed where it runs, inside :meth:`BDF2Stepper.step` and the run loop's
-contact check, by wrapping the compiled kernels and the stepper's methods with
-``time.perf_counter`` accumulators (about 0.2 µs per call of wrapper, included).
-The remainder of the measured step is Python overhead not attributed to a piece
-(Newton's loop, the snapshot/restore of the history, the load, the step log).
+Every piece called from Python is timed where it runs, inside :meth:`BDF2Stepper.step`
+and the run loop's contact check, by wrapping the kernels and the stepper's methods with
+``time.perf_counter`` accumulators (about 0.2 µs per call of wrapper, included). Newton's
+loop is one compiled call (``newton_solve``: residual, norm, band solves and the refreshed
+Jacobian and LU inside); its pieces are timed standalone afterwards, at the run's last
+state, and multiplied by their calls per step from the solver's counters (rows marked
+"in the Newton call"). The remainder of the measured step is Python overhead not
+attributed to a piece (the step's logic, the snapshot/restore of the history, the load,
+the step log).
 
 Usage: ``python benchmarks/profile_step.py [--pressure 32] [--nodes 256] [--dt 1e-3] [--steps 500]``
 """
@@ -15,6 +19,8 @@ import argparse
 import time
 from collections import defaultdict
 
+import numpy as np
+
 from ringbuckle.integrate import newton
 from ringbuckle.integrate.bdf2 import BDF2Stepper
 from ringbuckle.model import contact
@@ -23,6 +29,7 @@ from ringbuckle.model.physics import DiscreteRing
 
 ACC = defaultdict(float)
 CALLS = defaultdict(int)
+NEWTON_CALL = "Newton loop, one compiled call (newton_solve)"
 
 
 def timed(name, fn):
@@ -37,12 +44,11 @@ def timed(name, fn):
 
 def instrument():
     nk, mk = newton._kernels, newton._model_kernels
-    nk.band_lu = timed("band LU (band_lu)", nk.band_lu)
-    mk.jacobian_band = timed("Jacobian assembly (jacobian_band)", mk.jacobian_band)
-    nk.newton_update = timed("band solve + permutations + update (newton_update)", nk.newton_update)
-    mk.residual = timed("residual (kernel)", mk.residual)
-    nk.scaled_max = timed("residual norm (scaled_max)", nk.scaled_max)
+    # called from Python (the factorisation when a_coef changes, the row scales, the loop)
+    nk.band_lu = timed("band LU, from Python (band_lu)", nk.band_lu)
+    mk.jacobian_band = timed("Jacobian assembly, from Python (jacobian_band)", mk.jacobian_band)
     nk.row_scales = timed("row scales (row_scales)", nk.row_scales)
+    nk.newton_solve = timed(NEWTON_CALL, nk.newton_solve)
     for meth, name in (("_coefficients", "history: BDF coefficients"), ("_predict", "history: predictor"),
                        ("_accept", "history: accept")):
         setattr(BDF2Stepper, meth, timed(name, getattr(BDF2Stepper, meth)))
@@ -74,8 +80,10 @@ def main():
         watch(st.z[0], st.z[1])              # the run loop's contact check is part of a step
     total = (time.perf_counter() - t0) / args.steps
     n = st.stats.steps - s0
-    print(f"N={args.nodes} P={args.pressure:g} dt={args.dt:g}: {(st.stats.iterations - it0) / n:.2f} Newton "
-          f"iterations, {(st.stats.factorizations - lu0) / n:.3f} factorisations per step")
+    its = (st.stats.iterations - it0) / n
+    lus = (st.stats.factorizations - lu0) / n
+    print(f"N={args.nodes} P={args.pressure:g} dt={args.dt:g}: {its:.2f} Newton "
+          f"iterations, {lus:.3f} factorisations per step")
     print("| piece | µs/call | calls/step | µs/step | share |\n|---|---|---|---|---|")
     acc = 0.0
     for name in sorted(ACC, key=ACC.get, reverse=True):
@@ -83,8 +91,68 @@ def main():
         acc += per_step
         print(f"| {name} | {1e6 * ACC[name] / CALLS[name]:.1f} | {CALLS[name] / args.steps:.2f} | "
               f"{1e6 * per_step:.1f} | {100 * per_step / total:.1f} % |")
+        if name == NEWTON_CALL:
+            inside = 0.0
+            for piece, calls, us in inside_newton(st, its, lus - CALLS["band LU, from Python (band_lu)"] / n):
+                inside += calls * us
+                print(f"| · in the Newton call: {piece} | {us:.1f} | {calls:.2f} | {calls * us:.1f} | "
+                      f"{100 * 1e-6 * calls * us / total:.1f} % |")
+            rest = 1e6 * per_step - inside
+            print(f"| · in the Newton call: the rest (permutations, loop logic) | | | {rest:.1f} | "
+                  f"{100 * 1e-6 * rest / total:.1f} % |")
     print(f"| Python overhead (remainder) | | | {1e6 * (total - acc):.1f} | {100 * (total - acc) / total:.1f} % |")
     print(f"| whole step (mean) | | | {1e6 * total:.1f} | 100 % |")
+
+
+def inside_newton(st, its, lus, rounds=30, reps=20):
+    """(piece, calls per step, µs per call) of the kernels inside ``newton_solve``, timed
+    standalone at the stepper's current state: the pieces in turn, ``rounds`` rounds of
+    ``reps`` calls each, the median round (each call with its Python call overhead of
+    ~1 µs, absent inside the loop; under a varying load the rest can come out negative)."""
+    nk, mk, ring, nw = newton._kernels, newton._model_kernels, st.ring, st.newton
+    z = np.ascontiguousarray(st.z)
+    a_coef, hx, hy = st._coefficients(st.dt)
+    p = float(st.load(st.t))
+    ab = np.zeros_like(nw._ab, order="F")
+    flat = ab.reshape(-1, order="F")
+    ipiv = np.zeros_like(nw._ipiv)
+    r = np.empty_like(z)
+    sc = nw.scales(z).reshape(-1)
+    b = np.empty(ring.size)
+    b0 = np.random.default_rng(0).standard_normal(ring.size)
+    mk.jacobian_band(z, a_coef, p, ring.ds, ring._flat_2d, flat)
+    jac = ab.copy(order="F")
+
+    def set_ab():
+        ab[:] = jac
+
+    def set_b():
+        b[:] = b0
+
+    pieces = {  # name: (calls per step, call, setup); every iteration but the converged one solves
+        "band LU": (lus, lambda: nk.band_lu(ab, ring.kl, ring.ku, ipiv), set_ab),
+        "band solve": (its - 1.0, lambda: nk.band_solve(ab, ring.kl, ring.ku, ipiv, b), set_b),
+        "residual": (its, lambda: mk.residual(z, a_coef, hx, hy, p, ring.ds, r), None),
+        "Jacobian assembly": (lus, lambda: mk.jacobian_band(z, a_coef, p, ring.ds, ring._flat_2d, flat), None),
+        "residual norm": (its, lambda: nk.scaled_max(r, sc), None),
+    }
+    set_ab()
+    nk.band_lu(ab, ring.kl, ring.ku, ipiv)            # factors for the solves
+    lu = ab.copy(order="F")
+    times = {name: [] for name in pieces}
+    for _ in range(rounds):
+        for name, (_, fn, setup) in pieces.items():
+            t = 0.0
+            for _ in range(reps):
+                if setup is not None:
+                    setup()
+                t0 = time.perf_counter()
+                fn()
+                t += time.perf_counter() - t0
+            times[name].append(1e6 * t / reps)
+            if name == "band LU":
+                ab[:] = lu
+    return [(name, calls, float(np.median(times[name]))) for name, (calls, _, _) in pieces.items()]
 
 
 if __name__ == "__main__":

@@ -11,7 +11,13 @@ If numba is not importable (``AVAILABLE`` False) the stepper uses LAPACK.
 
 from __future__ import annotations
 
+import numpy as np
+
 from .._numba import AVAILABLE, njit, uint64  # noqa: F401  (AVAILABLE is re-exported)
+from ..model import _kernels as _model_kernels
+
+# outcomes of :func:`newton_solve`
+CONVERGED, STALLED, NONFINITE, DIVERGED, MAXITER, SINGULAR = range(6)
 
 
 @njit(cache=True)
@@ -219,3 +225,45 @@ def row_scales(z, ds, out):
     out[2] = (1.0 + mt) / ds
     out[3] = (1.0 + mk) / ds
     out[4] = out[5] = 10.0
+
+
+@njit(cache=True)
+def newton_solve(z, a_coef, hx, hy, pressure, ds, flat, ab, kl, ku, ipiv, row_index, col_index,
+                 r, b, scales, lu_z, fresh, max_iter, rate_max, rtol, stall_rtol):
+    """The iteration of ``BandedNewton.solve_step`` in one compiled call (same decisions, same
+    operations; only the Python calls between the kernels are gone).
+
+    ``z`` (6, N) is the iterate, updated in place; ``ab``/``ipiv`` hold the factorisation,
+    made at ``z`` if ``fresh``; a refresh re-factorises at the current iterate and copies
+    it to ``lu_z``. Returns (outcome, iterations, factorisations, LU info).
+    """
+    ab_flat = ab.T.reshape(ab.size)
+    age = 0 if fresh else 1
+    r_prev = np.inf
+    nf = 0
+    for k in range(max_iter):
+        _model_kernels.residual(z, a_coef, hx, hy, pressure, ds, r)
+        err = scaled_max(r, scales)
+        if not np.isfinite(err):
+            return NONFINITE, k + 1, nf, 0
+        if err <= rtol:
+            return CONVERGED, k + 1, nf, 0
+        rate = err / r_prev
+        slow = rate > rate_max or err * rate ** float(max_iter - k - 1) > rtol
+        if slow:
+            if err <= stall_rtol and rate >= 0.5:
+                return STALLED, k + 1, nf, 0
+            if age > 0:
+                _model_kernels.jacobian_band(z, a_coef, pressure, ds, flat, ab_flat)
+                info = band_lu(ab, kl, ku, ipiv)
+                nf += 1
+                lu_z[:] = z
+                if info != 0:
+                    return SINGULAR, k + 1, nf, info
+                age = 0
+            elif rate > 1.0:
+                return DIVERGED, k + 1, nf, 0
+        r_prev = err
+        newton_update(ab, kl, ku, ipiv, r, row_index, col_index, z, b, z)     # in place
+        age += 1
+    return MAXITER, max_iter, nf, 0

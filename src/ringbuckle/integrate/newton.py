@@ -52,8 +52,12 @@ Why the iterations rise with Δt (N = 256, measured over whole runs)
   weights in :meth:`BDF2Stepper._predict`; before, any change of h fell back
   to the previous state, an O(h v) guess); the error controller holds h when
   it would grow by less than ``control.HOLD`` so that ``a_coef`` and the LU
-  survive; the update (permutation, band solve, permutation back) is one
-  compiled call. Not done: a Newton tolerance tied to ``rtol`` (≈ 2
+  survive; with numba the whole iteration (residual, norm, band solves, the
+  refreshed Jacobian and LU) is one compiled call,
+  :func:`~ringbuckle.integrate._kernels.newton_solve`, which makes the same
+  decisions as the Python loop of :meth:`BandedNewton.solve_step` (kept for
+  the numpy + LAPACK path; the runs are bit-identical to that loop with the
+  compiled kernels). Not done: a Newton tolerance tied to ``rtol`` (≈ 2
   iterations instead of 5 in the noise runs, but it loosens the 1e-12
   inextensibility and changes every fixed-step bit).
 * Tried, does not pay: factorising at the guess whenever the previous step
@@ -227,7 +231,9 @@ class BandedNewton:
 
         The stored factorisation is used while the residual contracts by
         ``NEWTON_RATE`` per iteration; otherwise the Jacobian is re-evaluated at
-        the current iterate (so a poor guess gets full Newton).
+        the current iterate (so a poor guess gets full Newton). With numba the
+        loop below runs as one compiled call (:meth:`_solve_compiled`); any change
+        to it must be made in :func:`_kernels.newton_solve` too.
         """
         age = 1                      # solves since the factorisation was made
         # a changed pressure (a ramped load) keeps the factorisation: the Jacobian
@@ -236,6 +242,8 @@ class BandedNewton:
             self.factor(z, a_coef, pressure)
             age = 0
         scales = self.scales(z)
+        if self.compiled:
+            return self._solve_compiled(z, a_coef, hx, hy, pressure, scales, age == 0)
         r_prev = np.inf
         for k in range(self.max_iter):
             R = self.residual(z, a_coef, hx, hy, pressure)
@@ -260,3 +268,26 @@ class BandedNewton:
             z = self.update(z, R)
             age += 1
         return False, z, self.max_iter, f"no convergence in {self.max_iter} Newton iterations"
+
+    def _solve_compiled(self, z, a_coef, hx, hy, pressure, scales, fresh):
+        """The loop of :meth:`solve_step` as one compiled call (:func:`_kernels.newton_solve`)."""
+        ring = self.ring
+        z = np.array(z, dtype=float, order="C")          # the iterate, updated in place
+        lu_z = np.empty_like(z)
+        out, nit, nf, info = _kernels.newton_solve(
+            z, a_coef, hx, hy, pressure, ring.ds, ring._flat_2d, self._ab, ring.kl, ring.ku, self._ipiv,
+            self._row_index, self._col_index, self._r, self._b, scales.reshape(-1), lu_z, fresh,
+            self.max_iter, NEWTON_RATE, NEWTON_RTOL, NEWTON_STALL_RTOL)
+        self.stats.iterations += nit
+        if nf:
+            self.stats.factorizations += nf
+            self._lu_z, self._lu_coef, self._lu_pressure = lu_z, a_coef, pressure
+        if out == _kernels.SINGULAR:
+            self.invalidate()
+            raise np.linalg.LinAlgError(f"singular Jacobian (band LU info={info})")
+        if out == _kernels.STALLED:
+            self.stats.stalled += 1
+        if out in (_kernels.CONVERGED, _kernels.STALLED):
+            return True, z, nit, ""
+        msg = {_kernels.NONFINITE: "non-finite residual", _kernels.DIVERGED: "Newton diverged"}
+        return False, z, nit, msg.get(out, f"no convergence in {self.max_iter} Newton iterations")
