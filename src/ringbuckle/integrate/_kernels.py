@@ -1,10 +1,11 @@
-"""Compiled kernels (numba) of the integrator: residual norm, band LU and solve.
+"""Compiled kernels (numba) of the integrator: residual norm, band LU and solve, Newton's loop.
 
 LAPACK's unblocked band LU (``dgbtf2``) makes four BLAS calls per column, so at
 N = 256 the factorisation is dominated by call overhead; :func:`band_lu` and
 :func:`band_solve` are the same algorithm (partial pivoting within the band)
 on the same band storage in one compiled loop each (the tests compare pivots
-and factors with ``scipy.linalg.lapack.dgbtrf``).
+and factors with ``scipy.linalg.lapack.dgbtrf``). :func:`newton_solve` is the
+iteration of ``BandedNewton.solve_step`` in one call.
 
 If numba is not importable (``AVAILABLE`` False) the stepper uses LAPACK.
 """
