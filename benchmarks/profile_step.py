@@ -3,10 +3,10 @@
 Every piece called from Python is timed where it runs, inside :meth:`BDF2Stepper.step`
 and the run loop's contact check, by wrapping the kernels and the stepper's methods with
 ``time.perf_counter`` accumulators (about 0.2 µs per call of wrapper, included). Newton's
-loop is one compiled call (``newton_solve``: residual, norm, band solves and the refreshed
-Jacobian and LU inside); its pieces are timed standalone afterwards, at the run's last
-state, and multiplied by their calls per step from the solver's counters (rows marked
-"in the Newton call"). The remainder of the measured step is Python overhead not
+iterations between factorisations are one compiled call each (``newton_solve``: residual,
+norm and band solves inside); those pieces are timed standalone afterwards, at the run's
+last state, and multiplied by their calls per step from the solver's counters (rows
+marked "in the Newton calls"). The remainder of the measured step is Python overhead not
 attributed to a piece (the step's logic, the snapshot/restore of the history, the load,
 the step log).
 
@@ -29,7 +29,8 @@ from ringbuckle.model.physics import DiscreteRing
 
 ACC = defaultdict(float)
 CALLS = defaultdict(int)
-NEWTON_CALL = "Newton loop, one compiled call (newton_solve)"
+RAW = {}
+NEWTON_CALL = "Newton iterations, compiled (newton_solve, one call per factorisation + 1)"
 
 
 def timed(name, fn):
@@ -44,9 +45,9 @@ def timed(name, fn):
 
 def instrument():
     nk, mk = newton._kernels, newton._model_kernels
-    # called from Python (the factorisation when a_coef changes, the row scales, the loop)
-    nk.band_lu = timed("band LU, from Python (band_lu)", nk.band_lu)
-    mk.jacobian_band = timed("Jacobian assembly, from Python (jacobian_band)", mk.jacobian_band)
+    RAW.update(band_lu=nk.band_lu, jacobian_band=mk.jacobian_band)      # for the standalone timings
+    nk.band_lu = timed("band LU (band_lu)", nk.band_lu)
+    mk.jacobian_band = timed("Jacobian assembly (jacobian_band)", mk.jacobian_band)
     nk.row_scales = timed("row scales (row_scales)", nk.row_scales)
     nk.newton_solve = timed(NEWTON_CALL, nk.newton_solve)
     for meth, name in (("_coefficients", "history: BDF coefficients"), ("_predict", "history: predictor"),
@@ -93,18 +94,18 @@ def main():
               f"{1e6 * per_step:.1f} | {100 * per_step / total:.1f} % |")
         if name == NEWTON_CALL:
             inside = 0.0
-            for piece, calls, us in inside_newton(st, its, lus - CALLS["band LU, from Python (band_lu)"] / n):
+            for piece, calls, us in inside_newton(st, its):
                 inside += calls * us
-                print(f"| · in the Newton call: {piece} | {us:.1f} | {calls:.2f} | {calls * us:.1f} | "
+                print(f"| · in the Newton calls: {piece} | {us:.1f} | {calls:.2f} | {calls * us:.1f} | "
                       f"{100 * 1e-6 * calls * us / total:.1f} % |")
             rest = 1e6 * per_step - inside
-            print(f"| · in the Newton call: the rest (permutations, loop logic) | | | {rest:.1f} | "
+            print(f"| · in the Newton calls: the rest (permutations, loop logic) | | | {rest:.1f} | "
                   f"{100 * 1e-6 * rest / total:.1f} % |")
     print(f"| Python overhead (remainder) | | | {1e6 * (total - acc):.1f} | {100 * (total - acc) / total:.1f} % |")
     print(f"| whole step (mean) | | | {1e6 * total:.1f} | 100 % |")
 
 
-def inside_newton(st, its, lus, rounds=30, reps=20):
+def inside_newton(st, its, rounds=30, reps=20):
     """(piece, calls per step, µs per call) of the kernels inside ``newton_solve``, timed
     standalone at the stepper's current state: the pieces in turn, ``rounds`` rounds of
     ``reps`` calls each, the median round (each call with its Python call overhead of
@@ -120,25 +121,17 @@ def inside_newton(st, its, lus, rounds=30, reps=20):
     sc = nw.scales(z).reshape(-1)
     b = np.empty(ring.size)
     b0 = np.random.default_rng(0).standard_normal(ring.size)
-    mk.jacobian_band(z, a_coef, p, ring.ds, ring._flat_2d, flat)
-    jac = ab.copy(order="F")
-
-    def set_ab():
-        ab[:] = jac
+    RAW["jacobian_band"](z, a_coef, p, ring.ds, ring._flat_2d, flat)
 
     def set_b():
         b[:] = b0
 
+    RAW["band_lu"](ab, ring.kl, ring.ku, ipiv)        # factors for the solves
     pieces = {  # name: (calls per step, call, setup); every iteration but the converged one solves
-        "band LU": (lus, lambda: nk.band_lu(ab, ring.kl, ring.ku, ipiv), set_ab),
         "band solve": (its - 1.0, lambda: nk.band_solve(ab, ring.kl, ring.ku, ipiv, b), set_b),
         "residual": (its, lambda: mk.residual(z, a_coef, hx, hy, p, ring.ds, r), None),
-        "Jacobian assembly": (lus, lambda: mk.jacobian_band(z, a_coef, p, ring.ds, ring._flat_2d, flat), None),
         "residual norm": (its, lambda: nk.scaled_max(r, sc), None),
     }
-    set_ab()
-    nk.band_lu(ab, ring.kl, ring.ku, ipiv)            # factors for the solves
-    lu = ab.copy(order="F")
     times = {name: [] for name in pieces}
     for _ in range(rounds):
         for name, (_, fn, setup) in pieces.items():
@@ -150,8 +143,6 @@ def inside_newton(st, its, lus, rounds=30, reps=20):
                 fn()
                 t += time.perf_counter() - t0
             times[name].append(1e6 * t / reps)
-            if name == "band LU":
-                ab[:] = lu
     return [(name, calls, float(np.median(times[name]))) for name, (calls, _, _) in pieces.items()]
 
 

@@ -18,7 +18,7 @@ from .._numba import AVAILABLE, njit, uint64  # noqa: F401  (AVAILABLE is re-exp
 from ..model import _kernels as _model_kernels
 
 # outcomes of :func:`newton_solve`
-CONVERGED, STALLED, NONFINITE, DIVERGED, MAXITER, SINGULAR = range(6)
+CONVERGED, STALLED, NONFINITE, DIVERGED, MAXITER, REFRESH = range(6)
 
 
 @njit(cache=True)
@@ -229,42 +229,39 @@ def row_scales(z, ds, out):
 
 
 @njit(cache=True)
-def newton_solve(z, a_coef, hx, hy, pressure, ds, flat, ab, kl, ku, ipiv, row_index, col_index,
-                 r, b, scales, lu_z, fresh, max_iter, rate_max, rtol, stall_rtol):
+def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, col_index,
+                 r, b, scales, k0, err0, fresh, resume, max_iter, rate_max, rtol, stall_rtol):
     """The iteration of ``BandedNewton.solve_step`` in one compiled call (same decisions, same
     operations; only the Python calls between the kernels are gone).
 
-    ``z`` (6, N) is the iterate, updated in place; ``ab``/``ipiv`` hold the factorisation,
-    made at ``z`` if ``fresh``; a refresh re-factorises at the current iterate and copies
-    it to ``lu_z``. Returns (outcome, iterations, factorisations, LU info).
+    ``z`` (6, N) is the iterate, updated in place; ``ab``/``ipiv`` hold the factorisation
+    (made at ``z`` if ``fresh``). Returns (outcome, iterations so far, last scaled residual).
+    On ``REFRESH`` the caller re-factorises at ``z`` and calls again with ``resume`` (the
+    residual of iteration ``k0`` = iterations - 1 still in ``r``, its norm ``err0``): the
+    Jacobian and LU stay out of this kernel, whose compile time grows with what it calls.
     """
-    ab_flat = ab.T.reshape(ab.size)
     age = 0 if fresh else 1
     r_prev = np.inf
-    nf = 0
-    for k in range(max_iter):
-        _model_kernels.residual(z, a_coef, hx, hy, pressure, ds, r)
-        err = scaled_max(r, scales)
-        if not np.isfinite(err):
-            return NONFINITE, k + 1, nf, 0
-        if err <= rtol:
-            return CONVERGED, k + 1, nf, 0
-        rate = err / r_prev
-        slow = rate > rate_max or err * rate ** float(max_iter - k - 1) > rtol
-        if slow:
-            if err <= stall_rtol and rate >= 0.5:
-                return STALLED, k + 1, nf, 0
-            if age > 0:
-                _model_kernels.jacobian_band(z, a_coef, pressure, ds, flat, ab_flat)
-                info = band_lu(ab, kl, ku, ipiv)
-                nf += 1
-                lu_z[:] = z
-                if info != 0:
-                    return SINGULAR, k + 1, nf, info
-                age = 0
-            elif rate > 1.0:
-                return DIVERGED, k + 1, nf, 0
+    err = err0
+    for k in range(k0, max_iter):
+        if not resume:
+            _model_kernels.residual(z, a_coef, hx, hy, pressure, ds, r)
+            err = scaled_max(r, scales)
+            if not np.isfinite(err):
+                return NONFINITE, k + 1, err
+            if err <= rtol:
+                return CONVERGED, k + 1, err
+            rate = err / r_prev
+            slow = rate > rate_max or err * rate ** float(max_iter - k - 1) > rtol
+            if slow:
+                if err <= stall_rtol and rate >= 0.5:
+                    return STALLED, k + 1, err
+                if age > 0:
+                    return REFRESH, k + 1, err
+                elif rate > 1.0:
+                    return DIVERGED, k + 1, err
+        resume = False
         r_prev = err
         newton_update(ab, kl, ku, ipiv, r, row_index, col_index, z, b, z)     # in place
         age += 1
-    return MAXITER, max_iter, nf, 0
+    return MAXITER, max_iter, err

@@ -52,12 +52,13 @@ Why the iterations rise with Δt (N = 256, measured over whole runs)
   weights in :meth:`BDF2Stepper._predict`; before, any change of h fell back
   to the previous state, an O(h v) guess); the error controller holds h when
   it would grow by less than ``control.HOLD`` so that ``a_coef`` and the LU
-  survive; with numba the whole iteration (residual, norm, band solves, the
-  refreshed Jacobian and LU) is one compiled call,
+  survive; with numba the iterations between factorisations (residual,
+  norm, band solves) are one compiled call,
   :func:`~ringbuckle.integrate._kernels.newton_solve`, which makes the same
   decisions as the Python loop of :meth:`BandedNewton.solve_step` (kept for
   the numpy + LAPACK path; the runs are bit-identical to that loop with the
-  compiled kernels). Not done: a Newton tolerance tied to ``rtol`` (≈ 2
+  compiled kernels); the refresh returns to Python (with the Jacobian and LU
+  inside, the same speed but twice the first compile time). Not done: a Newton tolerance tied to ``rtol`` (≈ 2
   iterations instead of 5 in the noise runs, but it loosens the 1e-12
   inextensibility and changes every fixed-step bit).
 * Tried, does not pay: factorising at the guess whenever the previous step
@@ -270,21 +271,23 @@ class BandedNewton:
         return False, z, self.max_iter, f"no convergence in {self.max_iter} Newton iterations"
 
     def _solve_compiled(self, z, a_coef, hx, hy, pressure, scales, fresh):
-        """The loop of :meth:`solve_step` as one compiled call (:func:`_kernels.newton_solve`)."""
+        """The loop of :meth:`solve_step` as compiled calls (:func:`_kernels.newton_solve`),
+        one per factorisation."""
         ring = self.ring
         z = np.array(z, dtype=float, order="C")          # the iterate, updated in place
-        lu_z = np.empty_like(z)
-        out, nit, nf, info = _kernels.newton_solve(
-            z, a_coef, hx, hy, pressure, ring.ds, ring._flat_2d, self._ab, ring.kl, ring.ku, self._ipiv,
-            self._row_index, self._col_index, self._r, self._b, scales.reshape(-1), lu_z, fresh,
-            self.max_iter, NEWTON_RATE, NEWTON_RTOL, NEWTON_STALL_RTOL)
-        self.stats.iterations += nit
-        if nf:
-            self.stats.factorizations += nf
-            self._lu_z, self._lu_coef, self._lu_pressure = lu_z, a_coef, pressure
-        if out == _kernels.SINGULAR:
-            self.invalidate()
-            raise np.linalg.LinAlgError(f"singular Jacobian (band LU info={info})")
+        k0, err, resume, nit = 0, 0.0, False, 0
+        try:
+            while True:
+                out, nit, err = _kernels.newton_solve(
+                    z, a_coef, hx, hy, pressure, ring.ds, self._ab, ring.kl, ring.ku, self._ipiv,
+                    self._row_index, self._col_index, self._r, self._b, scales.reshape(-1), k0, err,
+                    fresh, resume, self.max_iter, NEWTON_RATE, NEWTON_RTOL, NEWTON_STALL_RTOL)
+                if out != _kernels.REFRESH:
+                    break
+                self.factor(z, a_coef, pressure)          # at the iterate; then the same update
+                k0, fresh, resume = nit - 1, True, True
+        finally:
+            self.stats.iterations += nit
         if out == _kernels.STALLED:
             self.stats.stalled += 1
         if out in (_kernels.CONVERGED, _kernels.STALLED):
