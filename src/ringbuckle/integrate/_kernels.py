@@ -1,17 +1,24 @@
-"""Compiled kernels (numba) of the integrator: residual norm, band LU and solve.
+"""Compiled kernels (numba) of the integrator: residual norm, band LU and solve, Newton's loop.
 
 LAPACK's unblocked band LU (``dgbtf2``) makes four BLAS calls per column, so at
 N = 256 the factorisation is dominated by call overhead; :func:`band_lu` and
 :func:`band_solve` are the same algorithm (partial pivoting within the band)
 on the same band storage in one compiled loop each (the tests compare pivots
-and factors with ``scipy.linalg.lapack.dgbtrf``).
+and factors with ``scipy.linalg.lapack.dgbtrf``). :func:`newton_solve` is the
+iteration of ``BandedNewton.solve_step`` in one call.
 
 If numba is not importable (``AVAILABLE`` False) the stepper uses LAPACK.
 """
 
 from __future__ import annotations
 
-from .._numba import AVAILABLE, njit  # noqa: F401  (AVAILABLE is re-exported)
+import numpy as np
+
+from .._numba import AVAILABLE, njit, uint64  # noqa: F401  (AVAILABLE is re-exported)
+from ..model import _kernels as _model_kernels
+
+# outcomes of :func:`newton_solve`
+CONVERGED, STALLED, NONFINITE, DIVERGED, MAXITER, REFRESH = range(6)
 
 
 @njit(cache=True)
@@ -29,70 +36,164 @@ def scaled_max(r, scales):
     return best
 
 
+# The band widths of the ring's Jacobian (``DiscreteRing``: kl = 7, ku = 10 for every N).
+# For them the (inlined) LU and solve are compiled with the widths as constants, so the
+# short loops have fixed trip counts and unroll (the LU 1.5x faster than with the widths
+# as variables); other widths take the same code with variables. Both do the same
+# floating-point operations in the same order as LAPACK ``dgbtf2``/``dgbtrs``.
+KL_RING = 7
+KU_RING = 10
+
+# Indices are unsigned (``uint64``) on the flat column-major storage: numba adds a
+# negative-index wraparound test to every access with a signed index, which here cost
+# more than the arithmetic (the band LU ran 3x slower, the solve 2x).
+
+
+@njit(cache=True, inline="always")
+def _lu(f, kl, ku, n, ipiv):
+    """The band LU on the flat column-major storage ``f`` (inlined: constant kl, ku fold)."""
+    kv = kl + ku
+    ukv = uint64(kv)
+    ubr = uint64(2 * kl + ku + 1)
+    ustep = ubr - uint64(1)            # A[r, c] -> A[r, c + 1] in f
+    ju = 0
+    info = 0
+    for j in range(n):
+        uj = uint64(j)
+        cj = uj * ubr + ukv            # A[j, j]
+        km = min(kl, n - 1 - j)
+        p = j
+        best = abs(f[cj])
+        for i in range(1, km + 1):
+            v = abs(f[cj + uint64(i)])
+            if v > best:
+                best = v
+                p = j + i
+        ipiv[j] = p
+        if f[cj + uint64(p - j)] == 0.0:
+            if info == 0:
+                info = j + 1
+            continue
+        ju = max(ju, min(p + ku, n - 1))
+        if p != j:
+            d = uint64(p - j)
+            for c in range(j, ju + 1):
+                q = uint64(c) * ustep + ukv + uj       # A[j, c]
+                a = f[q]
+                f[q] = f[q + d]
+                f[q + d] = a
+        piv = 1.0 / f[cj]
+        if km == kl:                   # a fixed trip count (all but the last kl columns)
+            _eliminate(f, cj, j, ju, ukv, ustep, kl, piv)
+        else:
+            _eliminate(f, cj, j, ju, ukv, ustep, km, piv)
+    return info
+
+
+@njit(cache=True, inline="always")
+def _eliminate(f, cj, j, ju, ukv, ustep, km, piv):
+    """Scale the multipliers of column j and update columns j+1..ju (``dgbtf2``'s dscal, dger)."""
+    uj = uint64(j)
+    for i in range(1, km + 1):
+        f[cj + uint64(i)] *= piv
+    for c in range(j + 1, ju + 1):
+        q = uint64(c) * ustep + ukv + uj
+        a = f[q]
+        if a != 0.0:
+            for i in range(1, km + 1):
+                f[q + uint64(i)] -= f[cj + uint64(i)] * a
+
+
 @njit(cache=True)
 def band_lu(ab, kl, ku, ipiv):
     """In-place LU with partial pivoting of a band matrix in LAPACK ``dgbtrf`` storage.
 
     ``A[i, j]`` is ``ab[kl + ku + i - j, j]``; rows 0..kl-1 of ``ab`` hold fill-in.
-    Same algorithm as LAPACK ``dgbtf2``. Returns 0, or j+1 if U[j, j] = 0.
+    ``ab`` must be Fortran-ordered, shape (2 kl + ku + 1, n). Same algorithm as LAPACK
+    ``dgbtf2`` (same pivots, same operations). Returns 0, or j+1 if U[j, j] = 0.
     """
     n = ab.shape[1]
+    f = ab.T.reshape(ab.size)          # the column-major storage, a view
+    if kl == KL_RING and ku == KU_RING:
+        return _lu(f, KL_RING, KU_RING, n, ipiv)
+    return _lu(f, kl, ku, n, ipiv)
+
+
+@njit(cache=True, inline="always")
+def _solve(f, kl, ku, n, ipiv, b):
+    """The band solve on the flat column-major storage ``f`` (inlined: constant kl, ku fold)."""
     kv = kl + ku
-    ju = 0
-    info = 0
-    for j in range(n):
+    ukv = uint64(kv)
+    ubr = uint64(2 * kl + ku + 1)
+    for j in range(n - 1):             # L: the row interchanges and the multipliers
+        uj = uint64(j)
+        cj = uj * ubr + ukv
         km = min(kl, n - 1 - j)
-        p = j
-        best = abs(ab[kv, j])
-        for i in range(j + 1, j + km + 1):
-            v = abs(ab[kv + i - j, j])
-            if v > best:
-                best = v
-                p = i
-        ipiv[j] = p
-        if ab[kv + p - j, j] == 0.0:
-            if info == 0:
-                info = j + 1
-            continue
-        ju = max(ju, min(j + ku + p - j, n - 1))
-        if p != j:
-            for c in range(j, ju + 1):
-                a = ab[kv + j - c, c]
-                ab[kv + j - c, c] = ab[kv + p - c, c]
-                ab[kv + p - c, c] = a
-        piv = 1.0 / ab[kv, j]
-        for i in range(j + 1, j + km + 1):
-            ab[kv + i - j, j] *= piv
-        for c in range(j + 1, ju + 1):
-            a = ab[kv + j - c, c]
-            if a != 0.0:
-                for i in range(j + 1, j + km + 1):
-                    ab[kv + i - c, c] -= ab[kv + i - j, j] * a
-    return info
+        p = uint64(ipiv[j])
+        if p != uj:
+            a = b[p]
+            b[p] = b[uj]
+            b[uj] = a
+        bj = b[uj]
+        if bj != 0.0:
+            if km == kl:
+                _axpy(b, uj + uint64(1), f, cj + uint64(1), kl, bj)
+            else:
+                _axpy(b, uj + uint64(1), f, cj + uint64(1), km, bj)
+    # U, by columns, two at a time: b[j], then b[j-1], then each entry above gets column
+    # j's and column j-1's terms in one pass, in that order (dgbtrs' operations, in the
+    # same order for every entry, with half the loads and stores of b)
+    j = n - 1
+    one = uint64(1)
+    while j > kv:
+        uj = uint64(j)
+        cj = uj * ubr                  # ab[0, j] = A[j - kv, j]
+        ck = cj - ubr                  # ab[0, j - 1] = A[j - 1 - kv, j - 1]
+        b[uj] /= f[cj + ukv]
+        bj = b[uj]
+        if bj != 0.0:
+            b[uj - one] -= f[cj + ukv - one] * bj
+        b[uj - one] /= f[ck + ukv]
+        bk = b[uj - one]
+        r0 = uj - ukv                  # rows j-kv .. j-2: both columns
+        if bj != 0.0 and bk != 0.0:
+            b[r0 - one] -= f[ck] * bk
+            for i in range(kv - 1):
+                b[r0 + uint64(i)] = (b[r0 + uint64(i)] - f[cj + uint64(i)] * bj) - f[ck + uint64(i + 1)] * bk
+        elif bj != 0.0:
+            _axpy(b, r0, f, cj, kv - 1, bj)
+        elif bk != 0.0:
+            _axpy(b, r0 - one, f, ck, kv, bk)
+        j -= 2
+    while j >= 0:
+        uj = uint64(j)
+        cj = uj * ubr
+        b[uj] /= f[cj + ukv]
+        bj = b[uj]
+        if bj != 0.0:
+            if j >= kv:
+                _axpy(b, uj - ukv, f, cj, kv, bj)
+            else:
+                _axpy(b, uint64(0), f, cj + ukv - uj, j, bj)
+        j -= 1
+
+
+@njit(cache=True, inline="always")
+def _axpy(b, ib, f, jf, m, s):
+    """b[ib:ib+m] -= f[jf:jf+m] * s."""
+    for i in range(m):
+        b[ib + uint64(i)] -= f[jf + uint64(i)] * s
 
 
 @njit(cache=True)
 def band_solve(ab, kl, ku, ipiv, b):
     """Solve A x = b in place with the factors of :func:`band_lu` (LAPACK ``dgbtrs``, 'N')."""
     n = ab.shape[1]
-    kv = kl + ku
-    for j in range(n - 1):
-        km = min(kl, n - 1 - j)
-        p = ipiv[j]
-        if p != j:
-            a = b[p]
-            b[p] = b[j]
-            b[j] = a
-        bj = b[j]
-        if bj != 0.0:
-            for i in range(j + 1, j + km + 1):
-                b[i] -= ab[kv + i - j, j] * bj
-    for j in range(n - 1, -1, -1):
-        b[j] /= ab[kv, j]
-        bj = b[j]
-        if bj != 0.0:
-            for i in range(max(0, j - kv), j):
-                b[i] -= ab[kv + i - j, j] * bj
+    f = ab.T.reshape(ab.size)
+    if kl == KL_RING and ku == KU_RING:
+        _solve(f, KL_RING, KU_RING, n, ipiv, b)
+    else:
+        _solve(f, kl, ku, n, ipiv, b)
 
 
 @njit(cache=True)
@@ -103,11 +204,11 @@ def newton_update(ab, kl, ku, ipiv, r, row_index, col_index, z, b, out):
     ne, n = r.shape
     for e in range(ne):
         for i in range(n):
-            b[row_index[e, i]] = r[e, i]
+            b[uint64(row_index[e, i])] = r[e, i]
     band_solve(ab, kl, ku, ipiv, b)
     for e in range(ne):
         for i in range(n):
-            out[e, i] = z[e, i] - b[col_index[e, i]]
+            out[e, i] = z[e, i] - b[uint64(col_index[e, i])]
 
 
 @njit(cache=True)
@@ -125,3 +226,42 @@ def row_scales(z, ds, out):
     out[2] = (1.0 + mt) / ds
     out[3] = (1.0 + mk) / ds
     out[4] = out[5] = 10.0
+
+
+@njit(cache=True)
+def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, col_index,
+                 r, b, scales, k0, err0, fresh, resume, max_iter, rate_max, rtol, stall_rtol):
+    """The iteration of ``BandedNewton.solve_step`` in one compiled call (same decisions, same
+    operations; only the Python calls between the kernels are gone).
+
+    ``z`` (6, N) is the iterate, updated in place; ``ab``/``ipiv`` hold the factorisation
+    (made at ``z`` if ``fresh``). Returns (outcome, iterations so far, last scaled residual).
+    On ``REFRESH`` the caller re-factorises at ``z`` and calls again with ``resume`` (the
+    residual of iteration ``k0`` = iterations - 1 still in ``r``, its norm ``err0``): the
+    Jacobian and LU stay out of this kernel, whose compile time grows with what it calls.
+    """
+    age = 0 if fresh else 1
+    r_prev = np.inf
+    err = err0
+    for k in range(k0, max_iter):
+        if not resume:
+            _model_kernels.residual(z, a_coef, hx, hy, pressure, ds, r)
+            err = scaled_max(r, scales)
+            if not np.isfinite(err):
+                return NONFINITE, k + 1, err
+            if err <= rtol:
+                return CONVERGED, k + 1, err
+            rate = err / r_prev
+            slow = rate > rate_max or err * rate ** float(max_iter - k - 1) > rtol
+            if slow:
+                if err <= stall_rtol and rate >= 0.5:
+                    return STALLED, k + 1, err
+                if age > 0:
+                    return REFRESH, k + 1, err
+                elif rate > 1.0:
+                    return DIVERGED, k + 1, err
+        resume = False
+        r_prev = err
+        newton_update(ab, kl, ku, ipiv, r, row_index, col_index, z, b, z)     # in place
+        age += 1
+    return MAXITER, max_iter, err

@@ -52,10 +52,24 @@ Why the iterations rise with Δt (N = 256, measured over whole runs)
   weights in :meth:`BDF2Stepper._predict`; before, any change of h fell back
   to the previous state, an O(h v) guess); the error controller holds h when
   it would grow by less than ``control.HOLD`` so that ``a_coef`` and the LU
-  survive; the update (permutation, band solve, permutation back) is one
-  compiled call. Not done: a Newton tolerance tied to ``rtol`` (≈ 2
+  survive; with numba the iterations between factorisations (residual,
+  norm, band solves) are one compiled call,
+  :func:`~ringbuckle.integrate._kernels.newton_solve`, which makes the same
+  decisions as the Python loop of :meth:`BandedNewton.solve_step` (kept for
+  the numpy + LAPACK path; the runs are bit-identical to that loop with the
+  compiled kernels); the refresh returns to Python (with the Jacobian and LU
+  inside, the same speed but twice the first compile time). Not done: a Newton tolerance tied to ``rtol`` (≈ 2
   iterations instead of 5 in the noise runs, but it loosens the 1e-12
   inextensibility and changes every fixed-step bit).
+* Tried, does not pay: factorising at the guess whenever the previous step
+  found its old factorisation stale (saving the one stale solve per step).
+  The guess is far from the solution in the multiplier, and an LU made there
+  contracts at ~1e-2 per iteration, against ~1e-4 for the LU made at the first
+  iterate (after one stale solve); noise run P = 32, N = 256, 500 steps: 5.37
+  instead of 4.98 iterations and 1.36 instead of 1.01 factorisations per step.
+  With the LU made at the first iterate the errors fall as e_{k+1} ≈ C e₁ e_k
+  (C ≈ 2, measured), so the three fresh solves per step are what the
+  rounding-floor tolerance costs.
 """
 
 from __future__ import annotations
@@ -218,7 +232,9 @@ class BandedNewton:
 
         The stored factorisation is used while the residual contracts by
         ``NEWTON_RATE`` per iteration; otherwise the Jacobian is re-evaluated at
-        the current iterate (so a poor guess gets full Newton).
+        the current iterate (so a poor guess gets full Newton). With numba the
+        loop below runs as one compiled call (:meth:`_solve_compiled`); any change
+        to it must be made in :func:`_kernels.newton_solve` too.
         """
         age = 1                      # solves since the factorisation was made
         # a changed pressure (a ramped load) keeps the factorisation: the Jacobian
@@ -227,6 +243,8 @@ class BandedNewton:
             self.factor(z, a_coef, pressure)
             age = 0
         scales = self.scales(z)
+        if self.compiled:
+            return self._solve_compiled(z, a_coef, hx, hy, pressure, scales, age == 0)
         r_prev = np.inf
         for k in range(self.max_iter):
             R = self.residual(z, a_coef, hx, hy, pressure)
@@ -251,3 +269,28 @@ class BandedNewton:
             z = self.update(z, R)
             age += 1
         return False, z, self.max_iter, f"no convergence in {self.max_iter} Newton iterations"
+
+    def _solve_compiled(self, z, a_coef, hx, hy, pressure, scales, fresh):
+        """The loop of :meth:`solve_step` as compiled calls (:func:`_kernels.newton_solve`),
+        one per factorisation."""
+        ring = self.ring
+        z = np.array(z, dtype=float, order="C")          # the iterate, updated in place
+        k0, err, resume, nit = 0, 0.0, False, 0
+        try:
+            while True:
+                out, nit, err = _kernels.newton_solve(
+                    z, a_coef, hx, hy, pressure, ring.ds, self._ab, ring.kl, ring.ku, self._ipiv,
+                    self._row_index, self._col_index, self._r, self._b, scales.reshape(-1), k0, err,
+                    fresh, resume, self.max_iter, NEWTON_RATE, NEWTON_RTOL, NEWTON_STALL_RTOL)
+                if out != _kernels.REFRESH:
+                    break
+                self.factor(z, a_coef, pressure)          # at the iterate; then the same update
+                k0, fresh, resume = nit - 1, True, True
+        finally:
+            self.stats.iterations += nit
+        if out == _kernels.STALLED:
+            self.stats.stalled += 1
+        if out in (_kernels.CONVERGED, _kernels.STALLED):
+            return True, z, nit, ""
+        msg = {_kernels.NONFINITE: "non-finite residual", _kernels.DIVERGED: "Newton diverged"}
+        return False, z, nit, msg.get(out, f"no convergence in {self.max_iter} Newton iterations")
