@@ -201,10 +201,9 @@ class TimeStepper:
         rejected = False
         for _ in range(control.MAX_REJECTIONS):
             remaining = t_target - self.t
-            h = control.land(min(self.h_next, ctl.dt_max), remaining)
-            if (self.h_onto and not rejected and h < remaining <= ctl.dt_max
-                    and remaining <= control.LAND_GROW * self.log.h_last):
-                h = remaining                          # onto the save time (control: landing)
+            # onto the save time within LAND_GROW of the last step if the error allows growth
+            reach = control.LAND_GROW * self.log.h_last if self.h_onto and not rejected else 0.0
+            h = control.land(min(self.h_next, ctl.dt_max), remaining, min(reach, ctl.dt_max))
             saved = self._snapshot()
             ok, msg, err = self._attempt(h, ctl.norm)
             if not ok:                                 # Newton failed: halve, like a rejection

@@ -106,9 +106,13 @@ def error_constant(h: float, h1: float, h2: float) -> float:
     return g / (h + h1 + h2 + g)
 
 
-def land(h_want: float, remaining: float) -> float:
-    """The step to take towards a target ``remaining`` away: clip onto it, never leave a sliver."""
-    if h_want >= remaining:
+def land(h_want: float, remaining: float, reach: float = 0.0) -> float:
+    """The step to take towards a target ``remaining`` away: clip onto it, never leave a sliver.
+
+    ``reach``: how far a step may go onto the target beyond ``h_want`` (``LAND_GROW`` times the
+    last step when the error would allow full growth, module docstring; 0 otherwise).
+    """
+    if h_want >= remaining or remaining <= reach:
         return remaining
     if 2.0 * h_want > remaining:
         return 0.5 * remaining

@@ -61,15 +61,21 @@ def _same_params(meta_params: dict, argv: list) -> bool:
     return old.result_hash() == new.result_hash()
 
 
-def _finished(out, argv) -> bool:
-    """True if ``out`` already holds a final run of these parameters (written by an orphaned job)."""
+def _final_run(path, argv):
+    """The run in ``path`` if it is a final run (completed, contact, failed) of these parameters, else None."""
     from .. import io
 
     try:
-        run = io.load_run(out)
+        run = io.load_run(path)
     except io.RunFileError:
-        return False
-    return run.status in ("completed", "contact", "failed") and _same_params(run.params, argv)
+        return None
+    final = run.status in ("completed", "contact", "failed") and _same_params(run.params, argv)
+    return run if final else None
+
+
+def _finished(out, argv) -> bool:
+    """True if ``out`` already holds a final run of these parameters (written by an orphaned job)."""
+    return _final_run(out, argv) is not None
 
 
 def simulate(spec: dict, out, cfg_solver: dict | None = None, log=sys.stderr) -> int:
@@ -150,17 +156,11 @@ def _simulate_locked(argv, out, cfg_solver, log) -> int:
 
 def _restore_kept(out, argv, commit) -> bool:
     """Put back a kept copy of ``out`` if it is a final run of these parameters by this clean commit."""
-    from .. import io
-
     kept = kept_path(out)
     if not kept.exists() or not _clean(commit):
         return False
-    try:
-        run = io.load_run(kept)
-    except io.RunFileError:
-        return False
-    if (run.status not in ("completed", "contact", "failed") or run.meta.get("git_commit") != commit
-            or not _same_params(run.params, argv)):
+    run = _final_run(kept, argv)
+    if run is None or run.meta.get("git_commit") != commit:
         return False
     tmp = out.with_name(f".{out.stem}.restore.npz")
     tmp.unlink(missing_ok=True)
