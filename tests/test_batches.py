@@ -132,18 +132,3 @@ def test_a_dirty_tree_keeps_nothing(tmp_path, monkeypatch):
     assert pipeline.simulate_batch([_tiny(0), dict(_tiny(1), nodes=3)], [out, tmp_path / "b.npz"],
                                    {"quiet": True}, log=sys.stderr) != 0
     assert out.exists() and not pipeline.kept_path(out).exists()
-
-
-def test_jobs_feeding_a_priority_table_go_first():
-    """Reference: membership itself. A job gets the mode statistics' priority iff one of its runs
-    is listed in the mode_statistics group (whichever group's job it sits in); others get 0."""
-    groups = pipeline.plan(PAPER)
-    jobs = pipeline.batches(groups, 20000)
-    prio = pipeline.job_priorities(jobs, groups, pipeline.TABLE_RULES)
-    ens = {rid for rid, _ in groups["mode_statistics"]}
-    (rule,) = [r for r in pipeline.TABLE_RULES if r.rule == "tabulate_mode_statistics"]
-    assert rule.priority > 0
-    for job, rids in jobs.items():
-        assert prio[job] == (rule.priority if set(rids) & ens else 0), job
-    # shared runs: some Fig. 4 and coarsening jobs go first too, not only the ensemble's own
-    assert any(prio[j] for j in jobs if j.startswith("mode_selection_"))

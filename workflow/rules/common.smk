@@ -9,7 +9,6 @@ LAYOUT = pipeline.Layout(config["root"])
 GROUPS = pipeline.plan(config)
 RUNS = pipeline.all_runs(GROUPS)
 JOBS = pipeline.batches(GROUPS, config["solver"]["steps_per_job"])
-JOB_PRIORITY = pipeline.job_priorities(JOBS, GROUPS, pipeline.TABLE_RULES)
 # the solver options of `ringbuckle simulate` (stepping and rtol are in each run's spec;
 # how runs are packed into jobs changes no result)
 SOLVER = {k: v for k, v in config["solver"].items() if k not in ("steps_per_job", "stepping", "rtol")}

@@ -20,7 +20,6 @@ for _job, _rids in JOBS.items():
             specs=[RUNS[rid] for rid in _rids],
             solver=SOLVER,
         threads: 1
-        priority: JOB_PRIORITY[_job]
         resources:
             runtime=pipeline.job_runtime_minutes([RUNS[rid] for rid in _rids]),
         script:

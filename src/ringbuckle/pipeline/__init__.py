@@ -13,12 +13,11 @@ from .config import check_config, check_finite, parse_config_strings
 from .execute import kept_path, logged, partial_path, simulate, simulate_batch, timing
 from .layout import (ANIMATION_RULES, FIGURE_RULES, FIGURES, TABLE_RULES, TABLES, Layout, animation_run,
                      config_sections, table_key)
-from .plan import (SPEC_KEYS, all_runs, batches, experiment_pressure, job_priorities, job_runtime_minutes, mode_spec,
-                   noise_spec,
+from .plan import (SPEC_KEYS, all_runs, batches, experiment_pressure, job_runtime_minutes, mode_spec, noise_spec,
                    plan, run_id, simulate_argv)
 
 __all__ = ["ANIMATION_RULES", "FIGURES", "FIGURE_RULES", "SPEC_KEYS", "TABLES", "TABLE_RULES", "Layout", "all_runs",
            "animation_run", "batches", "check_config", "check_finite", "config_sections", "experiment_pressure",
            "parse_config_strings",
-           "job_priorities", "job_runtime_minutes", "kept_path", "logged", "mode_spec", "noise_spec", "partial_path", "plan", "run_id", "simulate",
+           "job_runtime_minutes", "kept_path", "logged", "mode_spec", "noise_spec", "partial_path", "plan", "run_id", "simulate",
            "simulate_argv", "simulate_batch", "table_key", "timing"]

@@ -50,7 +50,6 @@ class TableRule:
     config: tuple = ()            # config sections it reads
     captions: tuple = ()          # output keys shown in the report, caption workflow/report/<stem>.rst
     reads_tables: bool = False    # reads every other table instead of run files (claims)
-    priority: int = 0             # > 0: it and the simulate jobs of its runs go first (a long table)
 
 
 @dataclass(frozen=True)
@@ -100,9 +99,7 @@ TABLE_RULES = (
                                            ("mode_statistics_summary", "mode_statistics_summary.csv"),
                                            ("mode_statistics_distribution", "mode_statistics_distribution.csv")),
               groups=("mode_statistics",), config=("mode_statistics", "mode_selection", "resolution", "noise"),
-              captions=("mode_statistics_summary",),
-              # the longest table (the 1000-seed prediction, 30-80 s): started while other runs still go
-              priority=1),
+              captions=("mode_statistics_summary",)),
     TableRule("tabulate_coarsening", (("coarsening", "coarsening.csv"), ("coarsening_events", "coarsening_events.csv"),
                                       ("coarsening_counts", "coarsening_counts.csv"),
                                       ("coarsening_crests", "coarsening_crests.csv"),

@@ -397,22 +397,3 @@ def job_runtime_minutes(specs, ms_per_step: float = 10.0) -> int:
     """A SLURM time limit for one simulate job: 10 ms per :func:`run_cost` step (about 10x
     this machine's 1 ms at N = 256) plus 5 minutes of start-up and queue slack."""
     return 5 + math.ceil(sum(run_cost(s) for s in specs) * ms_per_step / 1000.0 / 60.0)
-
-
-def job_priorities(jobs: dict, groups: dict, table_rules) -> dict:
-    """``job name -> Snakemake priority``: the largest ``priority`` of the table rules that read
-    one of its runs (:class:`~ringbuckle.pipeline.layout.TableRule`), 0 if none asks.
-
-    With -j2 a long table rule (the mode statistics) would otherwise start only after the last
-    run and trail the whole build; its runs first, then the table beside the remaining runs.
-    """
-    wanted = {}
-    for rule in table_rules:
-        for g in rule.groups:
-            wanted[g] = max(wanted.get(g, 0), rule.priority)
-    member = {}
-    for g, items in groups.items():
-        for rid, _ in items:
-            member.setdefault(rid, set()).add(g)
-    return {job: max((wanted.get(g, 0) for rid in rids for g in member[rid]), default=0)
-            for job, rids in jobs.items()}
