@@ -62,6 +62,10 @@ def critical_pressure(n):
     return n**2 - 1.0
 
 
+#: The one definition of "large P" (the paper's "P >> 1", "large n" of §III.A), used by
+#: every claim and study: P > LARGE_P, i.e. n* >= 5 by eq:ModeSelection.
+LARGE_P = 32.0
+
 #: Largest pressure accepted by the scalar functions: the terms ``n**4 ~ P**2`` of
 #: `eq:Sigma` at the fastest mode stay far below the float overflow (1.8e308).
 MAX_PRESSURE = 1e100
