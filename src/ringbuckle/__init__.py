@@ -20,6 +20,12 @@ pipeline    config -> runs, file layout, running a job of the Snakemake workflow
 
 __version__ = "0.1.0"
 
+# Before numpy, numba or OpenBLAS load: one floating-point path on every x86-64 CPU
+# (same run files and tables on any machine; see ringbuckle._platform).
+from . import _platform
+
+_platform.apply()
+
 # The Python API, exported lazily (PEP 562) so that ``import ringbuckle`` stays
 # cheap (no numpy, scipy or numba until a function is used).
 _LAZY = {"simulate": "api", "load_run": "api", "RunResult": "io", "RunFileError": "io"}

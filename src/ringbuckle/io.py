@@ -227,8 +227,9 @@ def stable_hash(obj) -> str:
 
 
 def provenance() -> dict:
-    """Package version and git commit of the code that is running."""
-    return {"package_version": __version__, "git_commit": git_commit()}
+    """Package version and git commit of the code that is running, and its floating-point path."""
+    from . import _platform
+    return {"package_version": __version__, "git_commit": git_commit(), "cpu_path": _platform.state()}
 
 
 @dataclass

@@ -11,14 +11,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
-import os
 import re
 import sys
-
-# One BLAS thread: the banded solves are too small to gain from threads, and a
-# fixed thread count keeps results bit-identical across machines and job orders.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
 
 from .. import __version__
 
@@ -66,6 +60,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    if argv is None:                 # the command itself (not a call from Python): pin libm too
+        from .. import _platform
+        _platform.reexec_if_needed()
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
