@@ -19,7 +19,7 @@ import ringbuckle
 from ringbuckle import cli
 from ringbuckle.io import FIELDS, load_run
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+API_PAGE = Path(__file__).resolve().parents[1] / "docs" / "user" / "api.md"  # the user guide's example
 PHYS = dict(youngs=42e3, density=1000.0, radius=0.024, section="square", thickness=1e-3, tension=0.0025)
 
 
@@ -111,16 +111,14 @@ def test_import_is_cheap_and_lazy():
 
 
 def _readme_example():
-    text = README.read_text()
-    section = text.split("## Python API", 1)[1].split("\n## ", 1)[0]
-    blocks = re.findall(r"```python\n(.*?)```", section, flags=re.S)
-    assert blocks, "no python block in the README's Python API section"
+    blocks = re.findall(r"```python\n(.*?)```", API_PAGE.read_text(), flags=re.S)
+    assert blocks, "no python block in docs/user/api.md"
     return blocks[0]
 
 
 def test_readme_example_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    exec(compile(_readme_example(), "README.md:Python API", "exec"), {})
+    exec(compile(_readme_example(), "docs/user/api.md", "exec"), {})
     out = capsys.readouterr().out
     assert (tmp_path / "mode3.npz").is_file()
     assert "completed 11 snapshots" in out          # what the example's comment promises

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PAPER = Path(os.environ.get("RINGBUCKLE_PAPER",
                             ROOT.parent / "shared" / "paper" / "000_96e9b8f77bd4110d.txt"))
 CITE = re.compile(r"\beqn?:[A-Za-z_0-9]+(?:-(?!eqn?:)[A-Za-z][A-Za-z_0-9]*)*")
-SOURCES = ["src", "workflow", "notes", "benchmarks", "tests", "README.md"]
+SOURCES = ["src", "workflow", "notes", "docs", "benchmarks", "tests", "README.md"]
 
 
 def _cited():

@@ -132,7 +132,7 @@ def test_paper_plan_fits_the_time_budget():
 
 def test_loading_rate_sweep_fits_its_budget():
     """The loading-rate study's 312 ramped runs: t_end = tau + 8 growth times is an upper bound that self-contact
-    cuts (the linear prediction is visible by 0.35 tau on the slowest ramps, notes/theory_predictions.md);
+    cuts (the linear prediction is visible by 0.35 tau on the slowest ramps, docs/studies/theory_predictions.md);
     the bound itself is 1.03e5 N=256-equivalent steps and 6.2e4 frames of N = 128 (measured)."""
     ramp = dict(pipeline.plan(PAPER)["loading_rate"])
     assert len(ramp) == 3 * 13 * 8

@@ -40,7 +40,7 @@ def test_printed_elliptic_formula_is_the_real_dn_solution(mu):
     tp = printed.printed_time(wna.amplitude_rescaled(t, mu), mu)
     assert np.max(np.abs(tp.imag)) < 1e-10
     assert np.max(np.abs(tp.real - t)) < 1e-10
-    # and the printed period is 2 K(m') / (1 - mu)^(1/2) (notes/paper_formulas.md, item 13)
+    # and the printed period is 2 K(m') / (1 - mu)^(1/2) (docs/paper_formulas.md, item 13)
     assert complex(printed.printed_period(mu)) == pytest.approx(T, rel=1e-12)
 
 

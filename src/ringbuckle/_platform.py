@@ -6,18 +6,18 @@ analysis' path picks code by the CPU it finds at run time, and the variants
 round differently in the last bit, which the instability then amplifies (and
 which flips the accept/reject decisions of the adaptive steps):
 
-==========  =========================================  ==============================
-library     what it dispatches on the CPU               pinned to
-==========  =========================================  ==============================
-numpy       float64 ufuncs (sin, cos, exp, log, ...)    its X86_V2 baseline:
-            on X86_V3 / X86_V4 / AVX512_* code paths    ``NPY_DISABLE_CPU_FEATURES``
-numba       LLVM compiles for the host CPU              ``NUMBA_CPU_NAME=generic``
-OpenBLAS    dot, gemm, LAPACK kernels per core type     ``OPENBLAS_CORETYPE=Prescott``
-            (the consistent start's ``J @ J.T`` solve)  (SSE3 kernels: every x86-64)
-glibc libm  sin, cos, exp, log, atan2, pow, ... have    the SSE2 variants:
-            FMA variants chosen on FMA+AVX2 CPUs        ``GLIBC_TUNABLES`` hwcaps -FMA
-threads     a BLAS call split over threads              one thread
-==========  =========================================  ==============================
+============  ==============================================  ================================
+library       what it dispatches on the CPU                   pinned to
+============  ==============================================  ================================
+numpy         float64 ufuncs (sin, cos, exp, log, ...) on     its X86_V2 baseline:
+              X86_V3 / X86_V4 / AVX512_* code paths           ``NPY_DISABLE_CPU_FEATURES``
+numba         LLVM compiles for the host CPU                  ``NUMBA_CPU_NAME=generic``
+OpenBLAS      dot, gemm, LAPACK kernels per core type         ``OPENBLAS_CORETYPE=Prescott``
+              (the consistent start's ``J @ J.T`` solve)      (SSE3 kernels: every x86-64)
+glibc libm    sin, cos, exp, log, atan2, pow, ... have        the SSE2 variants:
+              FMA variants chosen on FMA+AVX2 CPUs            ``GLIBC_TUNABLES`` hwcaps -FMA
+threads       a BLAS call split over threads                  one thread
+============  ==============================================  ================================
 
 Each was measured on this project's machine (an AMD EPYC) by running the same
 short noise run with one library switched: numpy's and numba's switches left

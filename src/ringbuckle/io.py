@@ -2,8 +2,7 @@
 
 A run is stored as one ``.npz`` archive holding
 
-``t`` (T,), ``s`` (N,), ``x``, ``y``, ``theta``, ``kappa``, ``Fx``, ``Fy``,
-``lam`` (T, N)
+``t`` (T,), ``s`` (N,), ``x``, ``y``, ``theta``, ``kappa``, ``Fx``, ``Fy``, ``lam`` (T, N)
     the saved snapshots, t = 0 included;
 ``kinetic``, ``bending``, ``area``, ``energy`` (T,)
     the energy of every saved step (:mod:`ringbuckle.model.energy`); absent

@@ -4,7 +4,7 @@
   and the period formula below it *as printed*: with complex ``sin^{-1}``,
   complex ``(mu_tilde - 1)^{-1/2}`` and the incomplete elliptic integral of the
   first kind at complex amplitude, i.e. as the analytic continuation the
-  printed form is (``notes/paper_formulas.md``, item 13).  The integral is our
+  printed form is (``docs/paper_formulas.md``, item 13).  The integral is our
   own Carlson ``R_F`` (duplication algorithm) for complex arguments, so the
   branch on the cut is chosen explicitly, not by a library default.
 * :func:`naive_area_change`: the "naive" second-order area of section III.B,

@@ -9,7 +9,7 @@ where ``p`` is the load **per unit length of the centreline** (N/m): the
 ``p n`` of `eq:Kirchhoff-Force`, "integrated over the ring thickness".  A soap
 film of tension ``gamma`` pulling on the inner edge gives ``p = gamma``; the
 paper's "pressure" ``gamma/h ~ 26.5 Pa`` times the thickness ``h`` is the same
-line load.  See ``notes/paper_formulas.md`` for the square/circle second
+line load.  See ``docs/paper_formulas.md`` for the square/circle second
 moment (``P ~ 105`` vs ``~110`` for the experiment of Fig. ``fig:ExptTimeSeries``).
 """
 

@@ -12,7 +12,7 @@ undeformed ring is ``r0 = (sin s, -cos s)``, ``t0 = (cos s, sin s)``,
 along ``n0`` (positive ``u`` moves the ring inwards).
 
 Discrepancies between the printed formulas and the governing equations are
-recorded in ``notes/paper_formulas.md``.
+recorded in ``docs/paper_formulas.md``.
 """
 
 from __future__ import annotations
@@ -198,7 +198,7 @@ def amplitude_rescaled(t_tilde, mu_tilde):
 
     The printed `eqn:EllipticIntegrals` is the analytic continuation of the
     first case (its individual terms are complex for ``alpha_tilde > 1``);
-    see ``notes/paper_formulas.md``.
+    see ``docs/paper_formulas.md``.
 
     Parameters
     ----------
@@ -339,7 +339,7 @@ def lambda2_coefficient(n):
 
     Verified against `eq:GOE-Polar-Start`--`eq:GOE-Polar-End`; the value
     printed in Appendix B, :math:`(n^4-1)^2/(4n^2(n+1)^2)`, is wrong (see
-    ``notes/paper_formulas.md``).
+    ``docs/paper_formulas.md``).
     """
     n = np.asarray(n, dtype=float)
     return 3.0 * (n**4 - 1.0) ** 2 / (4.0 * n**2 * (n**2 + 1.0))
