@@ -12,8 +12,8 @@ library       what it dispatches on the CPU                   pinned to
 numpy         float64 ufuncs (sin, cos, exp, log, ...) on     its X86_V2 baseline:
               X86_V3 / X86_V4 / AVX512_* code paths           ``NPY_DISABLE_CPU_FEATURES``
 numba         LLVM compiles for the host CPU                  ``NUMBA_CPU_NAME=generic``
-OpenBLAS      dot, gemm, LAPACK kernels per core type         ``OPENBLAS_CORETYPE=Prescott``
-              (the consistent start's ``J @ J.T`` solve)      (SSE3 kernels: every x86-64)
+OpenBLAS      dot, gemm, LAPACK kernels per core type         ``OPENBLAS_CORETYPE=Nehalem``
+              (the consistent start's ``J @ J.T`` solve)      (SSE4.2, which numpy 2.4 needs)
 glibc libm    sin, cos, exp, log, atan2, pow, ... have        the SSE2 variants:
               FMA variants chosen on FMA+AVX2 CPUs            ``GLIBC_TUNABLES`` hwcaps -FMA
 threads       a BLAS call split over threads                  one thread
@@ -23,8 +23,11 @@ Each was measured on this project's machine (an AMD EPYC) by running the same
 short noise run with one library switched: numpy's and numba's switches left
 the run file unchanged there (AVX2 and generic code agree; the AVX-512 paths
 are the ones that differ), the OpenBLAS core type and the glibc variant each
-changed it. The cost of the whole pin, side by side on one run (N = 256,
-600 steps): 0.21 s of solver time pinned against 0.21-0.24 s native.
+changed it. The cost of the whole pin, side by side, interleaved
+(``benchmarks/cpu_pin.py``): none within the noise (pinned/native step time 0.86
+and 0.90 at N = 256). OpenBLAS is given an explicit core (Nehalem: the x86-64-v2
+level that numpy 2.4's baseline already requires), which ``OPENBLAS_VERBOSE=2``
+reports; some older names (Prescott, Core2) fall back to another table.
 
 The variables are read by each library when it loads (glibc's when the process
 starts), so :func:`apply` runs when ``ringbuckle`` is imported, before numpy,
@@ -57,7 +60,7 @@ GLIBC_MASK = "glibc.cpu.hwcaps=-AVX2,-FMA,-AVX2_Usable,-FMA_Usable"
 PIN_ENV = {
     "NPY_DISABLE_CPU_FEATURES": NUMPY_DISABLED,
     "NUMBA_CPU_NAME": "generic",
-    "OPENBLAS_CORETYPE": "Prescott",
+    "OPENBLAS_CORETYPE": "Nehalem",
     "OPENBLAS_NUM_THREADS": "1",
     "OMP_NUM_THREADS": "1",
     "MKL_NUM_THREADS": "1",
