@@ -15,7 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from ringbuckle.analysis import compare
+from ringbuckle import columns
+from ringbuckle.tools import compare
 from ringbuckle.cli import main
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
@@ -210,9 +211,20 @@ def test_real_results_copy(real_copy, tmp_path, capsys):
     assert code == 0, out  # a copy agrees with its original, every table and provenance.json
     changed = shutil.copytree(real_copy, tmp_path / "changed")
     row, n_rows = _change_cell(changed / "amplitude.csv", 100, "alpha_num", 1 + 10 * RTOL)
-    code, out = _compare(capsys, changed, RESULTS)
+    # the uniform tolerance of before the column metadata (--rtol 1e-6 for every float column)
+    code, out = _compare(capsys, changed, RESULTS, "--rtol", str(RTOL))
     assert code == 1
     fails = [ln for ln in out.splitlines() if ln.startswith("FAIL")]
     assert fails == [f"FAIL amplitude.csv ({n_rows} rows)"]  # that table alone
     line = next(ln for ln in out.splitlines() if "differs:" in ln)
     assert "alpha_num" in line and f"run={row['run']}" in line and f"t={float(row['t']):.9g}" in line
+    # the declared tolerance: alpha_num is judged at its run's rtol (1e-5 for this adaptive run),
+    # so 10x that fails and 0.1x passes (the same margins of 10 as above)
+    spec = columns.default().get("amplitude.csv", "alpha_num")
+    rtol = spec.factor * (compare.run_rtols(RESULTS).get(row["run"]) or columns.default().fixed_step_rtol)
+    for factor, expected in ((10, 1), (0.1, 0)):
+        again = shutil.copytree(real_copy, tmp_path / f"declared{factor}")
+        _change_cell(again / "amplitude.csv", 100, "alpha_num", 1 + factor * rtol)
+        code, out = _compare(capsys, again, RESULTS)
+        assert code == expected, out
+    assert "FAIL amplitude.csv" in _compare(capsys, again, RESULTS, "--exact")[1]  # 0.1 x rtol: not bit-identical
