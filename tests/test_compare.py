@@ -228,3 +228,166 @@ def test_real_results_copy(real_copy, tmp_path, capsys):
         code, out = _compare(capsys, again, RESULTS)
         assert code == expected, out
     assert "FAIL amplitude.csv" in _compare(capsys, again, RESULTS, "--exact")[1]  # 0.1 x rtol: not bit-identical
+
+
+# -- the column metadata (ringbuckle/columns.yaml) and the declared tolerances --------------
+
+REFERENCE = Path(__file__).resolve().parent / "reference" / "smoke"
+
+
+def _declared_folders():
+    return [d for d in (RESULTS, REFERENCE) if (d / "runs.csv").is_file()]
+
+
+def test_metadata_declares_every_table_of_the_pipeline():
+    from ringbuckle import pipeline
+
+    meta = columns.default()
+    assert set(meta.tables()) == set(pipeline.TABLES)  # no table missing, none stale
+
+
+@pytest.mark.parametrize("folder", _declared_folders(), ids=lambda p: p.parent.name + "/" + p.name)
+def test_metadata_declares_every_column_and_nothing_else(folder):
+    # the tables as a build wrote them (results/: the paper build; tests/reference/smoke: the
+    # smoke build, same builders): a column added by a builder and not declared fails here
+    assert columns.check_folder(folder) == []
+
+
+@pytest.mark.parametrize("folder", _declared_folders(), ids=lambda p: p.parent.name + "/" + p.name)
+def test_rows_are_matched_on_declared_keys_only(folder):
+    # compare matches the rows of a declared table on declared keys only (judged exactly, never
+    # with a tolerance), and every table has at least one (else rows pair by position alone)
+    meta = columns.default()
+    for table in meta.tables():
+        header, rows = compare.read_table(folder / table)
+        cols = compare.match_columns(header, meta.columns(table), header)
+        assert cols, f"{table}: no key column to match rows on"
+        for c in cols:
+            assert meta.get(table, c).kind == "key", f"{table}: rows matched on {c}, declared {meta.get(table, c)}"
+
+
+def test_metadata_rejects_bad_declarations(tmp_path):
+    good = {"tables": {"a.csv": {"columns": {"x": {"kind": "float", "tol": "run", "digits": 3}}}}}
+    assert columns.Metadata(good).get("a.csv", "x").tol == "run"
+    bad = [({"kind": "number"}, "needs a kind"), ({"kind": "float"}, "needs tol"),
+           ({"kind": "count", "tol": 1e-3}, "only float columns"), ({"kind": "float", "tol": "loose"}, "tol must"),
+           ({"kind": "float", "tol": "run", "digits": 0}, "digits"), ({"kind": "key", "tolerance": 1}, "unknown field"),
+           (None, "not in common")]
+    for spec, message in bad:
+        with pytest.raises(ValueError, match=message):
+            columns.Metadata({"tables": {"a.csv": {"columns": {"x": spec}}}})
+
+
+def test_format_value_rounds_to_the_declared_digits():
+    # t_visible: 3 digits (moves by up to 1.2 % between fixed and adaptive steps at rtol 1e-2)
+    assert columns.format_value("experiment.csv", "t_visible", 0.07223607349) == "0.0722"
+    assert columns.format_value("experiment.csv", "t_visible", "0.07223607349") == "0.0722"
+    assert columns.format_value("runs.csv", "contact_time", 2.6324) == "2.63"
+    assert columns.format_value("runs.csv", "pressure", 104.6674286) == "104.6674286"  # an input: as given
+    assert columns.format_value("claims.csv", "tolerance", "1.12345e-03") == "0.00112"
+    assert columns.format_value("claims.csv", "tolerance", "same sign (rise > 0)") == "same sign (rise > 0)"
+    assert columns.format_value("nope.csv", "x", 1.23456789) == "1.23456789"
+
+
+def _noise_folder(root, t_visible=0.25, n_observed=4, status="completed", rtol=0.01, event_s=1.5,
+                  holds="True"):
+    """A folder of declared tables: an adaptive noise run (rtol 1e-2) and a fixed-step one."""
+    runs = {"noise_a": rtol, "noise_f": None}
+    _write_csv(root / "loading_rate.csv", ["P_f", "tau", "seed", "n_observed", "t_visible", "status", "run"],
+               [[32, 0.001, 0, n_observed, t_visible, status, "noise_a"], [32, 0.001, 1, 4, 0.25, "contact", "noise_f"]])
+    _write_csv(root / "coarsening_events.csv", ["P", "seed", "kind", "t", "s", "run"],
+               [[64, 0, "merge", 0.164, event_s, "noise_f"]])
+    _write_csv(root / "claims.csv", ["claim", "measured", "holds"], [["a claim", "1.0", holds]])
+    (root / "provenance.json").write_text(json.dumps(
+        {"runs": {rid: {"params": {"rtol": r}} for rid, r in runs.items()}}))
+    return root
+
+
+def test_float_column_judged_at_the_rtol_of_its_run(tmp_path, capsys):
+    # t_visible is declared tol: run, factor 2: the adaptive run (rtol 1e-2) at 2e-2, the
+    # fixed-step run at 2 x 1e-6; changes of 0.1x and 10x those tolerances pass and fail
+    b = _noise_folder(tmp_path / "b")
+    assert _compare(capsys, _noise_folder(tmp_path / "a1", t_visible=0.25 * (1 + 0.1 * 2e-2)), b)[0] == 0
+    code, out = _compare(capsys, _noise_folder(tmp_path / "a2", t_visible=0.25 * (1 + 10 * 2e-2)), b)
+    assert code == 1 and "t_visible at run=noise_a" in out and "2 x rtol of the run" in out
+    a3 = _noise_folder(tmp_path / "a3")
+    path = a3 / "loading_rate.csv"
+    path.write_text(path.read_text().replace("0.25,contact", f"{0.25 * (1 + 10 * 2e-6)!r},contact"))
+    code, out = _compare(capsys, a3, b)  # the same relative change as a1's, 100x above a fixed run's tol
+    assert _compare(capsys, a3, b)[0] == 1 and "t_visible at run=noise_f" in out
+    a4 = _noise_folder(tmp_path / "a4")
+    path = a4 / "loading_rate.csv"
+    path.write_text(path.read_text().replace("0.25,contact", f"{0.25 * (1 + 0.1 * 2e-6)!r},contact"))
+    assert _compare(capsys, a4, b)[0] == 0
+
+
+def test_counts_statuses_verdicts_are_exact_at_any_tolerance(tmp_path, capsys):
+    b = _noise_folder(tmp_path / "b")
+    for kw, column in (({"n_observed": 5}, "n_observed"), ({"status": "contact"}, "status"),
+                       ({"holds": "False"}, "holds")):
+        a = _noise_folder(tmp_path / column, **kw)
+        code, out = _compare(capsys, a, b, "--rtol", "0.5")  # a uniform 50 % leaves counts exact
+        assert code == 1 and f"differs: {column}" in out and "[tol: exact]" in out
+
+
+def test_chaotic_columns_are_marked_not_loosened(tmp_path, capsys):
+    b = _noise_folder(tmp_path / "b")
+    a = _noise_folder(tmp_path / "a", event_s=1.5 * (1 + 10 * 1e-6))  # a merger position, fixed-step run
+    code, out = _compare(capsys, a, b)
+    assert code == 1 and "FAIL coarsening_events.csv" in out
+    assert "[chaotic by design]" in out and "(chaotic by design: coarsening_events.csv)" in out
+    # a moved crest position is a value difference of the same event, not a row only in one side
+    assert "differs: s at run=noise_f, t=0.164" in out and "only in" not in out
+
+
+def test_exact_is_bit_identical_cost_columns_included(tmp_path, capsys):
+    import numpy as np
+
+    b = _folder(tmp_path / "b")
+    a = _folder(tmp_path / "a", sigma=float(np.nextafter(2.2345, 3.0)))  # one ulp: rel 2e-16
+    assert _compare(capsys, a, b)[0] == 0
+    code, out = _compare(capsys, a, b, "--exact")
+    assert code == 1 and "differs: sigma_measured" in out and "[tol: exact]" in out
+    a2 = _folder(tmp_path / "a2", newton=26132)  # one Newton iteration more: a cost, counted at --exact
+    assert _compare(capsys, a2, b)[0] == 0
+    code, out = _compare(capsys, a2, b, "--exact")
+    assert code == 1 and "differs: newton_iterations" in out
+    assert _compare(capsys, b, b, "--exact")[0] == 0  # a folder is bit-identical with itself
+
+
+def test_table_without_run_column_takes_the_largest_run_rtol(tmp_path, capsys):
+    # mode_statistics_summary's median_t_visible: no run column, so 2 x the largest rtol (1e-2)
+    b, a = _noise_folder(tmp_path / "b"), _noise_folder(tmp_path / "a")
+    _write_csv(b / "mode_statistics_summary.csv", ["variant", "P", "median_t_visible"], [["main", 32, 0.25]])
+    _write_csv(a / "mode_statistics_summary.csv", ["variant", "P", "median_t_visible"], [["main", 32, 0.2505]])
+    code, out = _compare(capsys, a, b)
+    assert code == 0 and "largest run rtol = 0.02" in out
+    _write_csv(a / "mode_statistics_summary.csv", ["variant", "P", "median_t_visible"], [["main", 32, 0.3]])
+    assert _compare(capsys, a, b)[0] == 1
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda t: (t / "e1", t / "e2"), "nothing to compare"),
+    (lambda t: (_folder(t / "a"), t / "src"), "no *.csv or *.json file in common"),
+])
+def test_empty_or_unrelated_folders_are_bad_input(tmp_path, make, message):
+    a, b = make(tmp_path)
+    for d in (a, b):
+        d.mkdir(exist_ok=True)
+    (tmp_path / "src" / "module.py").write_text("x = 1\n") if (tmp_path / "src").is_dir() else None
+    r = subprocess.run([sys.executable, "-m", "ringbuckle", "compare", str(a), str(b)], capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 2 and message in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert "AGREE" not in r.stdout
+
+
+def test_exact_with_a_tolerance_and_bad_metadata_are_bad_input(tmp_path):
+    a = _folder(tmp_path / "a")
+    (tmp_path / "bad.yaml").write_text("tables: [1, 2]\n")
+    for extra, message in ((["--exact", "--rtol", "1e-6"], "--exact is zero tolerance"),
+                           (["--columns", str(tmp_path / "bad.yaml")], "no 'tables' mapping"),
+                           (["--columns", str(tmp_path / "none.yaml")], "cannot read column metadata"),
+                           (["--show", "-1"], "must be >= 0")):
+        r = subprocess.run([sys.executable, "-m", "ringbuckle", "compare", str(a), str(a), *extra],
+                           capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2 and message in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr

@@ -81,8 +81,8 @@ def key_columns(header):
 def _norm_key(value, digits):
     if digits is None:  # an identifier: the string itself
         return value
-    try:
-        return format(float(value), f".{digits}g")
+    try:  # 17 digits: the value itself, shown in its shortest form
+        return repr(float(value)) if digits >= 17 else format(float(value), f".{digits}g")
     except ValueError:
         return value
 
@@ -102,7 +102,9 @@ def _row_keys(header, rows, key_cols):
 
 def _label(key_cols, key):
     parts = [f"{c}={v}" for c, v in zip(key_cols, key[:-1])]
-    return ", ".join(parts + [f"#{key[-1]}"]) if parts else f"row {key[-1] + 1}"
+    if not parts:
+        return f"row {key[-1] + 1}"
+    return ", ".join(parts + ([f"#{key[-1]}"] if key[-1] else []))  # #k: the k-th row of the same key
 
 
 def _close(a, b, rtol, atol):

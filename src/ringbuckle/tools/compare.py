@@ -214,6 +214,19 @@ def _diff_of(col, ca, cb, labels, spec, settings, run_cells, rtols):
     return Diff(col, labels[j], ca[j], cb[j], math.inf, math.inf, len(bad), cost, "exact", chaotic)
 
 
+def match_columns(header, declared=None, other=None):
+    """The columns rows are matched on: :func:`key_columns` present in both headers, and in a
+    declared table only those declared keys (a measured crest position ``s`` is a value to
+    judge, not a sample coordinate: a moved merger is then a difference, not two rows)."""
+    cols = key_columns(header)
+    if declared:
+        cols = [c for c in cols if c in declared and declared[c].kind == "key"]
+        if not any(c in header for c in ID_COLUMNS):  # a summary table: all its declared keys
+            coords = [c for c in cols if c in COORD_COLUMNS]
+            cols = [c for c in header if c in declared and declared[c].kind == "key" and c not in coords] + coords
+    return [c for c in cols if other is None or c in other]
+
+
 def compare_tables(name, path_a, path_b, settings=None, rtols=None):
     """Compare two CSV tables; a :class:`FileReport`.
 
@@ -234,14 +247,14 @@ def compare_tables(name, path_a, path_b, settings=None, rtols=None):
         if cols:
             rep.problems.append(f"columns only in {where}: {', '.join(cols)}")
     common = [c for c in hb if c in ha]
-    key_cols = [c for c in key_columns(hb) if c in ha]
+    key_cols = match_columns(hb, declared, ha)
     ka, kb = _row_keys(ha, ra, key_cols), _row_keys(hb, rb, key_cols)
     pos_a = {k: i for i, k in enumerate(ka)}
     pos_b = {k: i for i, k in enumerate(kb)}
     for keys, where in (([k for k in kb if k not in pos_a], "B"), ([k for k in ka if k not in pos_b], "A")):
         if keys:
-            shown = "; ".join(_label(key_cols, k) for k in keys[:3])
-            more = f" (+{len(keys) - 3} more)" if len(keys) > 3 else ""
+            shown = "; ".join(_label(key_cols, k) for k in keys[:2])
+            more = f" (+{len(keys) - 2} more)" if len(keys) > 2 else ""
             chaos = " [chaotic by design]" if settings.meta and name in settings.meta.chaotic_tables else ""
             rep.problems.append(f"{len(keys)} row(s) only in {where}: {shown}{more}{chaos}")
     both = [k for k in kb if k in pos_a]
