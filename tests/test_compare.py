@@ -285,6 +285,8 @@ def test_format_value_rounds_to_the_declared_digits():
     assert columns.format_value("runs.csv", "contact_time", 2.6324) == "2.63"
     assert columns.format_value("runs.csv", "pressure", 104.6674286) == "104.6674286"  # an input: as given
     assert columns.format_value("claims.csv", "tolerance", "1.12345e-03") == "0.00112"
+    assert columns.format_value("claims.csv", "tolerance", "1.12e-03") == "1.12e-03"  # 3 digits: as written
+    assert [columns.significant_digits(t) for t in ("1.12e-03", "0.00064", "120", "0.50", "0")] == [3, 2, 2, 2, 1]
     assert columns.format_value("claims.csv", "tolerance", "same sign (rise > 0)") == "same sign (rise > 0)"
     assert columns.format_value("nope.csv", "x", 1.23456789) == "1.23456789"
 

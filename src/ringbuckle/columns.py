@@ -163,7 +163,32 @@ def format_value(table: str, column: str, value, meta: Metadata | None = None) -
         return value
     if isinstance(value, float) and math.isnan(value):
         return str(value)
+    if isinstance(value, str) and significant_digits(value) <= spec.digits:
+        return value  # already printed to no more digits than it deserves: kept as written
     return round_sig(number, spec.digits)
+
+
+def significant_digits(text: str) -> int:
+    """Significant digits of a number as written (``"1.12e-03"``: 3, ``"0.00064"``: 2, ``"120"``: 2, trailing zeros of an integer not counted)."""
+    mantissa = text.strip().lstrip("+-").lower().split("e")[0]
+    digits = mantissa.replace(".", "").lstrip("0")
+    if "." not in mantissa:
+        digits = digits.rstrip("0") or digits
+    return max(len(digits), 1)
+
+
+def display_frame(table: str, df, meta: Metadata | None = None):
+    """A copy of a pandas DataFrame of ``table`` with every cell a display string, numbers
+    rounded to their column's declared digits (:func:`format_value`); empty cells stay empty."""
+    meta = meta or default()
+    out = df.astype(object).copy()
+    for col in out.columns:
+        out[col] = [("" if _missing(v) else format_value(table, col, v, meta)) for v in out[col]]
+    return out
+
+
+def _missing(value) -> bool:
+    return value is None or (isinstance(value, float) and math.isnan(value)) or str(value) in ("<NA>", "nan")
 
 
 def _header(path: Path) -> list:

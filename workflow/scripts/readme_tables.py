@@ -9,6 +9,10 @@ markers in README.md with a Markdown rendering of
 * ``timing``: per-rule job time of the last full rebuild, from the benchmark
   files in ``logs/benchmarks/`` (:func:`ringbuckle.pipeline.timing`), if present.
 
+Numbers of the pipeline's tables are printed to the digits declared for their column in
+``ringbuckle/columns.yaml`` (:func:`ringbuckle.columns.display_frame`); the CSVs keep full
+precision.
+
 Run after the pipeline: ``python workflow/scripts/readme_tables.py``. The
 README is never edited by hand between the markers.
 """
@@ -21,10 +25,16 @@ from pathlib import Path
 
 import pandas as pd
 
+from ringbuckle import columns
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def md_table(df: pd.DataFrame) -> str:
+def md_table(df: pd.DataFrame, table: str | None = None) -> str:
+    """A Markdown table; with ``table`` (a name in ``ringbuckle/columns.yaml``), numbers are
+    printed to the digits their column is declared to be trusted to (the CSV keeps them all)."""
+    if table is not None:
+        df = columns.display_frame(table, df)
     cols = list(df.columns)
     out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for _, row in df.iterrows():
@@ -47,11 +57,11 @@ def main() -> int:
     claims["holds"] = claims["holds"].map({True: "yes", False: "**no**"}).fillna(claims["holds"])
     n_ok = int((claims["holds"] == "yes").sum())
     body = (f"{n_ok} of {len(claims)} claims hold at the paper's resolution "
-            f"(generated from `results/claims.csv`).\n\n" + md_table(claims))
+            f"(generated from `results/claims.csv`).\n\n" + md_table(claims, "claims.csv"))
     text = replace(text, "claims", body)
     ver = ROOT / "results" / "verification.csv"
     if ver.exists():
-        text = replace(text, "verification", md_table(pd.read_csv(ver, comment="#")))
+        text = replace(text, "verification", md_table(pd.read_csv(ver, comment="#"), "verification.csv"))
     bench = ROOT / "results" / "benchmarks" / "solver.csv"
     if bench.exists():
         b = pd.read_csv(bench, comment="#")

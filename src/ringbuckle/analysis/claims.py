@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .. import columns
 from . import diagnostics
 
 #: One reading of the paper's qualitative words, used by every row that needs it: "agrees well",
@@ -717,7 +718,9 @@ def claims_markdown(df) -> str:
     lines = ["| claim | source | expected | measured | tolerance | why the tolerance | holds | note |",
              "|---|---|---|---|---|---|---|---|"]
     for r in df.itertuples():
-        cells = [r.claim, r.source, r.expected, r.measured, r.tolerance, r.why_tolerance,
+        # numbers to the digits declared for their column (ringbuckle/columns.yaml)
+        tolerance = columns.format_value("claims.csv", "tolerance", r.tolerance)
+        cells = [r.claim, r.source, r.expected, r.measured, tolerance, r.why_tolerance,
                  "yes" if r.holds else "**no**", r.note]
         lines.append("| " + " | ".join(str(c).replace("|", "/") for c in cells) + " |")
     held = int(df["holds"].sum())

@@ -82,7 +82,10 @@ def _norm_key(value, digits):
     if digits is None:  # an identifier: the string itself
         return value
     try:  # 17 digits: the value itself, shown in its shortest form
-        return repr(float(value)) if digits >= 17 else format(float(value), f".{digits}g")
+        if digits >= 17:
+            text = repr(float(value))
+            return text[:-2] if text.endswith(".0") else text
+        return format(float(value), f".{digits}g")
     except ValueError:
         return value
 
