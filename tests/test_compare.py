@@ -292,14 +292,14 @@ def test_format_value_rounds_to_the_declared_digits():
 
 
 def _noise_folder(root, t_visible=0.25, n_observed=4, status="completed", rtol=0.01, event_s=1.5,
-                  holds="True"):
+                  holds="True", measured="1.0"):
     """A folder of declared tables: an adaptive noise run (rtol 1e-2) and a fixed-step one."""
     runs = {"noise_a": rtol, "noise_f": None}
     _write_csv(root / "loading_rate.csv", ["P_f", "tau", "seed", "n_observed", "t_visible", "status", "run"],
                [[32, 0.001, 0, n_observed, t_visible, status, "noise_a"], [32, 0.001, 1, 4, 0.25, "contact", "noise_f"]])
     _write_csv(root / "coarsening_events.csv", ["P", "seed", "kind", "t", "s", "run"],
                [[64, 0, "merge", 0.164, event_s, "noise_f"]])
-    _write_csv(root / "claims.csv", ["claim", "measured", "holds"], [["a claim", "1.0", holds]])
+    _write_csv(root / "claims.csv", ["claim", "measured", "holds"], [["a claim", measured, holds]])
     (root / "provenance.json").write_text(json.dumps(
         {"runs": {rid: {"params": {"rtol": r}} for rid, r in runs.items()}}))
     return root
@@ -393,3 +393,12 @@ def test_exact_with_a_tolerance_and_bad_metadata_are_bad_input(tmp_path):
         r = subprocess.run([sys.executable, "-m", "ringbuckle", "compare", str(a), str(a), *extra],
                            capture_output=True, text=True, timeout=60)
         assert r.returncode == 2 and message in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_text_restating_judged_numbers_is_reported_not_failing(tmp_path, capsys):
+    # a claim's measured text restates numbers judged in their own tables; its verdict is exact
+    b = _noise_folder(tmp_path / "b")
+    a = _noise_folder(tmp_path / "a", measured="1.01")
+    code, out = _compare(capsys, a, b)
+    assert code == 0 and "(not failing) measured" in out
+    assert _compare(capsys, a, b, "--exact")[0] == 1

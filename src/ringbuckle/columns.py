@@ -29,7 +29,7 @@ import yaml
 PATH = Path(__file__).with_name("columns.yaml")
 KINDS = ("key", "count", "category", "verdict", "float", "text")
 NUMERIC_KINDS = ("count", "float")
-_FIELDS = {"kind", "tol", "factor", "atol", "digits", "cost", "chaotic", "why"}
+_FIELDS = {"kind", "tol", "factor", "atol", "digits", "cost", "report_only", "chaotic", "why"}
 
 
 @dataclass(frozen=True)
@@ -46,6 +46,7 @@ class Column:
     cost: bool = False
     chaotic: bool = False
     why: str = ""
+    report_only: bool = False    # restates a judged column in words: reported, never failing
 
     def describe(self, fixed_rtol) -> str:
         """The tolerance in words, for the compare summary."""
@@ -105,7 +106,7 @@ class Metadata:
         return Column(table, name, spec["kind"], tol, float(spec.get("factor", 1.0)),
                       None if spec.get("atol") is None else float(spec["atol"]), digits,
                       bool(spec.get("cost", False)), bool(spec.get("chaotic", chaotic)),
-                      str(spec.get("why", "")))
+                      str(spec.get("why", "")), bool(spec.get("report_only", False)))
 
     def tables(self) -> tuple:
         return tuple(self._tables)

@@ -22,6 +22,8 @@
 #   cost     true: a cost of the computation (Newton iterations, steps, wall times) that a
 #            different rounding moves without changing the answer; reported, never failing,
 #            unless `ringbuckle compare --exact` or --strict-cost.
+#   report_only  true: restates judged columns in words (runs.csv's message, a claim's measured
+#            text): reported, not failing, except at --exact.
 #   chaotic  true: the runs behind it are chaotic by design (the nonlinear coarsening, where a
 #            crest track ends at a 10 % prominence crossing, so a last-bit difference can move
 #            an event by a frame or add/remove one). Judged at its declared tolerance like any
@@ -88,7 +90,7 @@ tables:
       scheme: ~
       rtol: {kind: float, tol: exact, digits: ~}
       status: ~
-      message: {kind: text, why: "names the contact time to 4 digits"}
+      message: {kind: text, report_only: true, why: "restates contact_time (judged) in words, to 4 digits"}
       contact_time: ~
       t_last: ~
       snapshots: {kind: count, cost: true, why: "adaptive runs: saved frames follow the accepted steps"}
@@ -292,8 +294,9 @@ tables:
       check: ~
       reference: {kind: text}
       expected: {kind: text}
-      measured: {kind: text, why: "numbers printed by the builder to their digits"}
-      detail: {kind: text}
+      measured: {kind: text, report_only: true,
+                 why: "numbers printed by the builder to their digits: restates its runs (judged in their tables)"}
+      detail: {kind: text, report_only: true, why: "as measured"}
 
   loading_rate.csv:
     columns:
@@ -517,8 +520,9 @@ tables:
       claim: ~
       source: {kind: text}
       expected: {kind: text}
-      measured: {kind: text, why: "numbers printed by each claim builder to the digits of its quantity"}
+      measured: {kind: text, report_only: true,
+                 why: "numbers printed by each claim builder; they restate tables judged with their own tolerances, the verdict (holds) is judged exactly"}
       tolerance: {kind: text, digits: 3, why: "a number or a rule; a number is printed to 3 digits"}
       holds: {kind: verdict}
       why_tolerance: {kind: text}
-      note: {kind: text}
+      note: {kind: text, report_only: true, why: "as measured"}

@@ -197,7 +197,7 @@ def _diff_of(col, ca, cb, labels, spec, settings, run_cells, rtols):
     if spec is None:
         cost = _matches(col, settings.cost_patterns)
     else:
-        cost = spec.cost
+        cost = spec.cost or spec.report_only
     cost = cost and not (settings.strict_cost or settings.exact)
     chaotic = bool(spec and spec.chaotic)
     if fa is not None and fb is not None:
