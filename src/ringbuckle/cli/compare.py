@@ -61,8 +61,8 @@ def register(sub):
                     "ringbuckle/columns.yaml: keys, lobe counts, statuses and verdicts exactly, a float "
                     "column exactly, at a fixed rtol, or at the rtol of its row's run (from B's "
                     "provenance.json; fixed-step runs at 1e-6). Rows are matched by run/claim/check/source "
-                    "(else by the method/code/n/N/P/dt/... parameters) plus the sample coordinates "
-                    "t/t_tilde/s. Exit 0 when the folders agree, 1 when not, 2 on bad input (also: no "
+                    "(else by the table's declared keys, or the method/code/n/N/P/dt/... parameters) plus "
+                    "the sample coordinates t/t_tilde/s. Exit 0 when the folders agree, 1 when not, 2 on bad input (also: no "
                     "table in common).")
     p.add_argument("dir_a", metavar="DIR_A", help="first result folder (A)")
     p.add_argument("dir_b", metavar="DIR_B", help="second result folder (B, the reference)")
