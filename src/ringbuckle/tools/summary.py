@@ -18,8 +18,8 @@ def format_report(reports, settings, show=1):
     """Human-readable lines: how cells were judged, one line per file (its worst column and
     the tolerance it was judged at), its problems (rows only in one side, columns), then the verdict.
     """
-    lines = [f"judged by: {settings.describe()}; cost columns "
-             f"{'count' if settings.strict_cost or settings.exact else 'reported only'}; B is the reference"]
+    cost = "" if settings.exact else ("; cost columns count" if settings.strict_cost else "; cost columns reported only")
+    lines = [f"judged by: {settings.describe()}{cost}; B is the reference"]
     declared = settings.meta is not None
     for r in reports:
         status = "ok  " if r.ok else "FAIL"
