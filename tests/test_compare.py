@@ -383,6 +383,14 @@ def test_empty_or_unrelated_folders_are_bad_input(tmp_path, make, message):
     assert "AGREE" not in r.stdout
 
 
+def test_the_repository_figures_against_src_is_bad_input():
+    # issue 23's case: two folders of the checkout that hold no table ("AGREE: 0 of 0" before)
+    root = RESULTS.parent
+    r = subprocess.run([sys.executable, "-m", "ringbuckle", "compare", str(root / "figures"), str(root / "src")],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "nothing to compare" in r.stderr and r.stdout == ""
+
+
 def test_exact_with_a_tolerance_and_bad_metadata_are_bad_input(tmp_path):
     a = _folder(tmp_path / "a")
     (tmp_path / "bad.yaml").write_text("tables: [1, 2]\n")
