@@ -1,7 +1,7 @@
-"""Regenerate the README's generated sections from the committed tables.
+"""Regenerate the generated sections of the docs pages (and the README, if it has any) from the committed tables.
 
 Replaces the text between ``<!-- BEGIN name -->`` and ``<!-- END name -->``
-markers in README.md with a Markdown rendering of
+markers in docs/*.md (PAGES) with a Markdown rendering of
 
 * ``claims``: ``results/claims.csv`` (every quantitative claim of the paper),
 * ``verification``: ``results/verification.csv`` (``benchmarks/verification.py``),
@@ -43,25 +43,50 @@ def md_table(df: pd.DataFrame, table: str | None = None) -> str:
     return "\n".join(out)
 
 
-def replace(text: str, name: str, body: str) -> str:
-    pat = re.compile(rf"(<!-- BEGIN {name} -->\n).*?(<!-- END {name} -->)", re.S)
-    if not pat.search(text):
-        raise SystemExit(f"README.md has no {name} markers")
-    return pat.sub(lambda m: m.group(1) + body + "\n" + m.group(2), text)
+#: the pages whose generated sections this script rewrites (the docs site, and the README if it has markers)
+PAGES = [ROOT / "README.md", *sorted(p for p in (ROOT / "docs").rglob("*.md")
+                                     if not {"_build", "_generated"} & set(p.parts))]
+
+
+class _Pages:
+    """The marker sections of every page: ``replace(name, body)`` rewrites each page that has them."""
+
+    def __init__(self):
+        self.texts = {p: p.read_text() for p in PAGES if p.is_file()}
+        self.found = set()
+
+    def __contains__(self, marker):
+        return any(marker in t for t in self.texts.values())
+
+    def replace(self, name: str, body: str) -> None:
+        pat = re.compile(rf"(<!-- BEGIN {name} -->\n).*?(<!-- END {name} -->)", re.S)
+        hit = False
+        for path, text in self.texts.items():
+            if pat.search(text):
+                self.texts[path] = pat.sub(lambda m: m.group(1) + body + "\n" + m.group(2), text)
+                hit = True
+        if not hit:
+            raise SystemExit(f"no page of README.md or docs/ has the {name} markers")
+
+    def write(self) -> None:
+        for path, text in self.texts.items():
+            if text != path.read_text():
+                tmp = path.with_suffix(".md.tmp")
+                tmp.write_text(text)
+                tmp.replace(path)
 
 
 def main() -> int:
-    readme = ROOT / "README.md"
-    text = readme.read_text()
+    text = _Pages()
     claims = pd.read_csv(ROOT / "results" / "claims.csv")
     claims["holds"] = claims["holds"].map({True: "yes", False: "**no**"}).fillna(claims["holds"])
     n_ok = int((claims["holds"] == "yes").sum())
     body = (f"{n_ok} of {len(claims)} claims hold at the paper's resolution "
             f"(generated from `results/claims.csv`).\n\n" + md_table(claims, "claims.csv"))
-    text = replace(text, "claims", body)
+    text.replace("claims", body)
     ver = ROOT / "results" / "verification.csv"
     if ver.exists():
-        text = replace(text, "verification", md_table(pd.read_csv(ver, comment="#"), "verification.csv"))
+        text.replace("verification", md_table(pd.read_csv(ver, comment="#"), "verification.csv"))
     bench = ROOT / "results" / "benchmarks" / "solver.csv"
     if bench.exists():
         b = pd.read_csv(bench, comment="#")
@@ -76,14 +101,14 @@ def main() -> int:
         lines.append("fsolve (finite-difference Jacobian) for one step: " + "; ".join(
             f"N = {int(r.N)}: {r.median_ms:.0f} ms, {r.speedup_vs_ours:.0f}x slower than ours, "
             f"max |difference| {r.max_diff_vs_ours:.1e}" for r in fs.itertuples()) + ".")
-        text = replace(text, "speed", "\n".join(lines))
+        text.replace("speed", "\n".join(lines))
     adaptive = ROOT / "results" / "benchmarks" / "adaptive.csv"
     if adaptive.exists() and "<!-- BEGIN adaptive -->" in text:
         a = pd.read_csv(adaptive, comment="#")
         cols = ["case", "rtol", "answer", "vs_fixed", "equal", "cpu_per_unit_t", "steps", "rejected", "h_max"]
         a = a[cols].copy()
         a["cpu_per_unit_t"] = a["cpu_per_unit_t"].map(lambda v: f"{v:.3g}")
-        text = replace(text, "adaptive", md_table(a))
+        text.replace("adaptive", md_table(a))
     peer = ROOT / "results" / "benchmarks" / "peer.csv"
     if peer.exists() and "<!-- BEGIN peer -->" in text:
         q = pd.read_csv(peer, comment="#")
@@ -93,18 +118,16 @@ def main() -> int:
             q[c] = q[c].map(lambda v: f"{v:.2e}")
         for c in ("wall_per_t", "wall_ms_per_step", "wall_ratio"):
             q[c] = q[c].map(lambda v: f"{v:.3g}")
-        text = replace(text, "peer", md_table(q))
+        text.replace("peer", md_table(q))
     if (ROOT / "logs" / "benchmarks").is_dir() and "<!-- BEGIN timing -->" in text:
         from ringbuckle.pipeline import timing
 
         df = timing(str(ROOT))
         df["total_s"] = df["total_s"].round(1)
         df["max_s"] = df["max_s"].round(1)
-        text = replace(text, "timing", md_table(df))
-    tmp = readme.with_suffix(".md.tmp")
-    tmp.write_text(text)
-    tmp.replace(readme)
-    print(f"README.md: {len(claims)} claims, {n_ok} hold")
+        text.replace("timing", md_table(df))
+    text.write()
+    print(f"docs: {len(claims)} claims, {n_ok} hold")
     return 0
 
 
