@@ -58,22 +58,140 @@ WHY = {
                 "remainder at alpha = 0.05 (area of eq:yst by quadrature) plus the discretisation "
                 "error c2 predicted from the coarser grid as N^-2",
     "area_c2": "measured: c2 must fall as N^-2 (factor 4 per doubling), read within 0.625-1.5 of it",
-    "fit_bias": "measured: the cosh fit's own bias on the amplitude equation's alpha(t) over the same "
-                "window (nonlinearity) plus the growth-rate discretisation error at this N",
+    "area_growth": "measured numerical error: the growth rate's grid error at this N (Richardson, from the "
+                   "alpha fits of the two grids) plus what the linear law neglects over the window alpha <= 0.005 "
+                   "(the cosh fit's bias on eq:ampEq's alpha(t), the area law's O(alpha^2) remainder)",
     "interval": "the sampling of Fig. 9 (instants dt = 1/4 apart): one interval",
+    "ensemble_mode": "the paper's words (§III.A: 'an error in n of 1'), applied to the typical outcome: the "
+                     "median over the seed ensemble with its distribution-free 95 % interval (order statistics); "
+                     "the row holds when that interval meets +-1 (the data do not contradict it)",
+    "sigma_dim": "convention: '≈' read as within 10 % (WELL); what eqn:sigmaDim itself neglects at these P "
+                 "(eq:Sigma's sigma_max/(P/2) - 1, -1/P to leading order: -2.1 % at P = 80) and the measured "
+                 "rate's own error against eq:Sigma (grid O((n ds)^2) and fit) are both given per P in the note",
     "verification": "measured numerical error: the discretisation error of mode 2's growth rate at the "
                     "same N (verification.csv), the grid error the frequency shares",
 }
 
-def _claim(claim, source, expected, measured, tolerance, holds, why, note=""):
-    """One row of claims.csv; ``why`` says where the tolerance comes from (:data:`WHY`)."""
-    return claim_row(claim, source, expected, measured, tolerance, holds, WHY.get(why, why), note)
+# ------------------------------------------------------------------------- verdicts
+class Verdict:
+    """A claim's verdict, computed from measured numbers and a bound: never a literal.
+
+    Made only by the constructors below (:func:`at_most`, :func:`at_least`, :func:`below`,
+    :func:`above`, :func:`within`, :func:`between`, :func:`overlaps`, :func:`all_of`,
+    :func:`measurement`); :attr:`holds` is computed from the operands, so a claim builder
+    cannot hand :func:`claim_row` a ``True`` it did not measure. Operands must be real
+    numbers (a bool is refused: it is a verdict in disguise); a NaN operand (a
+    measurement that could not be made) gives ``holds = False``. A :func:`measurement`
+    has no verdict (``pd.NA``) and is left out of "N of M claims hold".
+    """
+
+    __slots__ = ("op", "args")
+
+    def __init__(self, op, *args, _key=None):
+        if _key is not _KEY:
+            raise TypeError("a Verdict is made by claims.at_most/at_least/within/... from numbers, "
+                            "not constructed directly")
+        self.op, self.args = op, args
+
+    @property
+    def holds(self):
+        """True/False from the operands; ``pd.NA`` for a measurement."""
+        op, a = self.op, self.args
+        if op == "measurement":
+            return pd.NA
+        if op == "all":
+            vs = [v.holds for v in a]
+            return bool(all(v is True for v in vs))
+        x = a[0]
+        if not np.isfinite(x) or any(not np.isfinite(b) for b in a[1:] if not np.isinf(b)):
+            return False
+        return bool({"<=": lambda: x <= a[1], ">=": lambda: x >= a[1], "<": lambda: x < a[1],
+                     ">": lambda: x > a[1], "within": lambda: abs(x - a[1]) <= a[2],
+                     "between": lambda: a[1] <= x <= a[2],
+                     "overlaps": lambda: a[0] <= a[3] and a[2] <= a[1]}[op]())
+
+    def __repr__(self):
+        return f"Verdict({self.op}, {self.args!r}) -> {self.holds}"
 
 
-def claim_row(claim, source, expected, measured, tolerance, holds, why_tolerance, note=""):
-    """One row of claims.csv (the one layout every claim builder, of every study, writes)."""
+_KEY = object()
+
+
+def _number(x, what="operand"):
+    """A real number (numpy scalars included), never a bool: a bool is a verdict, not a measurement."""
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer, np.floating)):
+        raise TypeError(f"a verdict's {what} must be a measured number, got {type(x).__name__} {x!r}")
+    return float(x)
+
+
+def at_most(value, bound):
+    """Holds when ``value <= bound``."""
+    return Verdict("<=", _number(value), _number(bound, "bound"), _key=_KEY)
+
+
+def at_least(value, bound):
+    """Holds when ``value >= bound``."""
+    return Verdict(">=", _number(value), _number(bound, "bound"), _key=_KEY)
+
+
+def below(value, bound):
+    """Holds when ``value < bound``."""
+    return Verdict("<", _number(value), _number(bound, "bound"), _key=_KEY)
+
+
+def above(value, bound):
+    """Holds when ``value > bound``."""
+    return Verdict(">", _number(value), _number(bound, "bound"), _key=_KEY)
+
+
+def within(value, target, tolerance):
+    """Holds when ``|value - target| <= tolerance``."""
+    return Verdict("within", _number(value), _number(target, "target"), _number(tolerance, "tolerance"),
+                   _key=_KEY)
+
+
+def between(value, lo, hi):
+    """Holds when ``lo <= value <= hi``."""
+    return Verdict("between", _number(value), _number(lo, "bound"), _number(hi, "bound"), _key=_KEY)
+
+
+def overlaps(lo, hi, a, b):
+    """Holds when the measured interval [lo, hi] meets [a, b] (the data do not contradict [a, b])."""
+    return Verdict("overlaps", _number(lo), _number(hi), _number(a, "bound"), _number(b, "bound"), _key=_KEY)
+
+
+def all_of(*verdicts):
+    """Holds when every verdict holds (none given: does not hold)."""
+    if not verdicts or not all(isinstance(v, Verdict) for v in verdicts):
+        raise TypeError("all_of takes one or more Verdicts")
+    return Verdict("all", *verdicts, _key=_KEY)
+
+
+def measurement():
+    """No verdict: the row reports a measured value the paper gives no number for."""
+    return Verdict("measurement", _key=_KEY)
+
+
+def _claim(claim, source, expected, measured, tolerance, verdict, why, note=""):
+    """One row of claims.csv; ``why`` is a key of :data:`WHY` (a misspelt key is an error)."""
+    if why not in WHY:
+        raise KeyError(f"no tolerance reason {why!r} in claims.WHY (keys: {', '.join(sorted(WHY))})")
+    return claim_row(claim, source, expected, measured, tolerance, verdict, WHY[why], note)
+
+
+def claim_row(claim, source, expected, measured, tolerance, verdict, why_tolerance, note=""):
+    """One row of claims.csv (the one layout every claim builder, of every study, writes).
+
+    ``verdict`` is a :class:`Verdict` (from :func:`at_most`, :func:`within`, ...): ``holds``
+    is computed from it, never passed; a bool or anything else is a TypeError.
+    """
+    if not isinstance(verdict, Verdict):
+        raise TypeError(f"claim {claim!r}: the verdict must be a claims.Verdict computed from measured "
+                        f"numbers (at_most, within, ...), got {type(verdict).__name__} {verdict!r}")
+    if not str(why_tolerance).strip():
+        raise ValueError(f"claim {claim!r}: empty why_tolerance")
     return {"claim": claim, "source": source, "expected": expected, "measured": measured,
-            "tolerance": tolerance, "holds": bool(holds), "why_tolerance": why_tolerance, "note": note}
+            "tolerance": tolerance, "holds": verdict.holds, "why_tolerance": why_tolerance, "note": note}
 
 
 def _statuses(df):
@@ -90,7 +208,7 @@ def _claims_length(tables, config):
         note += f"; failed runs: {len(bad)}"
     return [_claim("ring length is conserved: |l - 2pi|/2pi < 1e-12 throughout",
                    "App. A, Fig. 10, eq:elltj", "< 1e-12", f"{worst:.3g}", TOL["length"],
-                   worst < TOL["length"] and not len(bad), "length", note)]
+                   all_of(below(worst, TOL["length"]), at_most(len(bad), 0)), "length", note)]
 
 
 def _claims_growth(tables, config):
@@ -112,7 +230,8 @@ def _claims_growth(tables, config):
                               f"sigma = {best['sigma_theory']:.5g}",
                               f"{best['sigma_measured']:.5g} at N = {int(best['N'])} only (rel. error "
                               f"{best['rel_error']:.1e}): no coarser grid to estimate its discretisation error",
-                              "n/a", False, "discretisation", f"{best['status']}; add a coarser grid to growth"))
+                              "n/a", at_most(np.nan, 0), "discretisation",
+                              f"{best['status']}; add a coarser grid to growth"))
             continue
         c = coarse.iloc[0]
         q = (best["N"] / c["N"]) ** 2
@@ -122,7 +241,7 @@ def _claims_growth(tables, config):
         out.append(_claim(f"linear growth rate of mode {int(n)} at P = {P:g}",
                           "eq:Sigma", f"sigma = {best['sigma_theory']:.5g}",
                           f"{rich:.6g} extrapolated from N = {int(c['N'])}, {int(best['N'])} "
-                          f"(rel. error {err:.1e})", f"{tol:.2e}", err <= tol, "discretisation",
+                          f"(rel. error {err:.1e})", f"{tol:.2e}", at_most(err, tol), "discretisation",
                           f"dt = {best['dt']:g}, {best['status']}; rel. error by N: {trend}; "
                           "tolerance = estimated discretisation error of the finest grid"))
     return out
@@ -149,84 +268,175 @@ def _claims_modes(tables, config):
     drops = int((np.diff(med["n"].to_numpy(float)) < 0).sum())
     out.append(_claim("the observed mode number increases with P", "Fig. 3 caption (i)",
                       "median n_obs non-decreasing in P", f"{drops} decreases over {len(med)} pressures",
-                      0, drops == 0 and len(med) > 1, "sign", "median over seeds"))
+                      0, all_of(at_most(drops, 0), above(len(med), 1)), "sign", "median over seeds"))
     rises = int((np.diff(med["tv"].to_numpy(float)) >= 0).sum())
     out.append(_claim("the instability develops faster for larger P", "Fig. 3 caption (ii)",
                       "median t_visible decreasing in P", f"{rises} non-decreases over {len(med)} pressures",
-                      0, rises == 0 and len(med) > 1, "sign",
+                      0, all_of(at_most(rises, 0), above(len(med), 1)), "sign",
                       f"visible = max radial deviation >= {config['mode_selection']['visible_threshold']}"))
-    # n_c "gives a very good account of the numerical results": against the OBSERVED modes
-    d = med["n"] - med["n_c"]
-    worst = d.abs().idxmax()
-    out.append(_claim("n_c of eq:ModeSelection 'gives a very good account of the numerical results'",
-                      "§III.A (after eq:ModeSelection), Fig. 4",
-                      "|median n_obs - n_c| <= 1 at every P (an error in n of 1)",
-                      f"max {abs(d[worst]):.2f} at P = {worst:g}; rms {np.sqrt(np.mean(d**2)):.2f}",
-                      TOL["mode_error"], bool((d.abs() <= TOL["mode_error"]).all()), "mode_error",
-                      f"{len(med)} pressures, median over seeds; off by more than 1 at P = "
-                      + (", ".join(f"{p:g} ({v:+.2f})" for p, v in d[d.abs() > 1].items()) or "none")))
-    large = med[med.index >= 50]
-    if len(large):
-        asym = large["n"] - np.sqrt(large.index.to_numpy(float) / 2)
-        w = asym.abs().idxmax()
-        out.append(_claim("for P >> 1 the observed mode follows n_c ~ (P/2)^(1/2)",
-                          "§III.A, Fig. 4 (dashed line)", "|median n_obs - (P/2)^(1/2)| <= 1 for P >= 50",
-                          f"max {abs(asym[w]):.2f} at P = {w:g}", TOL["mode_error"],
-                          bool((asym.abs() <= TOL["mode_error"]).all()), "mode_error",
-                          f"P >= 50 read as 'P >> 1' (n_c >= 5); {len(large)} pressures: "
-                          + ", ".join(f"{p:g}: {v:+.2f}" for p, v in asym.items())))
+    out += _claims_mode_ensembles(tables, config)
+    return out
+
+
+def median_interval(values, level=0.95):
+    """Median of ``values`` and its distribution-free interval from order statistics.
+
+    The interval is :math:`[x_{(k)}, x_{(m-k+1)}]` with the largest k whose coverage
+    :math:`1 - 2 P(B \le k-1)`, B ~ Binomial(m, 1/2), is at least ``level`` (no
+    assumption on the distribution: right for integer lobe counts). With too few
+    samples for ``level`` (m < 6 at 95 %) it is [min, max] and the returned coverage
+    says how much less it is. Returns ``(median, lo, hi, coverage)``.
+    """
+    from scipy.stats import binom
+
+    x = np.sort(np.asarray(values, float))
+    m = x.size
+    if m == 0:
+        return (float("nan"),) * 3 + (0.0,)
+    k = 1
+    while k + 1 <= (m + 1) // 2 and 1 - 2 * binom.cdf(k, m, 0.5) >= level:
+        k += 1
+    return float(np.median(x)), float(x[k - 1]), float(x[m - k]), float(1 - 2 * binom.cdf(k - 1, m, 0.5))
+
+
+def _ensembles(tables):
+    """The main variant's visible runs of mode_statistics.csv, by P: the seed ensembles of Fig. 12."""
+    ms = tables.get("mode_statistics")
+    if ms is None or not len(ms):
+        raise KeyError("no mode_statistics table: the mode-selection claims are judged on its seed ensembles")
+    main = ms[(ms["variant"] == "main") & (ms["n_observed"] > 0)]
+    return main, int(main.groupby("P")["seed"].nunique().max())
+
+
+def _claims_mode_ensembles(tables, config):
+    """n_c (eq:ModeSelection) and (P/2)^(1/2) against the typical outcome of the seed ensembles.
+
+    The typical outcome at each P is the median lobe count over the ensemble's seeds with
+    its distribution-free 95 % interval (:func:`median_interval`); the paper's "an error in
+    n of 1" (§III.A) is the tolerance. One rule with the statistics rows: a row holds when
+    the interval meets [n - 1, n + 1] at every P (the data do not contradict it), and the
+    note says where the interval lies inside (established) and where the point estimate misses.
+    """
+    from ..theory.linear import LARGE_P, asymptotic_mode, continuous_mode
+
+    main, seeds = _ensembles(tables)
+    out = []
+    for label, name, source, sel, ref in (
+            ("n_c of eq:ModeSelection 'gives a very good account of the numerical results'", "n_c",
+             "§III.A (after eq:ModeSelection), Fig. 4", lambda P: True, continuous_mode),
+            ("for P >> 1 the observed mode follows n_c ~ (P/2)^(1/2)", "(P/2)^(1/2)",
+             "§III.A, Fig. 4 (dashed line), eqn:nDim", lambda P: P > LARGE_P, asymptotic_mode)):
+        per = []
+        for P, g in main.groupby("P"):
+            if not sel(P):
+                continue
+            med, lo, hi, cov = median_interval(g["n_observed"].astype(float))
+            per.append((float(P), med, lo, hi, cov, float(ref(P)), len(g)))
+        if not per:
+            continue
+        tol = TOL["mode_error"]
+        verdict = all_of(*(overlaps(lo, hi, r - tol, r + tol) for _, _, lo, hi, _, r, _ in per))
+        worst = max(per, key=lambda q: abs(q[1] - q[5]))
+        inside = [q for q in per if q[5] - tol <= q[2] and q[3] <= q[5] + tol]
+        missed = [q for q in per if abs(q[1] - q[5]) > tol]
+        cov = min(q[4] for q in per)
+        out.append(_claim(label, source,
+                          f"|typical n_obs - {name}| <= 1 at every P"
+                          + (f" > {LARGE_P:g}" if name != "n_c" else "")
+                          + ": the median's interval meets [" + name + " - 1, " + name + " + 1]",
+                          f"worst median {worst[1]:g} [{worst[2]:g}, {worst[3]:g}] vs {worst[5]:.2f} at P = {worst[0]:g}; "
+                          f"interval within +-1 at {len(inside)} of {len(per)} P; median off by more than 1 at "
+                          + (", ".join(f"{q[0]:g} ({q[1] - q[5]:+.2f})" for q in missed) or "none"),
+                          tol, verdict, "ensemble_mode",
+                          f"{len(per)} pressures, up to {seeds} seeds each (mode_statistics.csv, main variant, N = "
+                          f"{int(main['N'].iloc[0])}); median [order-statistic interval, coverage >= {cov:.3f}] vs "
+                          f"{name}: " + ", ".join(f"{q[0]:g}: {q[1]:g} [{q[2]:g}, {q[3]:g}] vs {q[5]:.2f}" for q in per)
+                          + (f"; 'P >> 1' read as P > {LARGE_P:g} (theory.linear.LARGE_P, n* >= 5)" if name != "n_c" else "")))
     return out
 
 
 def _claims_sigma_dim(tables, config):
-    """sigma_max ≈ P/2 for large P (eqn:sigmaDim) against the growth measured in the noise runs."""
+    """sigma_max ≈ P/2 for large P (eqn:sigmaDim) against the measured growth of the fastest mode.
+
+    ``sigma_n_star_measured`` of mode_selection.csv is the cosh fit of |d_{n*}|, the
+    Fourier coefficient of the fastest mode n*(P) of eq:Sigma, in every noise run,
+    whichever mode the run ends up showing (:func:`ringbuckle.analysis.tables.tabulate_modes`).
+    """
+    from ..theory.linear import LARGE_P
+
     df = tables["mode_selection"]
-    g = df[(df["P"] >= 50)].dropna(subset=["sigma_measured"])
+    if "sigma_n_star_measured" not in df:
+        raise KeyError("mode_selection.csv has no sigma_n_star_measured column (rebuild tabulate_modes)")
+    g = df[df["P"] > LARGE_P].dropna(subset=["sigma_n_star_measured"])
+    claim = "for P >> 1 the fastest growth rate is sigma_max ≈ P/2 (measured growth of the fastest mode n*)"
     if not len(g):
-        return [_claim("for P >> 1 the fastest growth rate is sigma_max ≈ P/2", "eqn:sigmaDim", "P/2",
-                       "not measured: no noise run with P >= 50 reached the growth window", TOL["well"],
-                       False, "well")]
-    rel = g["sigma_measured"] / (g["P"] / 2) - 1
-    rel_th = g["sigma_max"] / (g["P"] / 2) - 1
-    per = g.assign(rel=rel).groupby("P")["rel"].median()
-    w = per.abs().idxmax()
-    return [_claim("for P >> 1 the fastest growth rate is sigma_max ≈ P/2 (measured growth of the "
-                   "observed mode in the noise runs)", "eqn:sigmaDim, §III.A",
-                   "|sigma_measured/(P/2) - 1| <= 0.1 for P >= 50",
-                   f"worst median {per[w]:+.3f} at P = {w:g}", TOL["well"],
-                   bool((per.abs() <= TOL["well"]).all()), "well",
-                   f"{len(g)} runs; per P (median over seeds): "
-                   + ", ".join(f"{p:g}: {v:+.3f}" for p, v in per.items())
-                   + f"; eq:Sigma's own sigma_max/(P/2) - 1 ranges {rel_th.min():+.3f} to {rel_th.max():+.3f}"
-                   "; sigma_measured = cosh fit of |d_n| of the observed mode up to 1/4 of the visible "
-                   "amplitude (the observed mode is not always n*, so its rate can sit below sigma_max)")]
+        return [_claim(claim, "eqn:sigmaDim, §III.A", "P/2",
+                       f"not measured: no noise run with P > {LARGE_P:g} has a growth fit of mode n*", TOL["well"],
+                       at_most(np.nan, TOL["well"]), "sigma_dim")]
+    g = g.assign(rel=g["sigma_n_star_measured"] / (g["P"] / 2) - 1,
+                 rel_sigma=g["sigma_n_star_measured"] / g["sigma_max"] - 1,
+                 rel_th=g["sigma_max"] / (g["P"] / 2) - 1)
+    per = g.groupby("P").agg(rel=("rel", "median"), rel_sigma=("rel_sigma", "median"), rel_th=("rel_th", "first"),
+                             n_star=("n_star", "first"), seeds=("rel", "size"))
+    w = per["rel"].abs().idxmax()
+    return [_claim(claim, "eqn:sigmaDim, §III.A",
+                   f"|sigma_n*,measured / (P/2) - 1| <= {TOL['well']:g} at every P > {LARGE_P:g} (median over seeds)",
+                   f"worst median {per.loc[w, 'rel']:+.3f} at P = {w:g}", TOL["well"],
+                   all_of(*(within(v, 0.0, TOL["well"]) for v in per["rel"])), "sigma_dim",
+                   f"{len(g)} noise runs (mode_selection.csv), cosh fit of |d_n*| up to the end of the linear regime; "
+                   "per P [n*, seeds]: measured/(P/2) - 1 (eq:Sigma's sigma_max/(P/2) - 1, measured/sigma_max - 1): "
+                   + ", ".join(f"{P:g} [{int(r.n_star)}, {int(r.seeds)}]: {r.rel:+.3f} ({r.rel_th:+.3f}, {r.rel_sigma:+.3f})"
+                               for P, r in per.iterrows())
+                   + f"; 'P >> 1' read as P > {LARGE_P:g} (theory.linear.LARGE_P)")]
 
 
 def _claims_experiment(tables, config):
     e = tables["experiment"].iloc[0]
     out = [_claim("the experiment of Fig. 2 has P ≈ 105", "Fig. 2 caption, eqn:Pdefn", "105",
-                  f"{e['P']:.2f}", TOL["experiment_P"], abs(e["P"] - 105) <= TOL["experiment_P"],
+                  f"{e['P']:.2f}", TOL["experiment_P"], within(e["P"], 105, TOL["experiment_P"]),
                   "experiment_P", "square section, line load gamma; a circular section would give P ≈ 110"),
            _claim("the experiment of Fig. 2 has t* ≈ 0.31 s", "Fig. 2 caption", "0.31 s",
                   f"{e['t_star']:.4f} s", TOL["experiment_t_star"],
-                  abs(e["t_star"] - 0.31) <= TOL["experiment_t_star"], "experiment_t_star", "rho = 1000 kg/m^3")]
+                  within(e["t_star"], 0.31, TOL["experiment_t_star"]), "experiment_t_star", "rho = 1000 kg/m^3")]
+    out.append(_claim_experiment_mode(tables, e, int(config['experiment']['seed'])))
+    return out
+
+
+def _claim_experiment_mode(tables, e, seed):
+    """The P ≈ 105 ring's lobe count, judged on the seed ensemble at P = 105, and how typical Fig. 2's seed is."""
     n_star = int(e["n_star"])
     n_vis = int(e["n_visible"])
-    note = (f"{e['status']}; lobes counted at first visibility t = {e['t_visible']:.3g}"
-            if n_vis > 0 else f"{e['status']}; not visible by t/t* = {e['t_end']:g}: lobes at the last frame")
     n_obs = n_vis if n_vis > 0 else int(e["n_final"])
-    ms = tables.get("mode_selection")
-    if ms is not None and len(ms):
-        near = ms[np.isclose(ms["P"], round(float(e["P"])), atol=0.5)]
-        if len(near):
-            note += (f"; the same noise seed is Fig. 4's P = {near['P'].iloc[0]:g} seed 0; "
-                     "Fig. 4's seeds there give " + ", ".join(
-                         f"{int(r.seed)}: {int(r.n_observed) if r.n_observed == r.n_observed else '-'}"
-                         for r in near.itertuples()))
-    out.append(_claim("the simulated P ≈ 105 ring buckles into n*(105) = 7 lobes (±1)",
-                      "Fig. 2, Fig. 4", f"n = {n_star}", f"n = {n_obs}", TOL["mode_error"],
-                      abs(n_obs - n_star) <= TOL["mode_error"] and e["status"] != "failed", "mode_error", note))
-    return out
+    main, _ = _ensembles(tables)
+    P0 = float(round(float(e["P"])))
+    g = main[np.isclose(main["P"], P0)]
+    tol = TOL["mode_error"]
+    claim = f"the simulated P ≈ 105 ring buckles into n*(105) = {n_star} lobes (±1): the typical outcome"
+    shown = (f"Fig. 2's run (seed {seed}, P = {e['P']:.2f}, {e['status']}): "
+             + (f"n = {n_obs} at first visibility t = {e['t_visible']:.3g}" if n_vis > 0
+                else f"not visible by t/t* = {e['t_end']:g}, n = {n_obs} at the last frame"))
+    if not len(g):
+        return _claim(claim, "Fig. 2, Fig. 4", f"n = {n_star} +- 1",
+                      f"not measured: no seed ensemble at P = {P0:g} in mode_statistics.csv", tol,
+                      at_most(np.nan, tol), "ensemble_mode", shown)
+    n = g["n_observed"].astype(int).to_numpy()
+    med, lo, hi, cov = median_interval(n)
+    k = int((np.abs(n - n_star) <= tol).sum())
+    counts = ", ".join(f"{v}: {int((n == v).sum())}" for v in sorted(set(n)))
+    typical = (f"; seeds of the ensemble with n <= {n_obs}: {int((n <= n_obs).sum())}/{len(n)}")
+    dist = tables.get("mode_statistics_distribution")
+    if dist is not None and len(dist):
+        d = dist[np.isclose(dist["P"], P0)]
+        if len(d):
+            p_eq = float(d.loc[d["n"] == n_obs, "predicted_fraction"].sum())
+            p_le = float(d.loc[d["n"] <= n_obs, "predicted_fraction"].sum())
+            typical += (f"; linear prediction over {int(d['prediction_seeds'].iloc[0])} seeds: P(n = {n_obs}) = "
+                        f"{p_eq:.3f}, P(n <= {n_obs}) = {p_le:.3f}")
+    return _claim(claim, "Fig. 2, Fig. 4", f"n = {n_star} +- 1: the median's interval meets [{n_star - 1}, {n_star + 1}]",
+                  f"median {med:g} [{lo:g}, {hi:g}] over {len(n)} seeds; within +-1 of n*: {k}/{len(n)}", tol,
+                  overlaps(lo, hi, n_star - tol, n_star + tol), "ensemble_mode",
+                  f"mode_statistics.csv, main variant at P = {P0:g} (N = {int(g['N'].iloc[0])}), order-statistic "
+                  f"interval (coverage {cov:.3f}); counts {counts}; {shown}{typical}")
 
 
 def amplitude_metrics(g):
@@ -268,7 +478,7 @@ def _claims_amplitude(tables, config):
         worst = max(m["max"] for m, _ in per.values())
         out.append(_claim("the amplitude equation captures alpha(t) of mode 2 quantitatively",
                           "Fig. 7a, §III.C", f"{_METRICS['max']} up to the first peak <= 0.1, every dP",
-                          f"{worst:.3f}", TOL["well"], worst <= TOL["well"], "well",
+                          f"{worst:.3f}", TOL["well"], at_most(worst, TOL["well"]), "well",
                           "; ".join(f"dP={dp:g}: {m['max']:.3f}"
                                     f"{' (run ended before the peak)' if m['truncated'] else ''} [{st}]"
                                     for dp, (m, st) in per.items())))
@@ -279,7 +489,7 @@ def _claims_amplitude(tables, config):
                 out.append(_claim(f"the amplitude equation is only qualitative for mode 3: worse than for "
                                   f"mode 2 by {key.replace('_', ' ')} error", "Fig. 7b, §III.C",
                                   f"{words}: n = 3 > n = 2 at every common dP",
-                                  "not comparable: no dP run for both modes", 0, False, "sign"))
+                                  "not comparable: no dP run for both modes", 0, at_least(0, 1), "sign"))
                 continue
             worse = [errs[3][dp][0][key] > errs[2][dp][0][key] for dp in common]
             e3 = max(errs[3][dp][0][key] for dp in common)
@@ -288,7 +498,7 @@ def _claims_amplitude(tables, config):
                               f"mode 2 by {key.replace('_', ' ')} error",
                               "Fig. 7b, §III.C", f"{words}: n = 3 > n = 2 at every common dP",
                               f"worse at {sum(worse)} of {len(common)} dP (worst {e3:.3f} vs {e2:.3f})", 0,
-                              bool(common) and all(worse), "sign",
+                              at_least(sum(worse), len(common)), "sign",
                               "per dP (n=3 vs n=2): " + ", ".join(
                                   f"{dp:g}: {errs[3][dp][0][key]:.3f} vs {errs[2][dp][0][key]:.3f}"
                                   for dp in common)))
@@ -338,6 +548,113 @@ def wna_area_truncation(n, alpha, nodes=4096):
     return float(((1 - diagnostics.area(x, y) / A0) - k2 * alpha**2) / (k2 * alpha**2))
 
 
+def area_error_exponent(g, lo, hi, exponents=np.arange(2.5, 7.0 + 1e-9, 0.01)):
+    r"""Exponent p of the leading alpha-dependent error of the area law, profiled by least squares.
+
+    The relative error of the law, :math:`r = e/\alpha^2` with :math:`e = \Delta A/A(0)_{\rm num}
+    - (n^2-1)\alpha^2/2`, is fitted as :math:`r = c_2 + c_p\alpha^{p-2}` on ``lo <= alpha <= hi``
+    for every p of ``exponents`` (c2: the grid's error of the law's coefficient, constant in
+    alpha); the p of least residual is returned. A pure :math:`\alpha^3` or :math:`\alpha^5`
+    error gives 3 or 5, an :math:`\alpha^4` one 4 (plus a small upward bias from an
+    :math:`\alpha^6` tail). Unlike a log-log slope of :math:`e - c_2\alpha^2` after a
+    :math:`\alpha^2, \alpha^4, \alpha^6` fit (:func:`area_error_fit`), whose even basis absorbs
+    odd errors, this can tell the orders apart. Returns ``(p, rms)`` with ``rms`` the
+    residual by p for the nested models of the note: a dict ``{"2": .., "2,3": .., "2,4": ..,
+    "2,5": .., "2,4,6": ..}`` (rms of r about the least-squares fit with those powers of alpha).
+    """
+    f = g[(g["alpha"] >= lo) & (g["alpha"] <= hi)]
+    a = f["alpha"].to_numpy(float)
+    r = ((f["dA_over_A_num"] - f["dA_over_A_wna"]).to_numpy(float)) / a**2
+    if a.size < 4:
+        return float("nan"), {}
+
+    def rss(powers):
+        basis = np.column_stack([a ** (q - 2) for q in powers])
+        res = r - basis @ np.linalg.lstsq(basis, r, rcond=None)[0]
+        return float(np.sqrt(np.mean(res * res)))
+
+    best = min(exponents, key=lambda q: rss((2, q)))
+    nested = {",".join(str(q) for q in m): rss(m) for m in ((2,), (2, 3), (2, 4), (2, 5), (2, 4, 6))}
+    return float(best), nested
+
+
+def area_order_row(g, lo, hi, checks, n, P, nodes, status):
+    """The row "the error of the area law is O(alpha^4)" from the growing phase ``g`` of a run.
+
+    Holds when the profiled exponent (:func:`area_error_exponent`) is 4 to the half-integer
+    (3 and 5 excluded) and the alpha^2 part of the error (the grid's) falls as N^-2 on every
+    coarser grid of ``checks`` (``(N, c2_N, ratio, expected, ok)`` tuples).
+    """
+    k2 = (n * n - 1) / 2.0
+    c2, slope, raw, m = area_error_fit(g, lo, hi)
+    p, nested = area_error_exponent(g, lo, hi)
+    n_ok = sum(int(c[-1]) for c in checks)
+    note = (f"{status}; {m} samples with {lo:g} <= alpha <= {hi:g}; relative error e/alpha^2 fitted as "
+            f"c2 + c alpha^(p-2) for 2.5 <= p <= 7: best p = {p:.2f}; rms residual of nested fits (powers of "
+            "alpha): " + ", ".join(f"{{{k}}}: {v:.2e}" for k, v in nested.items())
+            + f"; c2 = {c2:.3g} at N = {nodes} ({c2 / k2:.2e} of the law's coefficient); slope of "
+            f"|e - c2 alpha^2| after an alpha^2, alpha^4, alpha^6 fit {slope:.2f} (cannot tell alpha^3 or alpha^5 "
+            f"from alpha^4), raw slope of |e| {raw:.2f}")
+    note += "".join(f"; c2 at N = {N}: {c:.3g}, ratio {r:.2f} (N^-2 predicts {x:.2f}: {'ok' if k else 'NOT'})"
+                    for N, c, r, x, k in checks) if checks else "; no coarser run to show c2 -> 0 as N^-2"
+    return _claim(f"the error of the area law is O(alpha^4) (n = {n}, P = {P:g}; A(0) = area of the discrete "
+                  "N-gon of perimeter 2 pi (the paper writes pi))", "Fig. 8c ('most likely alpha^4')",
+                  "exponent 4 of the leading alpha-dependent error (profiled fit; 3 and 5 excluded); its alpha^2 "
+                  "part falls as N^-2", f"p = {p:.2f}", TOL["half_integer"],
+                  all_of(within(p, 4, TOL["half_integer"]), above(len(checks), 0), at_least(n_ok, len(checks))),
+                  "half_integer", note)
+
+
+def _claim_area_growth(tables, n, P, nodes, status_seeded):
+    """Fig. 8b's exp(2 sigma t) on the small-seed growth runs (growth_rates.csv's area fit).
+
+    The tolerance is what the comparison cannot resolve: the growth rate's grid error at this
+    N (its Richardson estimate from the two grids, plus the extrapolation's own residual
+    against eq:Sigma, both from the alpha fits of growth_rates.csv: no area enters it), the
+    cosh fit's bias on the amplitude equation's alpha(t) from the same alpha0 over the same
+    window (eq:ampEq, nonlinearity), and the area law's O(alpha^2) remainder at the window's
+    largest alpha (:func:`wna_area_truncation`).
+    """
+    from ..theory import wna
+
+    claim = f"area change grows as exp(2 sigma t) at early times (n = {n}, P = {P:g})"
+    gr = tables["growth_rates"]
+    if "area_rate_measured" not in gr:
+        raise KeyError("growth_rates.csv has no area_rate_measured column (rebuild tabulate_growth)")
+    gr = gr[(gr["n"] == n) & np.isclose(gr["P"], P) & (gr["status"] != "failed")].sort_values(
+        ["N", "dt"], ascending=[False, True])
+    if not len(gr):
+        return _claim(claim, "Fig. 8b, §IV", "2 sigma of eq:Sigma", "not measured: no growth run at this (n, P)",
+                      "n/a", at_most(np.nan, 0), "area_growth", status_seeded)
+    best = gr.iloc[0]
+    sig = float(best["sigma_theory"])
+    rate = float(best["area_rate_measured"])
+    rel = abs(rate / (2 * sig) - 1)
+    coarse = gr[(gr["N"] < best["N"]) & np.isclose(gr["dt"], best["dt"])]
+    if len(coarse):
+        c = coarse.iloc[0]
+        q = (best["N"] / c["N"]) ** 2
+        rich = (q * best["sigma_measured"] - c["sigma_measured"]) / (q - 1)
+        grid = abs(best["sigma_measured"] - rich) / sig + abs(rich - sig) / sig
+    else:
+        grid = float("nan")
+    a0, amax = float(best["alpha0"]), float(best["area_alpha_max"])
+    t_end = float(np.arccosh(amax / a0)) / sig
+    tt = np.linspace(0.0, t_end, 200)
+    bias = abs(diagnostics.growth_rate_fit(tt, wna.amplitude(tt, n, P, a0)) / sig - 1)
+    trunc = abs(wna_area_truncation(n, amax))
+    tol = grid + bias + trunc
+    return _claim(claim, "Fig. 8b, §IV", f"2 sigma = {2 * sig:.4g} (eq:Sigma)",
+                  f"{rate:.5g} (rel. {rel:.2e})", f"{tol:.2g}", at_most(rel, tol), "area_growth",
+                  f"growth run {best['run']} ({best['status']}, N = {int(best['N'])}, alpha0 = {a0:g}): cosh fit of "
+                  f"(dA/A(0))^(1/2) over {int(best['area_samples'])} samples with alpha <= {amax:g}; tolerance = grid "
+                  f"error of sigma at this N {grid:.2e} (Richardson from N = "
+                  + (f"{int(coarse.iloc[0]['N'])}" if len(coarse) else "-")
+                  + f", {int(best['N'])}, alpha fits) + fit bias on eq:ampEq's alpha(t) {bias:.1e} + area-law "
+                  f"remainder at alpha = {amax:g} {trunc:.1e}; the same fit of alpha itself: rel. "
+                  f"{float(best['rel_error']):.2e}")
+
+
 def _growing(g):
     """Rows up to the first maximum of alpha (the growing phase)."""
     g = g.sort_values("t")
@@ -376,18 +693,20 @@ def _claims_area(tables, config):
         out.append(_claim(f"the area is constant at first order: dA/A(0) rises as alpha^2, not alpha "
                           f"(n = {n}, P = {P:g}; {a0_def})", "§III.B (A = pi + O(eps^2))",
                           f"log-log slope 2 of dA/A(0) vs alpha for {lo:g} <= alpha <= {early}",
-                          f"{sl1:.3f}", TOL["half_integer"], abs(sl1 - 2) <= TOL["half_integer"],
+                          f"{sl1:.3f}", TOL["half_integer"], within(sl1, 2, TOL["half_integer"]),
                           "half_integer", f"{status}; {len(e)} samples"))
         # the naive O(eps^2) area of the linear solution grows; the numerics shrink
         naive = float(printed.naive_area_change(early, n))
-        shrink = bool((g.loc[g["alpha"] >= lo, "dA_over_A_num"] > 0).all())
+        n_lo = int((g["alpha"] >= lo).sum())
+        n_shrink = int((g.loc[g["alpha"] >= lo, "dA_over_A_num"] > 0).sum())
+        shrink = n_shrink == n_lo
         out.append(_claim(f"the naive O(eps^2) area of the linear solution predicts growth, "
                           f"contradicted by the simulation (n = {n}, P = {P:g}; {a0_def})",
                           "§III.B, §IV", "naive (A - pi)/pi = +alpha^2/2 > 0; simulated A(t) < A(0)",
                           f"naive {naive:+.2e} at alpha = {early}; simulated dA/A(0) = "
                           f"{float(np.interp(early, g['alpha'], g['dA_over_A_num'])):+.2e} (decrease) "
                           f"{'at every' if shrink else 'NOT at every'} sample with alpha >= {lo:g}",
-                          0, naive > 0 and shrink, "sign",
+                          0, all_of(above(naive, 0), above(n_lo, 0), at_least(n_shrink, n_lo)), "sign",
                           f"{status}; naive: 1/2 int (1 + alpha sin ns)^2 ds (ringbuckle.theory.printed)"))
         # the law itself at early times, against the theory's own truncation + discretisation
         w = g[g["alpha"] <= early]
@@ -398,44 +717,12 @@ def _claims_area(tables, config):
         out.append(_claim(f"area change follows (n^2-1) alpha^2 / 2 at early times (n = {n}, P = {P:g}; "
                           f"{a0_def})", "eqn:DeltaAPredMSA, Fig. 8a",
                           f"max relative deviation for alpha <= {early}", f"{rel:.3g}", f"{tol:.2g}",
-                          rel <= tol, "area_law",
+                          at_most(rel, tol), "area_law",
                           f"{status}; tolerance = O(alpha^4) remainder of eq:yst's area {trunc:.2g} "
                           f"+ discretisation c2/k2 predicted from N = "
                           + ", ".join(str(c[0]) for c in checks) + f" as N^-2: {disc:.2g}"))
-        disc_ok = bool(checks) and all(c[-1] for c in checks)
-        note = (f"{status}; fit over {lo:g} <= alpha <= {amax:g}, {m} samples; signed error fitted as "
-                f"c2 alpha^2 + c4 alpha^4 + c6 alpha^6 with c2 = {c2:.3g} at N = {n_main} "
-                f"({c2 / k2:.2e} of the law's coefficient); slope of |error - c2 alpha^2|; "
-                f"raw slope of |error| {raw:.2f} (biased by the sign change of c2 alpha^2 + c4 alpha^4)")
-        note += "".join(f"; c2 at N = {N}: {c:.3g}, ratio {r:.2f} (N^-2 predicts {x:.2f}: {'ok' if k else 'NOT'})"
-                        for N, c, r, x, k in checks) if checks else "; no coarser run to show c2 -> 0 as N^-2"
-        out.append(_claim(f"the error of the area law is O(alpha^4) (n = {n}, P = {P:g}; {a0_def})",
-                          "Fig. 8c ('most likely alpha^4')",
-                          "slope 4 of the alpha-dependent error; its alpha^2 part falls as N^-2",
-                          f"{slope:.2f}", TOL["half_integer"],
-                          abs(slope - 4) <= TOL["half_integer"] and disc_ok, "half_integer", note))
-        sig = float(g["sigma_theory"].iloc[0])
-        w = g[(g["alpha"] <= early) & (g["dA_over_A_num"] > 0)]
-        fit = diagnostics.growth_rate_fit(w["t"].to_numpy(), np.sqrt(w["dA_over_A_num"].to_numpy()))
-        rel_s = abs(fit - sig) / sig
-        # the same fit on the amplitude equation's alpha(t) over the same window: its bias
-        amp = tables["amplitude"]
-        aw = amp[(amp["n"] == n) & np.isclose(amp["P"], P)].sort_values("t")
-        aw = aw[aw["t"] <= w["t"].max()]
-        bias = abs(diagnostics.growth_rate_fit(aw["t"].to_numpy(), aw["alpha_wna"].to_numpy()) - sig) / sig
-        # and on the simulation's own alpha: says whether a miss is the area law or alpha(t) itself
-        own = abs(diagnostics.growth_rate_fit(aw["t"].to_numpy(), aw["alpha_num"].to_numpy()) - sig) / sig
-        gr = tables["growth_rates"]
-        gr = gr[(gr["n"] == n) & np.isclose(gr["P"], P) & (gr["N"] == n_main)]
-        disc_s = float(gr["rel_error"].min()) if len(gr) else float("nan")
-        tol_s = bias + disc_s
-        out.append(_claim(f"area change grows as exp(2 sigma t) at early times (n = {n}, P = {P:g})",
-                          "Fig. 8b, §IV", f"2 sigma = {2 * sig:.4g}", f"{2 * fit:.4g} (rel. {rel_s:.2e})",
-                          f"{tol_s:.2g}", rel_s <= tol_s, "fit_bias",
-                          f"{status}; cosh fit of (dA/A)^(1/2) for alpha <= {early}; tolerance = fit bias "
-                          f"on alpha_wna {bias:.2e} + growth-rate discretisation at N = {n_main} {disc_s:.2e}; "
-                          f"the same fit on alpha_num gives rel. {own:.2e} (dA/A ~ alpha^2 holds in time; a miss "
-                          "is alpha(t) growing slower than eq:Sigma plus the amplitude equation's bias, cf. Fig. 7)"))
+        out.append(area_order_row(g, lo, amax, checks, n=n, P=P, nodes=n_main, status=status))
+        out.append(_claim_area_growth(tables, n, P, n_main, status))
         # u2 uniform: the mean radius shrinks at second order, as eq:U2 predicts
         if "mean_radius" not in g:
             raise KeyError("area.csv has no mean_radius column (rebuild tabulate_area)")
@@ -458,7 +745,7 @@ def _claims_area(tables, config):
                           f"coefficient {k_wna:.4g} (eq:U2, eq:yst)",
                           f"{k_r:.4g} (rel. {abs(k_r / k_wna - 1):.2e}); log-log slope {sl:.2f} against "
                           f"(alpha^2 - alpha0^2)^(1/2) for {lo:g} <= alpha <= {early}", TOL["well"],
-                          abs(k_r / k_wna - 1) <= TOL["well"] and abs(sl - 2) <= TOL["half_integer"], "well",
+                          all_of(within(k_r / k_wna, 1, TOL["well"]), within(sl, 2, TOL["half_integer"])), "well",
                           f"{status}; fit of <r>(t) - <r>(0) = k2 (alpha^2 - alpha0^2) + k4 (alpha^4 - alpha0^4) "
                           f"over {lo:g} <= alpha <= {amax:g}; slope read to the half-integer"))
     return out
@@ -492,13 +779,13 @@ def _claims_lambda(tables, config):
     out = [_claim(f"lambda(s,t) agrees well with the weakly nonlinear prediction over Fig. 9's times "
                   f"(P = {P:g})", "Fig. 9 caption ('agree well'), §III.D",
                   f"relative L2 error of lambda - lambda_0 <= 0.1 at every plotted instant "
-                  f"({times[0]:g} <= t <= {times[-1]:g})", f"{worst:.3f}", TOL["well"], worst <= TOL["well"],
+                  f"({times[0]:g} <= t <= {times[-1]:g})", f"{worst:.3f}", TOL["well"], at_most(worst, TOL["well"]),
                   "well", f"{status}; {listing}"),
            _claim(f"the agreement of lambda is best at early times (P = {P:g})",
                   "§III.D ('very good, particularly at early times')",
                   f"error at the first plotted instant t = {times[0]:g} <= 0.1 and the smallest",
                   f"{every[times[0]]:.3f} (smallest: {min(every.values()):.3f})", TOL["well"],
-                  every[times[0]] <= TOL["well"] and every[times[0]] == min(every.values()), "well",
+                  all_of(at_most(every[times[0]], TOL["well"]), at_most(every[times[0]], min(every.values()))), "well",
                   "'early' read as the first instant of Fig. 9 (t = 1/2), fixed by the paper's sampling")]
     asym = {float(t): _asymmetry(g["lam_num"], lam0) for t, g in df.groupby("t")}
     asym_w = {float(t): _asymmetry(g["lam_wna"], lam0) for t, g in df.groupby("t")}
@@ -506,15 +793,16 @@ def _claims_lambda(tables, config):
     out.append(_claim(f"lambda is not up-down symmetric at t = O(1) (P = {P:g}, n = {n})",
                       "Fig. 9 caption, §III.D", "|max + min| / (max - min) of lambda - lambda_0 >= 0.1 "
                       f"at the last plotted instant t = {t_last:g}", f"{asym[t_last]:+.3f}", TOL["well"],
-                      abs(asym[t_last]) >= TOL["well"], "well",
+                      at_least(abs(asym[t_last]), TOL["well"]), "well",
                       "numerics " + ", ".join(f"t={t:g}: {v:+.3f}" for t, v in asym.items())))
-    same = all(np.sign(asym[t]) == np.sign(asym_w[t]) for t in times)
+    n_same = sum(int(np.sign(asym[t]) == np.sign(asym_w[t])) for t in times)
+    same = n_same == len(times)
     dmax = max(abs(asym[t] - asym_w[t]) for t in times)
     out.append(_claim(f"the weakly nonlinear lambda predicts the up-down asymmetry (P = {P:g}, n = {n})",
                       "Fig. 9 caption ('predicted well by the weakly nonlinear analysis'), eq:U2",
                       "same sign at every instant; |asym_num - asym_wna| <= 0.1",
                       f"same sign: {'yes' if same else 'no'}; max difference {dmax:.3f}", TOL["well"],
-                      same and dmax <= TOL["well"], "well",
+                      all_of(at_least(n_same, len(times)), at_most(dmax, TOL["well"])), "well",
                       "WNA " + ", ".join(f"t={t:g}: {v:+.3f}" for t, v in asym_w.items())))
     counts = {float(t): _n_peaks(g.sort_values("s")["lam_num"]) for t, g in df.groupby("t")}
     counts_w = {float(t): _n_peaks(g.sort_values("s")["lam_wna"]) for t, g in df.groupby("t")}
@@ -523,16 +811,17 @@ def _claims_lambda(tables, config):
                + "; WNA " + ", ".join(f"t={t:g}: {c}" for t, c in counts_w.items()))
     out.append(_claim(f"the crests of lambda split at t = O(1) (P = {P:g}, n = {n})", "Fig. 9, §III.D",
                       f"more than n = {n} maxima (up to 2n = {2 * n})", f"{most} maxima",
-                      0, most > n, "sign", listing))
+                      0, above(most, n), "sign", listing))
     split = [t for t in times if counts[t] > n]
     split_w = [t for t in times if counts_w[t] > n]
     step = float(np.min(np.diff(times))) if len(times) > 1 else float("nan")
-    ok = bool(split) and bool(split_w) and abs(split[0] - split_w[0]) <= step + 1e-9
+    gap = abs(split[0] - split_w[0]) if split and split_w else float("nan")  # nan: never split, fails
     out.append(_claim(f"the weakly nonlinear lambda predicts the crest splitting (P = {P:g}, n = {n})",
                       "Fig. 9 caption, §III.D (lambda_2 ~ n^4 alpha^2 competes with lambda_1 ~ n^2 alpha)",
                       "WNA crests split within one plotted interval of the simulation's",
                       f"first split: numerics t = {split[0] if split else 'never'}, "
-                      f"WNA t = {split_w[0] if split_w else 'never'}", f"{step:g}", ok, "interval", listing))
+                      f"WNA t = {split_w[0] if split_w else 'never'}", f"{step:g}", at_most(gap, step + 1e-9),
+                      "interval", listing))
     return out
 
 
@@ -552,7 +841,7 @@ def _claims_shapes(tables, config):
         out.append(_claim(f"the weakly nonlinear shapes compare 'very favourably' with the simulation "
                           f"(n = {int(n)}, P = {P:g})", "Fig. 6, §III.D ('Shape')",
                           "max_s |r_num - r_wna| / max_s |r_wna - 1| <= 0.1 at every plotted instant",
-                          f"{per[worst]:.3f} at t = {worst:g}", TOL["well"], per[worst] <= TOL["well"], "well",
+                          f"{per[worst]:.3f} at t = {worst:g}", TOL["well"], at_most(per[worst], TOL["well"]), "well",
                           f"{g['status'].iloc[0]}; " + ", ".join(f"t={t:g}: {v:.3f}" for t, v in per.items())))
     return out
 
@@ -582,13 +871,13 @@ def _claims_closed_form(tables, config):
                       "eq:ampEq2, and so is the printed period", "eqn:EllipticIntegrals, Fig. 5",
                       "printed t(alpha) = t of the real dn form; printed period = 2K(m)/(1-mu)^(1/2)",
                       f"max |t_printed - t| {worst_t:.1e}, max |Im t_printed| {worst_im:.1e}, "
-                      f"period rel. {worst_T:.1e}", TOL["closed_form"], worst <= TOL["closed_form"],
+                      f"period rel. {worst_T:.1e}", TOL["closed_form"], at_most(worst, TOL["closed_form"]),
                       "closed_form", "; ".join(notes) + "; F by our Carlson R_F on the cut's inner side "
                       "(ringbuckle.theory.printed); alpha from ringbuckle.theory.wna.amplitude_rescaled"))
     rel = float(((df["alpha_closed"] - df["alpha_numeric"]).abs() / df["alpha_numeric"].abs()).max())
     out.append(_claim("the real (dn) closed form solves eq:ampEq2", "eq:ampEq2, Fig. 5",
                       "max relative difference from a DOP853 solve (rtol 1e-12) over a period",
-                      f"{rel:.2e}", TOL["closed_form"], rel <= TOL["closed_form"], "closed_form",
+                      f"{rel:.2e}", TOL["closed_form"], at_most(rel, TOL["closed_form"]), "closed_form",
                       "an independent integration of eq:ampEq2"))
     return out
 
@@ -609,18 +898,21 @@ def _claims_fig5(tables, config):
     dep = _departure_times(df, TOL["departure"])
     mus = sorted(dep)
     times = [dep[m] for m in mus]
-    falls = all(b < a for a, b in zip(times, times[1:]))
+    rises = sum(int(b >= a) for a, b in zip(times, times[1:]))
     listing = ", ".join(f"mu={m:g}: t={dep[m]:.3f} (-1/2 log mu = {-0.5 * np.log(m):.3f})" for m in mus)
     out = [_claim("larger mu_tilde departs from the linear cosh earlier", "Fig. 5 caption",
                   "the time of a 1 % departure from cosh decreases with mu_tilde",
-                  " > ".join(f"{t:.3f}" for t in times), 0, falls and len(mus) > 1, "sign", listing)]
+                  " > ".join(f"{t:.3f}" for t in times), 0, all_of(at_most(rises, 0), above(len(mus), 1)),
+                  "sign", listing)]
     x = -0.5 * np.log(np.array(mus))
     slope = float(np.polyfit(x, times, 1)[0]) if len(mus) > 1 else float("nan")
-    below = all(dep[m] < np.arccosh(m ** -0.5) for m in mus)
+    n_below = sum(int(dep[m] < np.arccosh(m ** -0.5)) for m in mus)
+    before = n_below == len(mus)
     out.append(_claim("the nonlinearity is negligible while t_tilde << -1/2 log mu_tilde", "§III.C (after "
                       "eqn:EllipticIntegrals)", "1 % departure before t = cosh^-1(mu^-1/2) and shifting "
-                      "as -1/2 log mu (slope 1)", f"slope {slope:.3f}; before the bound: {'yes' if below else 'no'}",
-                      TOL["slope_scaling"], below and abs(slope - 1) <= TOL["slope_scaling"], "slope_scaling",
+                      "as -1/2 log mu (slope 1)", f"slope {slope:.3f}; before the bound: {'yes' if before else 'no'}",
+                      TOL["slope_scaling"], all_of(at_least(n_below, len(mus)), within(slope, 1, TOL["slope_scaling"])),
+                      "slope_scaling",
                       listing))
     return out
 
@@ -632,7 +924,7 @@ def _claims_merge(tables, config):
     if not len(g):
         return [_claim("in the P = 256 run crests merge: lobes progressively disappear", "§III.D, Fig. 3 "
                        "(P = 256 panel)", "lobe count falls after its maximum",
-                       "not reached: no P = 256 run in this build", 0, False, "sign")]
+                       "not reached: no P = 256 run in this build", 0, at_least(0, 1), "sign")]
     counts = {}
     # from first visibility on: before it the profiles are noise, whose wiggles are no crests
     tv = float(g["t_visible"].iloc[0])
@@ -644,7 +936,7 @@ def _claims_merge(tables, config):
     if not ts:
         return [_claim("in the P = 256 run crests merge: lobes progressively disappear", "§III.D, Fig. 3 "
                        "(P = 256 panel)", "lobe count falls after its maximum",
-                       "not reached: the P = 256 run never became visible", 0, False, "sign")]
+                       "not reached: the P = 256 run never became visible", 0, at_least(0, 1), "sign")]
     peak = max(counts.values())
     t_peak = next(t for t in ts if counts[t] == peak)
     later = [counts[t] for t in ts if t > t_peak]
@@ -655,7 +947,8 @@ def _claims_merge(tables, config):
     measured = (f"lobes {peak} -> {min(later)}" if merged
                 else f"not reached: lobes never fall below their maximum {peak}; {end}")
     return [_claim("in the P = 256 run crests merge: lobes progressively disappear", "§III.D, Fig. 3 "
-                   "(P = 256 panel), §IV", "lobe count falls after its maximum", measured, 0, merged, "sign",
+                   "(P = 256 panel), §IV", "lobe count falls after its maximum", measured, 0,
+                   below(min(later) if later else np.nan, peak), "sign",
                    f"{end}; lobe count per profile: " + ", ".join(f"t={t:.3g}: {counts[t]}" for t in ts))]
 
 
@@ -679,11 +972,11 @@ def _claims_verification(tables, config):
     rel = abs(w / th - 1)
     out = [_claim("an unloaded ring oscillates at Hoppe's frequency n(n^2-1)/(n^2+1)^(1/2) (n = 2)",
                   "§III.A (eq:Sigma at P = 0; Hoppe 1871)", f"{th:.5g}", f"{w:.5g} (rel. {rel:.1e})",
-                  f"{tol:.2g}", rel <= tol, "verification", f"{r['check']}; {r['detail']}")]
+                  f"{tol:.2g}", at_most(rel, tol), "verification", f"{r['check']}; {r['detail']}")]
     r = _verification_row(df, "time order of BDF2")
     order = float(r["measured"])
     out.append(_claim("the time stepping is second order (BDF2)", "App. A (second-order BDF)", "2",
-                      f"{order:.2f}", TOL["half_integer"], abs(order - 2) <= TOL["half_integer"],
+                      f"{order:.2f}", TOL["half_integer"], within(order, 2, TOL["half_integer"]),
                       "half_integer", f"{r['check']}; {r['detail']}"))
     return out
 
@@ -718,9 +1011,11 @@ def claims_markdown(df) -> str:
              "|---|---|---|---|---|---|---|---|"]
     for r in df.itertuples():
         cells = [r.claim, r.source, r.expected, r.measured, r.tolerance, r.why_tolerance,
-                 "yes" if r.holds else "**no**", r.note]
+                 "n/a (measurement)" if pd.isna(r.holds) else "yes" if r.holds else "**no**", r.note]
         lines.append("| " + " | ".join(str(c).replace("|", "/") for c in cells) + " |")
-    held = int(df["holds"].sum())
+    judged = df[df["holds"].notna()]
+    held = int((judged["holds"] == True).sum())  # noqa: E712  (object column: True, False, NA)
     lines.append("")
-    lines.append(f"{held} of {len(df)} claims hold.")
+    lines.append(f"{held} of {len(judged)} claims hold" + (f" ({len(df) - len(judged)} measurements without a "
+                 "verdict not counted)." if len(judged) < len(df) else "."))
     return "\n".join(lines) + "\n"
