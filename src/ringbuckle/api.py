@@ -176,7 +176,8 @@ def simulate(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps
         Progress line on stderr (default off in the API).
     **options
         Any other field of :class:`ringbuckle.integrate.run.RunParams` (e.g. ``rtol``,
-        ``atol``, ``dt_max``, ``save_dt``); an unknown keyword is a ``ValueError``.
+        ``atol``, ``dt_max``, ``save_dt``, ``perturb=((2, 1e-8),)``: mode 2 added to the
+        start's radius at 1e-8, cos phase); an unknown keyword is a ``ValueError``.
 
     Returns
     -------

@@ -571,3 +571,10 @@ properties:
         maximum: 1
         default: 0.05
         description: BDF2 counts as faithful while its orbit peak is within this fraction of the nondissipative one
+      perturb_amplitudes:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}
+        minItems: 1
+        uniqueItems: true
+        default: [1.0e-8, 1.0e-9, 1.0e-10]
+        description: "amplitudes at which every mode m != n unstable at a case's P (eq:Sigma) is seeded explicitly (ringbuckle simulate --perturb m:a); the first is the long_time run's, all form the long_time_seed group"

@@ -3,7 +3,20 @@
 from __future__ import annotations
 
 
+import argparse
+
 from . import UsageError, finite_float
+
+
+def mode_amplitude(text: str) -> tuple:
+    """argparse type of ``--perturb N:AMP``: ``(int N, float AMP)``."""
+    n, sep, amp = text.partition(":")
+    try:
+        if not sep:
+            raise ValueError
+        return int(n), finite_float(amp)
+    except (ValueError, argparse.ArgumentTypeError):
+        raise argparse.ArgumentTypeError(f"expected MODE:AMPLITUDE (e.g. 2:1e-8), got {text!r}") from None
 
 
 #: the run flags and their defaults (those of RunParams); None in argparse means "not given",
@@ -17,10 +30,10 @@ RUN_FLAGS = ("pressure", "nodes", "dt", "t_end", "init", "eps", "seed", "mode", 
              "start", "continue_after_contact", "contact_distance", "max_newton_iter",
              "checkpoint_seconds", "out", "youngs", "density", "radius", "thickness", "section", "tension",
              "pressure_load", "t_end_ms", "save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme",
-             "noise_nodes")
+             "noise_nodes", "perturb")
 #: RunParams fields set by flags of their own, passed only when given (a flag left out keeps
 #: the RunParams default, so runs without it keep their parameters and their params hash)
-RUN_OPTIONS = ("save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme", "noise_nodes")
+RUN_OPTIONS = ("save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme", "noise_nodes", "perturb")
 PHYSICAL = ("youngs", "density", "radius", "thickness", "section", "tension", "pressure_load")
 
 
@@ -67,6 +80,9 @@ def register(sub):
     p.add_argument("--scheme", default=None,
                    help="time scheme: bdf2 (the paper's, default; damps oscillations) or nondissipative "
                         "(trapezoidal rule: no numerical damping, integrate/trapezoidal.py)")
+    p.add_argument("--perturb", type=mode_amplitude, action="append", default=None, metavar="N:AMP",
+                   help="add mode N at amplitude AMP (cos phase, radius AMP cos(N s)) to the initial shape "
+                        "explicitly, so that an unstable mode does not grow from round-off; repeatable")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", metavar="RUN.npz",
                    help="continue an interrupted run to its t_end, with its own parameters, into the same file "

@@ -47,6 +47,7 @@ MIN_NODES = 8   # below this the interleaved band has fewer than two blocks per 
 MAX_STEPS = 10**9            # t_end / dt beyond this is a typo, not a run (and overflows near 1e308)
 MAX_CONTACT_DISTANCE = 0.5   # half the radius: beyond ~pi/2 no segment pair is 2d apart (contact.py)
 MAX_ALPHA0 = 1.0             # eqn:WNA_IC is an expansion in alpha0; beyond 1 it is no shape of this ring
+MAX_PERTURB = 0.1            # an explicit seed is a linear one (initial.mode_displacement is first order)
 #: warn when dt * sigma_max exceeds this: BDF2 applied twice (eq:vxdef) grows a mode of rate sigma
 #: per step by z = (2 + sqrt(1 + 2h)) / (3 - 2h), h = sigma dt, i.e. at the rate ln(z)/dt, which is
 #: 7 % too fast at h = 0.5, 32 % at h = 1, and for h > 3/2 the growing root falls below 1: no growth
@@ -85,6 +86,7 @@ class RunParams:
     ramp_time: float = 0.0           # tau of the ramp P(t) = P min(t/tau, 1); 0 = the sudden load
     scheme: str = "bdf2"             # time scheme: "bdf2" (the paper's) or "nondissipative"
     noise_nodes: int | None = None   # draw the noise on this many nodes, resample to N; None = N
+    perturb: tuple = ()              # ((n, a), ...): mode n added to the start at amplitude a (cos phase)
 
     def validate(self) -> "RunParams":
         """Raise ``ValueError`` with a one-line message for the first bad value."""
@@ -186,6 +188,17 @@ class RunParams:
                 bad(f"noise_nodes must be an integer >= {MIN_NODES} or None, got {v!r}")
             if self.init != "noise":
                 bad(f"noise_nodes belongs to init 'noise' (the noise of eq:Init_Conditions), got init {self.init!r}")
+        self.perturb = _perturb_pairs(self.perturb)
+        if self.perturb:
+            if self.start != "consistent":
+                bad("perturb needs start 'consistent' (the paper start is the shape as printed)")
+            kmax = min(self.nodes // 4, LOWPASS_KMAX)
+            for n, a in self.perturb:
+                if not 2 <= n <= kmax:
+                    bad(f"perturb mode {n} must be in 2..{kmax} (n = 0, 1 are rigid motions; the consistent "
+                        f"start keeps modes |k| <= min(N/4, 32) at nodes={self.nodes})")
+                if not 0 < a <= MAX_PERTURB:
+                    bad(f"perturb amplitude of mode {n} must be in (0, {MAX_PERTURB}] (a linear seed), got {a!r}")
         return self
 
     def load(self):
@@ -207,6 +220,12 @@ class RunParams:
         """Steps between snapshots of a fixed-step run."""
         return self.save_every if self.save_dt is None else int(round(self.save_dt / self.dt))
 
+    def meta_dict(self) -> dict:
+        """Every parameter as JSON data (``meta['params']``; ``perturb`` as lists, as a run file reads back)."""
+        d = asdict(self)
+        d["perturb"] = [[int(n), float(a)] for n, a in d["perturb"]]
+        return d
+
     def hash_dict(self) -> dict:
         """The parameters that enter ``params_hash``: the error-control ones only when set."""
         d = asdict(self)
@@ -219,6 +238,10 @@ class RunParams:
             del d["scheme"]
         if d["noise_nodes"] in (None, d["nodes"]):   # the noise as printed: hashes do not change
             del d["noise_nodes"]
+        if not d["perturb"]:                          # only explicit seeds: other hashes do not change
+            del d["perturb"]
+        else:
+            d["perturb"] = [[int(n), float(a)] for n, a in d["perturb"]]
         return d
 
     @property
@@ -239,7 +262,7 @@ class RunParams:
         # 5 and 5.0 are the same pressure: hash the values as their declared types (options
         # that are unset are left out, as in params_hash)
         types = {f.name: f.type for f in fields(self)}
-        d = {k: (cast[types[k]](v) if types[k] in cast else float(v))
+        d = {k: (v if k == "perturb" else cast[types[k]](v) if types[k] in cast else float(v))
              for k, v in self.hash_dict().items() if k != "checkpoint_seconds"}
         return stable_hash(d)
 
@@ -253,6 +276,27 @@ class RunParams:
                        + ("BDF2 suppresses it entirely above 1.5" if h > 1.5 else
                           "BDF2 overestimates it by 7 % or more") + "; use a smaller dt")
         return out
+
+
+def _perturb_pairs(value) -> tuple:
+    """``perturb`` as a tuple of ``(int n, float a)`` (from a tuple, or the lists of a run file's JSON)."""
+    msg = f"perturb must be a sequence of (mode, amplitude) pairs, got {value!r}"
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+        raise ValueError(msg)
+    out = []
+    for pair in value:
+        if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+            raise ValueError(msg)
+        n, a = pair
+        if not isinstance(n, (int, np.integer)) or isinstance(n, (bool, np.bool_)):
+            raise ValueError(f"perturb mode must be an integer, got {n!r}")
+        if not isinstance(a, (int, float, np.integer, np.floating)) or isinstance(a, (bool, np.bool_)) \
+                or not math.isfinite(a):
+            raise ValueError(f"perturb amplitude must be a finite number, got {a!r}")
+        out.append((int(n), float(a)))
+    if len({n for n, _ in out}) != len(out):
+        raise ValueError(f"perturb names a mode twice: {value!r}")
+    return tuple(out)
 
 
 def available_memory() -> int:
@@ -402,7 +446,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
         print(f"ringbuckle: warning: {w}", file=sys.stderr)
     if _resume is None:
         kw = dict(eps=params.eps, seed=params.seed, mode=params.mode, alpha0=params.alpha0,
-                  start=params.start, noise_nodes=params.noise_nodes)
+                  start=params.start, noise_nodes=params.noise_nodes, perturb=params.perturb)
         # the t = 0 state is at rest under P(0) (0 on a ramp); the first Newton guess is the
         # circle's -P R t at the first step's pressure P(dt), where the stepper evaluates the load
         z0 = initial_state(ring, params.init, pressure=load(0.0), **kw)   # reported at t = 0
@@ -433,7 +477,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
         wall_before = float(prev.meta.get("wall_time", 0.0))
         contact_time = prev.meta.get("contact_time")
 
-    base_meta = {"params": asdict(params), "params_hash": stable_hash(params.hash_dict()),
+    base_meta = {"params": params.meta_dict(), "params_hash": stable_hash(params.hash_dict()),
                  "scheme": params.scheme, **provenance(), "ds": ring.ds, "warnings": warnings,
                  "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
                  "start_up": START_UP[params.scheme],

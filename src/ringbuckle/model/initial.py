@@ -103,6 +103,27 @@ def noise_shape(s: np.ndarray, eps: float, seed: int, noise_nodes: int | None = 
     return radius * np.sin(s), -radius * np.cos(s)
 
 
+def mode_displacement(s: np.ndarray, perturb) -> tuple:
+    r"""The shift (dx, dy) of the unit circle by the inextensible modes ``perturb = ((n, a), ...)``.
+
+    Mode n with amplitude a, cosine phase: radial displacement :math:`w = a\cos ns` and
+    tangential :math:`v = -(a/n)\sin ns`, so that :math:`v' + w = 0` (the ring's linear
+    inextensibility; the linear eigenmode of `eq:Sigma`, as the first order of `eqn:WNA_IC`
+    with the phase turned by a quarter period). Added to a target shape before the
+    consistent start's projection, which keeps it: the radius of the start gains
+    :math:`a\cos ns` to O(a^2). A purely radial shift would lose the fraction
+    :math:`1/(n^2+1)` of its amplitude in the projection (the chord angles carry
+    :math:`w' - v`, not w).
+    """
+    w = np.zeros_like(s)
+    v = np.zeros_like(s)
+    for n, a in perturb:
+        w += a * np.cos(n * s)
+        v -= (a / n) * np.sin(n * s)
+    # e_r = (sin s, -cos s), e_theta = (cos s, sin s) on the circle x = sin s, y = -cos s
+    return w * np.sin(s) + v * np.cos(s), -w * np.cos(s) + v * np.sin(s)
+
+
 def lowpass_shape(x, y, kmax=None):
     """Keep the Fourier modes |k| <= kmax (default min(N/4, LOWPASS_KMAX)) of the displacements u, v."""
     n = x.size
@@ -224,7 +245,8 @@ def _spectral_derivative(f, ds):
 
 def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3, seed: int = 0,
                   mode: int = 2, alpha0: float = 0.01, start: str = "consistent",
-                  pressure: float | None = None, noise_nodes: int | None = None) -> np.ndarray:
+                  pressure: float | None = None, noise_nodes: int | None = None,
+                  perturb=()) -> np.ndarray:
     """The (6, N) initial state (x, y, theta, kappa, Fx, Fy) of a run.
 
     Parameters
@@ -242,6 +264,9 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
     pressure : float, optional
         The pressure at t = 0 that the rest force balances (default ``ring.pressure``;
         0 for a ramped load, :class:`ringbuckle.model.loads.RampPressure`).
+    perturb : sequence of (n, a), optional
+        Modes added explicitly on top of the shape (:func:`mode_displacement`), before the
+        consistent start's projection; ``start="paper"`` refuses them (it is the printed shape).
 
     The force is that of the ring at rest (:func:`rest_force`), the physical
     t = 0 state that is reported; run control starts Newton from the
@@ -255,6 +280,11 @@ def initial_state(ring: DiscreteRing, init: str = "noise", *, eps: float = 5e-3,
         xt, yt = wna.initial_shape(s, mode, alpha0)
     else:
         raise ValueError(f"unknown init {init!r} (expected 'noise' or 'mode')")
+    if perturb:
+        if start != "consistent":
+            raise ValueError("perturb needs start 'consistent' (the paper start is the shape as printed)")
+        dx, dy = mode_displacement(s, perturb)
+        xt, yt = xt + dx, yt + dy
     if start == "consistent":
         x, y, theta, kappa = project_shape(*lowpass_shape(xt, yt))
     elif start == "paper":

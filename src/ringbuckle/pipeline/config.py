@@ -60,7 +60,8 @@ def check_keys(cfg):
 GROUP_KEYS = {"zoology": "zoology.*, resolution.*", "mode_selection": "mode_selection.*, resolution.*",
               "experiment": "experiment.*, resolution.*", "seeded": "seeded.modes, seeded.alpha0, resolution.*",
               "area_check": "seeded.area_check_nodes, seeded.modes", "growth": "growth.cases, growth.resolutions",
-              "length": "length.*, resolution.*"}
+              "length": "length.*, resolution.*", "long_time": "long_time.*",
+              "long_time_seed": "long_time.cases, long_time.perturb_amplitudes"}
 
 
 def check_runs(groups, cfg_solver):

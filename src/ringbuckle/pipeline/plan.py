@@ -49,6 +49,9 @@ def run_id(spec: dict) -> str:
         parts.append(f"rtol{_fmt(spec['rtol'])}")
     if spec.get("ramp_time", 0.0) > 0:          # only ramps: the ids of sudden-load runs do not change
         parts.append(f"ramp{_fmt(spec['ramp_time'])}")
+    # before the scheme, so that a scheme's runs still end in its name
+    for n, a in spec.get("perturb") or ():       # only explicit seeds: other ids do not change
+        parts.append(f"pert{n}x{_fmt(float(a))}")
     if spec.get("scheme", "bdf2") != "bdf2":     # BDF2 ids are those from before schemes existed
         parts.append(spec["scheme"])
     if spec.get("noise_nodes") is not None:      # only resampled noise: other ids do not change
@@ -57,7 +60,8 @@ def run_id(spec: dict) -> str:
 
 
 def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=None,
-          mode=None, alpha0=None, ramp_time=0.0, scheme="bdf2", fixed_dt=False, noise_nodes=None):
+          mode=None, alpha0=None, ramp_time=0.0, scheme="bdf2", fixed_dt=False, noise_nodes=None,
+          perturb=None):
     """A run specification. With ``solver.stepping: adaptive`` it gets ``rtol =
     solver.rtol[init]`` (error-controlled steps, ``dt`` the first one) unless
     ``fixed_dt`` (the studies of the time step itself: Fig. 10's (N, dt) pairs, the
@@ -77,6 +81,8 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
             spec["noise_nodes"] = int(noise_nodes)
     else:
         spec.update(mode=int(mode), alpha0=float(alpha0))
+    if perturb:              # explicit seeds [[n, a], ...] on top of the start; only when given
+        spec["perturb"] = [[int(n), float(a)] for n, a in perturb]
     # only then: fixed-step specs are unchanged. A run that saves every step (the coarsening
     # runs) keeps its fixed steps too: its frames set its steps, error control only adds cost
     if adaptive(cfg) and not fixed_dt and spec["save_every"] > 1:
@@ -110,11 +116,12 @@ def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=No
 
 
 def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None, scheme="bdf2",
-              fixed_dt=False):
-    """A run seeded with the weakly nonlinear shape of mode n, `eqn:WNA_IC`."""
+              fixed_dt=False, perturb=None):
+    """A run seeded with the weakly nonlinear shape of mode n, `eqn:WNA_IC` (plus the explicit
+    modes ``perturb = [(m, a), ...]``, :func:`ringbuckle.model.initial.mode_displacement`)."""
     return _spec(cfg, init="mode", pressure=pressure, nodes=nodes or cfg["resolution"]["nodes"],
                  dt=dt or cfg["resolution"]["dt"], t_end=t_end, save_every=save_every,
-                 mode=n, alpha0=alpha0, scheme=scheme, fixed_dt=fixed_dt)
+                 mode=n, alpha0=alpha0, scheme=scheme, fixed_dt=fixed_dt, perturb=perturb)
 
 
 def loading_rate_specs(cfg) -> list:
@@ -202,27 +209,67 @@ def plan(cfg) -> dict:
     groups["loading_rate"] = loading_rate_specs(cfg)
     # the WNA orbit over many periods, both time schemes
     groups["long_time"] = long_time_specs(cfg)
+    groups["long_time_seed"] = long_time_seed_specs(cfg)
     groups = {name: [(run_id(s), s) for s in specs] for name, specs in groups.items()}
     check_runs(groups, cfg["solver"])   # every run valid before any job starts
     return groups
 
 
-def long_time_specs(cfg) -> list:
-    """The ``long_time`` group: each case with each scheme for ``orbits`` periods T = T~/sigma
-    of the amplitude equation (`eq:ampEq`), and the ``check_case`` again at ``check_nodes``."""
+def other_unstable_modes(n, pressure) -> list:
+    """The modes m != n with sigma_m^2 > 0 at ``pressure`` (`eq:Sigma`): they grow from whatever
+    the start holds of them, so a seeded-mode run seeds them explicitly (``long_time.perturb_amplitudes``)."""
+    return [m for m in linear.unstable_modes(pressure) if m != n]
+
+
+def _long_time_case(c, case):
+    n = case["n"]
+    P = round(n * n - 1 + case["delta_pressure"], 10)
+    return n, P, c["orbits"] * _orbit_period(n, P, c["alpha0"])
+
+
+def _orbit_period(n, P, alpha0):
     from ..analysis.long_time import orbit_theory
 
+    return orbit_theory(n, P, alpha0)[1]
+
+
+def long_time_specs(cfg) -> list:
+    """The ``long_time`` group: each case with each scheme for ``orbits`` periods T = T~/sigma
+    of the amplitude equation (`eq:ampEq`), and the ``check_case`` again at ``check_nodes``.
+
+    In a case where modes other than n are unstable (:func:`other_unstable_modes`: the n = 3,
+    P = 8.1 orbit, where mode 2 grows), those are seeded explicitly at the first of
+    ``perturb_amplitudes``, so that the contact time belongs to the stated initial condition,
+    not to the round-off of one CPU."""
     c = cfg["long_time"]
+    amp = c.get("perturb_amplitudes") or [None]
     specs = []
     for i, case in enumerate(c["cases"]):
-        n = case["n"]
-        P = round(n * n - 1 + case["delta_pressure"], 10)
-        t_end = c["orbits"] * orbit_theory(n, P, c["alpha0"])[1]
+        n, P, t_end = _long_time_case(c, case)
         grids = [c["nodes"]] + ([c["check_nodes"]] if i == c["check_case"] else [])
+        seed = [(m, amp[0]) for m in other_unstable_modes(n, P)] if amp[0] is not None else None
         # fixed steps: the study is BDF2's dissipation per step against the trapezoidal rule
         specs += [mode_spec(cfg, P, n, c["alpha0"], t_end, c["save_every"], nodes=N, dt=c["dt"], scheme=sch,
-                            fixed_dt=True)
+                            fixed_dt=True, perturb=seed)
                   for N in grids for sch in c["schemes"]]
+    return specs
+
+
+def long_time_seed_specs(cfg) -> list:
+    """The ``long_time_seed`` group: the seeded cases of :func:`long_time_specs` (N = ``nodes``,
+    the first of ``schemes``: the shift is the linear growth's, not the scheme's) at every one of
+    ``perturb_amplitudes`` (the first is the long_time run itself), so that a claim can check
+    linear theory's t_contact shift of ln(10)/sigma_m per decade of the seed amplitude (`eq:Sigma`)."""
+    c = cfg["long_time"]
+    specs = []
+    for case in c["cases"]:
+        n, P, t_end = _long_time_case(c, case)
+        others = other_unstable_modes(n, P)
+        if not others:
+            continue
+        specs += [mode_spec(cfg, P, n, c["alpha0"], t_end, c["save_every"], nodes=c["nodes"], dt=c["dt"],
+                            scheme=c["schemes"][0], fixed_dt=True, perturb=[(m, a) for m in others])
+                  for a in c.get("perturb_amplitudes") or ()]
     return specs
 
 
@@ -334,6 +381,8 @@ def simulate_argv(spec: dict, cfg_solver: dict) -> list:
         argv += ["--scheme", spec["scheme"]]
     if spec.get("noise_nodes") is not None:
         argv += ["--noise-nodes", str(spec["noise_nodes"])]
+    for n, a in spec.get("perturb") or ():
+        argv += ["--perturb", f"{int(n)}:{float(a)!r}"]
     if cfg_solver.get("continue_after_contact"):
         argv.append("--continue-after-contact")
     if cfg_solver.get("contact_distance") is not None:
