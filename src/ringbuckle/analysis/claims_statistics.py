@@ -55,10 +55,10 @@ WHY = ("the measured quantity's 95 % interval (Wilson for fractions, Student-t f
        "the numeric reading of the paper's phrase given under 'expected'")
 
 
-def _row(claim, source, expected, measured, tolerance, holds, note=""):
+def _row(claim, source, expected, measured, tolerance, verdict, note=""):
     from .claims import claim_row
 
-    return claim_row(claim, source, expected, measured, tolerance, holds, WHY, note)
+    return claim_row(claim, source, expected, measured, tolerance, verdict, WHY, note)
 
 
 def _main(tables):
@@ -82,6 +82,8 @@ def _fmt_p(k, n):
 
 def claims_mode_statistics(tables, config):
     """Fraction within ±1 (P > 32), exact (P <= 32), per-seed agreement, bias."""
+    from .claims import above, all_of, at_least, overlaps
+
     if "mode_statistics" not in tables or not len(tables["mode_statistics"]):
         return []
     df = tables["mode_statistics"]
@@ -94,7 +96,7 @@ def claims_mode_statistics(tables, config):
     lo_w, hi_w = wilson(k, n)
     out.append(_row("for large n (P > 32) the observed mode is within 1 of n* (statistics over seeds)",
                     "§III.A ('an error in n of 1'), Fig. 4", f"fraction |n_obs - n*| <= 1 >= {TOL['within_1']}",
-                    _fmt_p(k, n), TOL["within_1"], n > 0 and hi_w >= TOL["within_1"],
+                    _fmt_p(k, n), TOL["within_1"], all_of(above(n, 0), at_least(hi_w, TOL["within_1"])),
                     f"95 % Wilson interval; {hi['P'].nunique()} pressures; "
                     f"{_verdict(lo_w, hi_w, TOL['within_1'])}; never visible (all P): {unseen}; worst |n - n*| = "
                     f"{int(np.abs(err).max()) if n else '-'}"))
@@ -105,7 +107,7 @@ def claims_mode_statistics(tables, config):
                     for P, g in low.groupby("P"))
     out.append(_row("for P <= 32 the observed mode is n* (statistics over seeds)",
                     "Fig. 4, Fig. 3 (P = 32 forms mode 4)", f"fraction n_obs = n* > {TOL['exact_low']}",
-                    _fmt_p(k0, n0), TOL["exact_low"], n0 > 0 and hi0 > TOL["exact_low"],
+                    _fmt_p(k0, n0), TOL["exact_low"], all_of(above(n0, 0), above(hi0, TOL["exact_low"])),
                     f"95 % Wilson interval, {_verdict(lo0, hi0, TOL['exact_low'])}; per P: {per}"))
     both = main[main["n_predicted"] > 0]
     ka, na = int((both["n_observed"] == both["n_predicted"]).sum()), len(both)
@@ -115,7 +117,7 @@ def claims_mode_statistics(tables, config):
     out.append(_row("the linear evolution of the same initial noise predicts each seed's lobe count",
                     "measured here (not in the paper: eq:Sigma applied per seed, eq:Init_Conditions)",
                     f"agreement >= {TOL['agreement']}", _fmt_p(ka, na), TOL["agreement"],
-                    na > 0 and hia >= TOL["agreement"],
+                    all_of(above(na, 0), at_least(hia, TOL["agreement"])),
                     f"95 % Wilson interval, {_verdict(loa, hia, TOL['agreement'])}; lowest per P: "
                     + (f"{worst.min():.2f} at P = {worst.idxmin():g}" if len(worst) else "-")))
     m, lo, hi_ = t_interval(err)
@@ -131,7 +133,7 @@ def claims_mode_statistics(tables, config):
     out.append(_row("for large n the error in n is below one lobe on average (mean n_obs - n* over P > 32)",
                     "§III.A ('an error in n of 1'), Fig. 4", f"|mean| < {TOL['bias']}",
                     f"{m:+.3f} [{lo:+.3f}, {hi_:+.3f}]", TOL["bias"],
-                    n > 1 and lo < TOL["bias"] and hi_ > -TOL["bias"],
+                    all_of(above(n, 1), overlaps(lo, hi_, -TOL["bias"], TOL["bias"])),
                     f"Student-t 95 % interval over {n} runs (runs treated as independent; P pooled); "
                     + ("established: inside ±0.5; " if max(abs(lo), abs(hi_)) < TOL["bias"] else "")
                     + "per P mean: " + ", ".join(f"{P:g}: {(g['n_observed'] - g['n_star']).mean():+.2f}"
@@ -143,7 +145,7 @@ def claims_mode_statistics(tables, config):
     out.append(_row("the error in n at large n is unbiased (mean n_obs - n* over P > 32 is 0)",
                     "§III.A ('an error in n of 1, perhaps because one lobe disappears'), Fig. 4",
                     "0 inside the 95 % interval", f"{m:+.3f} [{lo:+.3f}, {hi_:+.3f}]", 0.0,
-                    n > 1 and lo <= 0 <= hi_,
+                    all_of(above(n, 1), overlaps(lo, hi_, 0.0, 0.0)),
                     "a negative mean is a bias towards fewer lobes; the linear prediction for the same "
                     f"seeds has mean {pred_same:+.3f}, so the bias is already in the linear growth from "
                     "the noise"))
@@ -152,7 +154,7 @@ def claims_mode_statistics(tables, config):
 
 def claims_nodes_check(tables, config):
     """Per seed, the N-sensitivity run gives the lobe count of the main run of the same seed."""
-    from .claims import claim_row
+    from .claims import above, all_of, at_least, claim_row
 
     df = tables.get("mode_statistics")
     if df is None or not len(df) or "noise_nodes" not in df:
@@ -178,7 +180,8 @@ def claims_nodes_check(tables, config):
                              f"count of N = {main_nodes} (the same noise, resampled)",
                              "Appendix A (the discretisation), Fig. 4",
                              f"fraction same count >= {TOL['nodes_check']}", _fmt_p(k, n), TOL["nodes_check"],
-                             resampled and n > 0 and hi >= TOL["nodes_check"], WHY_NODES,
+                             all_of(at_least(float(g["noise_nodes"].eq(main_nodes).sum()), len(g)), above(n, 0),
+                                    at_least(hi, TOL["nodes_check"])), WHY_NODES,
                              f"95 % Wilson interval, {_verdict(lo, hi, TOL['nodes_check'])}; per P: {per}; "
                              f"seeds not visible in one of the two runs: {len(g) - n}" + band
                              + ("" if resampled else "; the N runs do not start from the main runs' noise "
@@ -188,6 +191,8 @@ def claims_nodes_check(tables, config):
 
 def claims_coarsening(tables, config):
     """Mergers at P = 256, the coarsening time scale in growth times, lobes at contact vs n*."""
+    from .claims import at_least, below, measurement
+
     if "coarsening" not in tables or not len(tables["coarsening"]):
         return []
     df = tables["coarsening"]
@@ -202,7 +207,7 @@ def claims_coarsening(tables, config):
         out.append(_row(f"crests merge at P = {P0:g} (Fig. 3's panel, seed {ex['seed']}) before the first self-contact",
                         "§III.D ('several events in which two crests merge into a single crest'), Fig. 3",
                         ">= 2 mergers in the panel's run", f"{m0} mergers; runs with a merger: {_fmt_p(k, len(g))}",
-                        2, m0 >= 2,
+                        2, at_least(m0, 2),
                         f"mergers per seed: {', '.join(str(int(v)) for v in g['mergers'])}; statuses "
                         + ";".join(f"{a}:{b}" for a, b in g["status"].value_counts().items())
                         + "; 'several' read as at least 2"))
@@ -215,8 +220,8 @@ def claims_coarsening(tables, config):
                         "§III.D, conclusion ('the time scale of this coarsening remains to be understood')",
                         "O(1) growth times (a measurement; the paper gives no value)",
                         f"{m:.2f} [{lo:.2f}, {hi:.2f}], sd {np.std(x, ddof=1) if x.size > 1 else float('nan'):.2f}",
-                        "", True, f"Student-t 95 % interval over {x.size} runs with a merger (of {len(df)}); "
-                        f"median per P: {per}; a measurement row, it always holds"))
+                        "", measurement(), f"Student-t 95 % interval over {x.size} runs with a merger (of {len(df)}); "
+                        f"median per P: {per}; a measurement row: no verdict"))
     c = df[df["status"] == "contact"]
     for col, what, rows in (("sigma_dt_first_merger", "first visibility to the first merger", merged),
                             ("sigma_dt_contact", "first visibility to the first self-contact", c)):
@@ -229,7 +234,7 @@ def claims_coarsening(tables, config):
         out.append(_row(f"coarsening time scale: {what}, in growth times, against P",
                         "§III.D, conclusion ('the time scale of this coarsening remains to be understood')",
                         "a measurement: exponent b of sigma_max dt ~ P^b", f"b = {b:+.3f} [{lo:+.3f}, {hi:+.3f}]",
-                        "", True, f"least squares in log-log over {len(rows)} runs, Student-t 95 % interval "
+                        "", measurement(), f"least squares in log-log over {len(rows)} runs, Student-t 95 % interval "
                         f"of the slope; Spearman rho = {rho:+.2f} (p = {p:.2g}): {verdict}; a measurement row"))
     if len(c):
         d = (c["crests_end"] - c["n_star"]).to_numpy(float)
@@ -237,7 +242,7 @@ def claims_coarsening(tables, config):
         out.append(_row("crests at the first self-contact vs n* (coarsening lowers the count)",
                         "§III.D, conclusion ('lobes progressively disappear with time')",
                         "mean(crests at contact - n*) < 0", f"{m:+.2f} [{lo:+.2f}, {hi:+.2f}]", 0,
-                        np.isfinite(hi) and hi < 0,
+                        below(hi, 0.0),
                         f"Student-t 95 % interval over {len(c)} contact runs; per P mean: "
                         + ", ".join(f"{P:g}: {(h['crests_end'] - h['n_star']).mean():+.1f}" for P, h in c.groupby("P"))))
     return out

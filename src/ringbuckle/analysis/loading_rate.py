@@ -177,10 +177,10 @@ WHY = ("lobe counts: +-1, the paper's own 'error in n of 1' (§III.A); crossover
        "linear prediction gives it")
 
 
-def _claim(claim, expected, measured, tolerance, holds, note=""):
+def _claim(claim, expected, measured, tolerance, verdict, note=""):
     from .claims import claim_row
 
-    return claim_row(claim, _SOURCE, expected, measured, tolerance, holds, WHY, note)
+    return claim_row(claim, _SOURCE, expected, measured, tolerance, verdict, WHY, note)
 
 
 def _medians(g, col):
@@ -193,6 +193,8 @@ def _claims_loading_rate(tables, config):
     df = tables["loading_rate"]
     pred = tables.get("loading_rate_prediction")
     ms = tables.get("mode_selection")
+    from .claims import above, all_of, at_most, below, within
+
     out = []
     step = math.log10(config["loading_rate"]["tau_sigma_max"] / config["loading_rate"]["tau_sigma_min"]) / max(
         1, int(config["loading_rate"]["tau_sigma_count"]) - 1)
@@ -210,11 +212,11 @@ def _claims_loading_rate(tables, config):
         if ms is not None and len(ms[ms["P"] == P]):
             ms_P = ms[ms["P"] == P]["n_observed"].dropna().astype(float)
             ms_note = f"; sudden-load runs (mode_selection.csv, N = 256): median {ms_P.median():g} of {len(ms_P)}"
-        ok = abs(m0 - n_star) <= MODE_TOL and abs(m0 - p0) <= MODE_TOL
         out.append(_claim(f"P_f = {P:g}: the fastest ramp (tau sigma_max = {x[0]:.3g}) selects the sudden-load mode",
                           f"n* = {n_star}; linear prediction (same seeds) median {p0:g}",
                           f"median {m0:g} over {len(nf)} of {seeds} seeds (IQR {nf.quantile(.25):g}-{nf.quantile(.75):g})",
-                          MODE_TOL, ok, "tolerance: the paper's error in n of 1 (§III.A)" + ms_note))
+                          MODE_TOL, all_of(within(m0, n_star, MODE_TOL), within(m0, p0, MODE_TOL)),
+                          "tolerance: the paper's error in n of 1 (§III.A)" + ms_note))
         # 2. slower loading lowers the mode
         ns = slow["n_observed"].dropna().astype(float)
         both = fast.merge(slow, on="seed", suffixes=("_f", "_s")).dropna(subset=["n_observed_f", "n_observed_s"])
@@ -224,7 +226,7 @@ def _claims_loading_rate(tables, config):
                           f"median falls; linear prediction {p0:g} -> {float(lin.iloc[-1]):g}, "
                           f"quasi-static limit {quasi_static_mode(P)}",
                           f"median {m0:g} -> {m_slow:g}; lower in {lower} of {len(both)} seeds",
-                          "strict fall of the median", m_slow < m0,
+                          "strict fall of the median", below(m_slow, m0),
                           f"{len(ns)} of {len(slow)} slow-ramp seeds visible"))
         # 3. the crossover, both definitions
         for which in ("first", "last"):
@@ -235,16 +237,18 @@ def _claims_loading_rate(tables, config):
                 gp = pred[pred["P_f"] == P].sort_values("tau_sigma")
                 xm = grid_crossover(gp["tau_sigma"].values, gp["median"].values, which)
                 note += f"; over {int(gp['seeds'].iloc[0])} seeds on {len(gp)} values: {xm:.3g}"
-            ok = math.isfinite(xs) and math.isfinite(xp) and abs(math.log10(xs / xp)) <= step + GRID_SLACK
+            # nan (never crossed) in either: log10 is nan and the verdict fails
+            gap = abs(math.log10(xs / xp)) if xs > 0 and xp > 0 else float("nan")
             out.append(_claim(f"P_f = {P:g}: crossover tau sigma_max where the median mode has fallen by one ({which})",
                               f"{xp:.3g} (linear prediction)", f"{xs:.3g}",
-                              f"one grid step (factor {10 ** step:.3g})", ok, note))
+                              f"one grid step (factor {10 ** step:.3g})", at_most(gap, step + GRID_SLACK), note))
         # the predicted rise near tau sigma_max ~ 2 (the theory's, not the paper's, statement)
         i = int(np.argmin(np.abs(np.log(x / 2.0))))
         rise_p, rise_s = float(lin.iloc[i]) - p0, float(sim.iloc[i]) - m0
         out.append(_claim(f"P_f = {P:g}: the median rises above the sudden-load mode near tau sigma_max = {x[i]:.3g}",
                           f"linear prediction: {rise_p:+g}", f"{rise_s:+g}", "same sign (rise > 0)",
-                          rise_p > 0 and rise_s > 0 or rise_p <= 0 and rise_s <= 0,
+                          # same sign: both > 0 or both <= 0
+                          above(rise_s, 0.0) if rise_p > 0 else at_most(rise_s, 0.0),
                           "a prediction of the linear theory (crossing phases, ringbuckle.theory.ramp), "
                           "not a statement of the paper"))
     return out

@@ -179,6 +179,14 @@ def _case(run):
     return n, P, round(P - (n * n - 1), 10), spec.get("scheme", "bdf2")
 
 
+def _perturbation(spec):
+    """(lowest mode, largest amplitude) of a run's explicit seeds (``perturb``), (0, 0.0) without one."""
+    pairs = spec.get("perturb") or ()
+    if not pairs:
+        return 0, 0.0
+    return min(int(m) for m, _ in pairs), max(float(a) for _, a in pairs)
+
+
 def tabulate_long_time(runs, config):
     r"""long_time.csv (one row per orbit peak) and long_time_series.csv (α(t), E(t) − E(0), theory).
 
@@ -186,13 +194,23 @@ def tabulate_long_time(runs, config):
     between peaks (the first is :math:`2t_1`: the orbit starts at its minimum, at rest), the
     amplitude equation's :math:`\alpha_{\max}` and :math:`T = \tilde T/\sigma` (`eq:ampEq`), and
     the energy drift :math:`E(t_k) - E(0)` at each peak (a fixed phase of the orbit, so the
-    bounded exchange within an orbit does not enter), with E from :mod:`ringbuckle.model.energy`.
+    bounded exchange within an orbit does not enter), with E from :mod:`ringbuckle.model.energy`;
+    ``perturb_mode``, ``perturb_amplitude``: the run's explicit seed of another unstable mode
+    (``long_time.perturb_amplitudes``; 0 without one). The series adds ``mode2_amplitude``,
+    :math:`|\hat d_2(t)|` of the radial deviation, the mode that grows from its seed on the
+    n = 3 orbit and ends it in self-contact.
     """
     c = config["long_time"]
     rows, series = [], []
+    seen = set()
     for run in runs:
+        # the groups long_time and long_time_seed share a run (the first seed amplitude): once
+        if run.rid in seen:
+            continue
+        seen.add(run.rid)
         r = run.result
         n, P, dp, scheme = _case(run)
+        m_seed, a_seed = _perturbation(run.spec)
         amax, T = orbit_theory(n, P, c["alpha0"])
         alpha = diagnostics.alpha_num(r.x, r.y, r.s, n)
         tp, ap = orbit(r.t, alpha, T)
@@ -200,6 +218,7 @@ def tabulate_long_time(runs, config):
         e_peak = np.interp(tp, r.t, energy) - energy[0] if tp.size else np.array([])
         base = {**run.base(), "scheme": scheme, "n": n, "delta_pressure": dp, "pressure": P,
                 "nodes": int(run.spec["nodes"]), "dt": float(run.spec["dt"]),
+                "perturb_mode": m_seed, "perturb_amplitude": a_seed,
                 "alpha_max_theory": amax, "period_theory": T, "orbits_theory": float(r.t[-1] / T),
                 "energy0": float(energy[0])}
         if tp.size == 0:
@@ -212,8 +231,11 @@ def tabulate_long_time(runs, config):
         step = max(1, -(-r.t.size // SERIES_FRAMES))
         tt = r.t[::step]
         series.append(pd.DataFrame({"run": run.rid, "status": r.status, "scheme": scheme, "n": n,
-                                    "delta_pressure": dp, "nodes": base["nodes"], "t": tt,
-                                    "alpha": alpha[::step],
+                                    "delta_pressure": dp, "nodes": base["nodes"], "perturb_amplitude": a_seed,
+                                    "t": tt, "alpha": alpha[::step],
+                                    # mode 2's amplitude |d_2| of the radial deviation (the mode that grows
+                                    # from its seed on the n = 3 orbit, where it is unstable too)
+                                    "mode2_amplitude": diagnostics.mode_spectrum(r.x[::step], r.y[::step])[:, 2],
                                     "alpha_theory": wna.amplitude(tt, n, P, c["alpha0"]),
                                     "energy_change": energy[::step] - energy[0]}))
     df = pd.DataFrame(rows)
@@ -295,7 +317,7 @@ def claims_long_time(tables, config):
     from .claims import above, all_of, at_most, below
 
     c = config["long_time"]
-    df = tables["long_time"]
+    df = _main_runs(tables["long_time"], c)
     df = df[df["nodes"] == c["nodes"]]
     src_a = "App. A: BDF2 'will be dissipative ... cannot be expected to be accurate at very late time'"
     rows = []
@@ -374,7 +396,81 @@ def claims_long_time(tables, config):
                            f"N={c['nodes']}, dt={c['dt']}, {len(common)} orbits, run status {status}; least squares "
                            f"with a Student-t interval of the slope; the first orbit's deficit is the start-up "
                            f"(BDF2's first step), the trend is the dissipation{reach}"))
-    rows += _claims_n_independence(tables["long_time"], c, gr)
+    rows += _claims_n_independence(_main_runs(tables["long_time"], c), c, gr)
+    rows += _claims_seed_shift(tables["long_time"], c, gr)
+    return rows
+
+
+def _main_runs(df, c):
+    """The rows of the study's own runs: no explicit seed, or the first of ``perturb_amplitudes``."""
+    if "perturb_amplitude" not in df:
+        return df
+    amps = c.get("perturb_amplitudes") or []
+    keep = df["perturb_amplitude"] == 0
+    if amps:
+        keep |= np.isclose(df["perturb_amplitude"], float(amps[0]), rtol=1e-9, atol=0)
+    return df[keep]
+
+
+def contact_shift(amplitudes, contact_times):
+    """Shift of t_contact per decade of the seed amplitude: minus the least-squares slope in log10(a)."""
+    x = np.log10(np.asarray(amplitudes, float))
+    return float(-np.polyfit(x, np.asarray(contact_times, float), 1)[0])
+
+
+def _claims_seed_shift(df, c, growth_rates):
+    r"""t_contact shifts by ln(10)/sigma_m per decade of the seed of the other unstable mode m.
+
+    The seeded mode grows as :math:`a\cosh\sigma_m t` (`eq:Sigma` at the run's P) until it is
+    large enough to end the orbit in self-contact; a seed ten times smaller needs
+    :math:`\ln 10/\sigma_m` longer. The tolerance is what that linear statement neglects:
+    contact is found at a step, so each t_contact is late by less than dt (the shift per
+    decade, a difference over the fitted decades, by less than dt / decades); the grid's
+    error of :math:`\sigma_m` at N (:func:`grid_shift` of mode m, measured); the modification
+    of the growth rate by the orbit it grows on, second order in its amplitude,
+    :math:`O(\alpha_{\max}^2)` (taken with unit coefficient); :math:`e^{-2\sigma_m t}` of the
+    cosh, below 1e-15 at contact.
+    """
+    from .claims import at_most
+
+    if "perturb_amplitude" not in df:
+        return []
+    g = df[(df["perturb_amplitude"] > 0) & (df["nodes"] == c["nodes"]) & (df["scheme"] == c["schemes"][0])]
+    rows = []
+    for (n, dp, m), h in g.groupby(["n", "delta_pressure", "perturb_mode"]):
+        runs_ = h.drop_duplicates("run").sort_values("perturb_amplitude")
+        hit = runs_[runs_["status"] == "contact"]
+        P = float(runs_["pressure"].iloc[0])
+        sigma = float(linear.growth_rate(int(m), P))
+        expected = math.log(10.0) / sigma
+        claim = (f"n={n}, dP={dp:g}: t_contact shifts by ln(10)/sigma_{m} per decade of the mode-{m} seed "
+                 f"(sigma_{m} of eq:Sigma at P = {P:g})")
+        ends = ", ".join(f"{r.perturb_amplitude:g}: {r.status} at t = {r.t_last:.4g}" for r in runs_.itertuples())
+        if len(hit) < 2 or len(hit) < len(runs_):
+            rows.append(_claim(claim, "eq:Sigma (linear growth from the seed)", f"{expected:.4g}",
+                               f"not measured: {len(hit)} of {len(runs_)} seeded runs reached contact", "n/a",
+                               at_most(np.nan, 0.0), ends))
+            continue
+        shift = contact_shift(hit["perturb_amplitude"], hit["contact_time"])
+        decades = float(np.log10(hit["perturb_amplitude"].max() / hit["perturb_amplitude"].min()))
+        quant = float(c["dt"]) / decades
+        dp_m = grid_shift(growth_rates, int(m), int(c["nodes"]))
+        if np.isfinite(dp_m) and P - dp_m > m * m - 1:
+            grid = abs(sigma / float(np.sqrt(linear.sigma2(int(m), P - dp_m))) - 1) * expected
+        else:
+            grid = float("nan")
+        amax = orbit_theory(int(n), P, c["alpha0"])[0]
+        orbit_term = amax ** 2 * expected
+        tol = quant + grid + orbit_term
+        rows.append(_claim(claim, "eq:Sigma (linear growth from the seed), §III.A",
+                           f"ln(10)/sigma_{m} = {expected:.4g}",
+                           f"{shift:.4g} per decade (rel. {shift / expected - 1:+.2e}) over {len(hit)} seeds",
+                           f"{tol:.2g}", at_most(abs(shift - expected), tol),
+                           f"{c['schemes'][0]}, N={c['nodes']}, dt={c['dt']}; contact times: {ends}; least squares of "
+                           f"t_contact on log10(a); tolerance = contact found at a step, dt/{decades:g} decades "
+                           f"{quant:.2g} + grid error of sigma_{m} at N = {c['nodes']} {grid:.1e} (growth_rates.csv, "
+                           f"threshold shift) + the orbit's O(alpha_max^2) change of the rate, "
+                           f"alpha_max^2 ln(10)/sigma_{m} = {orbit_term:.2g}"))
     return rows
 
 

@@ -92,7 +92,7 @@ TABLE_RULES = (
               config=("loading_rate", "noise", "mode_selection")),
     # -- the long-time study, both time schemes (analysis.long_time) --
     TableRule("tabulate_long_time", (("long_time", "long_time.csv"), ("long_time_series", "long_time_series.csv")),
-              groups=("long_time",), config=("long_time",), captions=("long_time",)),
+              groups=("long_time", "long_time_seed"), config=("long_time",), captions=("long_time",)),
     # --
     # -- mode selection as statistics, and the coarsening --
     TableRule("tabulate_mode_statistics", (("mode_statistics", "mode_statistics.csv"),
