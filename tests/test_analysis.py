@@ -100,6 +100,31 @@ def test_tolerances_are_not_config_keys():
     text = (ROOT / "workflow/schemas/config.schema.yaml").read_text()
     # solver.rtol (error control) is a solver setting, not a claim tolerance: match whole keys
     assert "claim" not in text and not re.search(r"(?<![a-z])tol:", text) and "tolerances" not in text
+    # ... and no key with 'tol' anywhere in its name outside solver: the text search above missed
+    # long_time.peak_tolerance, a claim tolerance that long_time.py read from the config
+    schema = yaml.safe_load(text)
+
+    def keys(node, path=()):
+        if isinstance(node, dict):
+            for k, v in (node.get("properties") or {}).items():
+                yield path + (k,)
+                yield from keys(v, path + (k,))
+            for k in ("items", "additionalProperties"):
+                if isinstance(node.get(k), dict):
+                    yield from keys(node[k], path)
+
+    named = [".".join(p) for p in keys(schema)]
+    assert "long_time.alpha0" in named          # the walk reaches the study sections
+    found = [k for k in named if "tol" in k.split(".")[-1].lower() and not k.startswith("solver.")]
+    assert not found, found
+    for cfg in ("paper.yaml", "smoke.yaml"):
+        cfg_text = (ROOT / "workflow/config" / cfg).read_text()
+        assert set(re.findall(r"^\s*(\w*tol\w*):", cfg_text, re.M)) <= {"rtol"}, cfg   # solver.rtol only
+    # and no claim code subscripts a key named like a tolerance (config["..."]["peak_tolerance"])
+    src = ROOT / "src/ringbuckle/analysis"
+    for m in ("claims.py", "claims_statistics.py", "long_time.py", "loading_rate.py"):
+        hits = re.findall(r"""\[\s*["'](\w*tol\w*)["']\s*\]""", (src / m).read_text())
+        assert not hits, (m, hits)
 
 
 # ------------------------------------------------------------ claim builders on known answers
@@ -174,11 +199,14 @@ def test_crest_merger_row_says_not_reached_when_the_lobes_never_fall():
 
 def test_every_claim_row_says_why_its_tolerance(tmp_path):
     # the why_tolerance column is never empty and never cites an issue number
-    df = pd.DataFrame([claims._claim("c", "eq:X", "1", "1", 0, True, key) for key in claims.WHY])
+    df = pd.DataFrame([claims._claim("c", "eq:X", "1", "1", 0, claims.at_most(0, 1), key) for key in claims.WHY])
     assert (df["why_tolerance"].str.len() > 10).all()
     assert not df["why_tolerance"].str.contains("issue", case=False).any()
     text = Path(claims.__file__).read_text()
     assert "issue " not in text.lower().replace("issue_", "")
+    # a misspelt key is an error, not its own spelling passed through as the reason
+    with pytest.raises(KeyError):
+        claims._claim("c", "eq:X", "1", "1", 0, claims.at_most(0, 1), "wel")
 
 
 def test_growth_rate_fit_raises_when_least_squares_fails(monkeypatch):

@@ -141,5 +141,4 @@ long_time:                # Fig. 11, long_time.csv: the WNA orbit over many peri
     - {n: 3, delta_pressure: 0.1}   # P = 8.1, alpha_max = 0.096, T = 8.7 (mode 2 is unstable too at this P)
   check_case: 1           # n = 2, Delta P = 0.25 repeated at check_nodes: the conclusions do not depend on N
   check_nodes: 256        # N of the check
-  peak_tolerance: 0.05    # BDF2 is faithful while its peak is within 5 % of the nondissipative scheme's
   perturb_amplitudes: [1.0e-8, 1.0e-9, 1.0e-10]  # modes m != n unstable at P (eq:Sigma: mode 2 at P = 8.1; none at 3.1, 3.25) seeded explicitly (--perturb m:a), the first in long_time, all in long_time_seed

@@ -140,5 +140,4 @@ long_time:                # Fig. 11, long_time.csv, reduced
     - {n: 3, delta_pressure: 0.1}   # P = 8.1, T = 8.7
   check_case: 0           # the n = 2 case again at check_nodes
   check_nodes: 64         # N of the check
-  peak_tolerance: 0.05    # as in the paper build
   perturb_amplitudes: [1.0e-8, 1.0e-9, 1.0e-10]  # modes m != n unstable at P (eq:Sigma; mode 2 in the n = 3 case) seeded explicitly at these amplitudes, as in the paper build

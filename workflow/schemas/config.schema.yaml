@@ -565,12 +565,6 @@ properties:
         default: 1
         description: index into cases of the case repeated at check_nodes (N-independence)
       check_nodes: {$ref: "#/$defs/nodes", default: 256}
-      peak_tolerance:
-        type: number
-        exclusiveMinimum: 0
-        maximum: 1
-        default: 0.05
-        description: BDF2 counts as faithful while its orbit peak is within this fraction of the nondissipative one
       perturb_amplitudes:
         type: array
         items: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3}

@@ -279,7 +279,7 @@ def _claims_modes(tables, config):
 
 
 def median_interval(values, level=0.95):
-    """Median of ``values`` and its distribution-free interval from order statistics.
+    r"""Median of ``values`` and its distribution-free interval from order statistics.
 
     The interval is :math:`[x_{(k)}, x_{(m-k+1)}]` with the largest k whose coverage
     :math:`1 - 2 P(B \le k-1)`, B ~ Binomial(m, 1/2), is at least ``level`` (no
