@@ -347,10 +347,7 @@ def claims_long_time(tables, config):
                        "why 1 %: the trapezoidal rule conserves the box scheme's energy exactly for linear "
                        "oscillations; what remains is bounded O(dt^2) nonlinear exchange and Newton's tolerance"))
     gr = tables.get("growth_rates")
-    for (n, dp), g in df[df["scheme"] == "nondissipative"].groupby(["n", "delta_pressure"]):
-        g = g.dropna(subset=["alpha_peak"])
-        if g.empty:
-            continue
+    for (n, dp), g, seed_note in _orbit_runs(tables["long_time"], c):
         P = float(g["pressure"].iloc[0])
         e_peak, e_period, shift = grid_orbit_error(gr, int(n), P, c["alpha0"], int(c["nodes"]))
         grid = (f"grid share at N = {c['nodes']}: threshold shifted by {shift:.3g} (growth_rates.csv), "
@@ -363,7 +360,8 @@ def claims_long_time(tables, config):
                            f"{g['alpha_peak'].min():.4g}-{g['alpha_peak'].max():.4g} ({len(g)} peaks, worst "
                            f"{g['peak_rel_err'].iloc[int(np.argmax(g['peak_rel_err'].abs().to_numpy()))]:+.3f})",
                            f"{tol_p:.3g}", at_most(pe, tol_p),
-                           f"nondissipative scheme, N={c['nodes']}, dt={c['dt']}; status {g['status'].iloc[0]}; {grid}; "
+                           f"{g['scheme'].iloc[0]} scheme, N={c['nodes']}, dt={c['dt']}; status {g['status'].iloc[0]}; "
+                           f"{seed_note}{grid}; "
                            f"what is left for the amplitude equation: "
                            f"{(1 + g['peak_rel_err'].mean()) / (1 + e_peak) - 1:+.3f}"))
         te = g["period_rel_err"].abs().max()
@@ -399,6 +397,31 @@ def claims_long_time(tables, config):
     rows += _claims_n_independence(_main_runs(tables["long_time"], c), c, gr)
     rows += _claims_seed_shift(tables["long_time"], c, gr)
     return rows
+
+
+def _orbit_runs(df, c):
+    r"""Per case, the run whose orbit eq:ampEq describes best: (case, peak rows, note).
+
+    At N = ``nodes``, the smallest explicit seed of the other unstable mode (none if the case has
+    none): mode m grows as :math:`a\cosh\sigma_m t` and is no part of the amplitude equation, so
+    the run where it is smallest at the peak (its linear estimate is in the note) tests the orbit;
+    the nondissipative scheme where it was run at that seed, else the first scheme.
+    """
+    df = df[df["nodes"] == c["nodes"]].dropna(subset=["alpha_peak"])
+    amp = df["perturb_amplitude"] if "perturb_amplitude" in df else pd.Series(0.0, index=df.index)
+    for (n, dp), g in df.assign(_a=amp).groupby(["n", "delta_pressure"]):
+        g = g[g["_a"] == g["_a"].min()]
+        g = g[g["scheme"] == ("nondissipative" if (g["scheme"] == "nondissipative").any() else g["scheme"].iloc[0])]
+        g = g[g["run"] == g["run"].iloc[0]]
+        note = ""
+        a = float(g["_a"].iloc[0])
+        if a > 0:
+            m = int(g["perturb_mode"].iloc[0])
+            sig = float(linear.growth_rate(m, float(g["pressure"].iloc[0])))
+            t1 = float(g["t_peak"].iloc[0])
+            note = (f"run with the smallest mode-{m} seed {a:g} (mode {m} at the first peak t = {t1:.3g}: "
+                    f"~{a * math.cosh(sig * t1):.1e} by eq:Sigma, against alpha {float(g['alpha_peak'].iloc[0]):.3g}); ")
+        yield (n, dp), g.drop(columns="_a"), note
 
 
 def _main_runs(df, c):
