@@ -4,6 +4,12 @@ Each builder takes the tables (DataFrames keyed by table name) and the config
 and returns rows of ``claims.csv``; :func:`tabulate_claims` runs them all. A
 builder that raises fails the build: a claim that cannot be evaluated is a
 defect to fix, not a claim that does not hold.
+
+A row's verdict is a :class:`Verdict` made from measured numbers and a bound
+(:func:`at_most`, :func:`within`, :func:`overlaps`, ...), from which
+:func:`claim_row` computes ``holds``; a literal ``True`` is refused. Rows that
+report a measurement the paper gives no number for carry :func:`measurement`
+(``holds`` NA) and are left out of "N of M claims hold".
 """
 
 from __future__ import annotations
