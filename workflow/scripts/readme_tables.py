@@ -44,10 +44,13 @@ def main() -> int:
     readme = ROOT / "README.md"
     text = readme.read_text()
     claims = pd.read_csv(ROOT / "results" / "claims.csv")
-    claims["holds"] = claims["holds"].map({True: "yes", False: "**no**"}).fillna(claims["holds"])
+    # a measurement row has no verdict (empty holds): shown as such, left out of the count
+    measured = claims["holds"].isna()
+    claims["holds"] = claims["holds"].map({True: "yes", False: "**no**"}).where(~measured, "n/a (measurement)")
     n_ok = int((claims["holds"] == "yes").sum())
-    body = (f"{n_ok} of {len(claims)} claims hold at the paper's resolution "
-            f"(generated from `results/claims.csv`).\n\n" + md_table(claims))
+    body = (f"{n_ok} of {int((~measured).sum())} claims hold at the paper's resolution"
+            + (f" ({int(measured.sum())} measurements without a verdict not counted)" if measured.any() else "")
+            + " (generated from `results/claims.csv`).\n\n" + md_table(claims))
     text = replace(text, "claims", body)
     ver = ROOT / "results" / "verification.csv"
     if ver.exists():
