@@ -350,8 +350,14 @@ def claims_long_time(tables, config):
     for (n, dp), g, seed_note in _orbit_runs(tables["long_time"], c):
         P = float(g["pressure"].iloc[0])
         e_peak, e_period, shift = grid_orbit_error(gr, int(n), P, c["alpha0"], int(c["nodes"]))
-        grid = (f"grid share at N = {c['nodes']}: threshold shifted by {shift:.3g} (growth_rates.csv), "
-                f"so eq:ampEq at dP - {shift:.3g} gives peak {e_peak:+.3f}, period {e_period:+.3f}")
+        if np.isfinite(e_peak):
+            grid = (f"grid share at N = {c['nodes']}: threshold shifted by {shift:.3g} (growth_rates.csv), "
+                    f"so eq:ampEq at dP - {shift:.3g} gives peak {e_peak:+.3f}, period {e_period:+.3f}")
+        elif np.isfinite(shift):
+            grid = (f"no grid share: the threshold shift at N = {c['nodes']}, {shift:.3g} (growth_rates.csv), "
+                    f"is at least dP = {dp:g}: mode {n} is not unstable on this grid, the orbit is not eq:ampEq's")
+        else:
+            grid = f"no grid share: no growth run of mode {n} at N = {c['nodes']} in growth_rates.csv"
         pe = g["peak_rel_err"].abs().max()
         tol_p = TOL["orbit"] + abs(e_peak)
         rows.append(_claim(f"n={n}, dP={dp:g}: orbit peak alpha = alpha_max of the amplitude equation, every orbit",

@@ -73,9 +73,11 @@ def fastest_mode_growth(t, x, y, n, hi):
     r"""Growth rate of mode ``n`` (the fastest, n* of `eq:Sigma`) in a noise run, whichever mode wins.
 
     The cosh fit (:func:`~ringbuckle.analysis.diagnostics.growth_rate_fit`) of
-    :math:`|\hat d_n(t)|` from the release up to the first frame at which the whole
-    radial deviation exceeds ``hi`` (the end of the linear regime for every mode, not
-    only for mode n: a mode that loses the competition is still linear there). This
+    :math:`|\hat d_n(t)|` from the release up to the first frame at which the whole radial
+    deviation :math:`\max_s|d|` exceeds ``hi`` (the end of the linear regime for every mode,
+    not only for mode n: the winner's growth ends it for all; a mode's own amplitude would
+    let a losing mode be fitted into the winner's nonlinear phase, 2-4 % low at n* >= 10),
+    or twice its initial value if the noise alone starts above ``hi`` (coarse grids). This
     measures `eqn:sigmaDim`'s :math:`\sigma_{\max}` in every run, also where the
     observed mode is not n*. ``nan`` if n < 2, fewer than 3 frames or the fit fails.
     """
@@ -83,7 +85,8 @@ def fastest_mode_growth(t, x, y, n, hi):
         return float("nan")
     t = np.asarray(t, dtype=float)
     spec = diagnostics.mode_spectrum(x, y)
-    over = np.nonzero(np.abs(diagnostics.radial_deviation(x, y)).max(axis=-1) > hi)[0]
+    D = np.abs(diagnostics.radial_deviation(x, y)).max(axis=-1)
+    over = np.nonzero(D > max(hi, 2.0 * D[0]))[0]
     end = int(over[0]) if over.size else t.size
     try:
         return diagnostics.growth_rate_fit(t[:end], spec[:end, n])
