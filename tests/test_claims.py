@@ -114,7 +114,7 @@ _OK_CHECK = [(128, -4e-3, 4.0, 4.0, True)]   # the alpha^2 part falls as N^-2 (n
 def test_area_order_row_tells_alpha4_from_alpha3_and_alpha5(power, holds):
     # grid error c2 alpha^2 plus a pure alpha^p error (plus an alpha^(p+2) tail of 15 % at alpha = 0.2)
     g = _area_table(lambda a: -1e-3 * a**2 + 0.8 * a**power + 3.0 * a**(power + 2))
-    p, nested = claims.area_error_exponent(g, 0.02, 0.2)
+    p, _ = claims.area_error_exponent(g, 0.02, 0.2)
     # the profiled exponent recovers the power to its tail's bias (< 0.3 for a 15 % tail)
     assert abs(p - power) < 0.3
     row = claims.area_order_row(g, 0.02, 0.2, _OK_CHECK, n=2, P=3.5, nodes=256, status="completed")
@@ -232,7 +232,9 @@ def test_grid_shift_recovers_the_threshold_shift():
     assert long_time.grid_orbit_error(_growth_rates(3, 8.7, 128, 0.0), 3, 8.1, 0.01, 128)[:2] == (0.0, 0.0)
     e_peak, e_period, _ = long_time.grid_orbit_error(gr, 3, 8.1, 0.01, 128)
     a, T = long_time.orbit_theory(3, 8.1 - 0.0275, 0.01)
-    assert e_peak == pytest.approx(a / long_time.orbit_theory(3, 8.1, 0.01)[0] - 1, rel=1e-12) and e_peak < 0
+    a_ref, T_ref = long_time.orbit_theory(3, 8.1, 0.01)
+    assert e_peak == pytest.approx(a / a_ref - 1, rel=1e-12) and e_peak < 0
+    assert e_period == pytest.approx(T / T_ref - 1, rel=1e-12) and e_period > 0   # slower nearer threshold
 
 
 def _seed_table(shift_per_decade, dt=0.005, t0=5.475):

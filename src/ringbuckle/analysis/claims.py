@@ -684,7 +684,7 @@ def _claims_area(tables, config):
         status = g["status"].iloc[0]
         g = _growing(g)
         k2 = (n * n - 1) / 2.0
-        c2, slope, raw, m = area_error_fit(g, lo, amax)
+        c2 = area_error_fit(g, lo, amax)[0]
         coarse = all_n[(all_n["n"] == n) & np.isclose(all_n["P"], P) & (all_n["N"] != n_main)]
         checks = []
         for N in sorted(set(coarse["N"])):
