@@ -163,23 +163,18 @@ def tiny_spec():
 
 
 def _patch_cli(monkeypatch, status, code, calls):
-    from ringbuckle import cli
+    """The solver call of a simulate job replaced by a fake run of ``status`` (exit ``code``)."""
+    from ringbuckle.pipeline import execute
 
-    from dataclasses import asdict
+    def fake_run(job, partial, resume_it):
+        argv = ["simulate", "--resume", str(partial)] if resume_it else job.argv + ["--out", str(partial)]
+        calls.append(argv)
+        # every parameter, as the real run records them (execute._same_params)
+        params = io.load_run(partial).params if resume_it else job.params.meta_dict()
+        _fake_run(partial, status, params=params)
+        return code, None
 
-    from ringbuckle.cli.simulate import params_from_argv
-
-    def fake_main(argv):
-        calls.append(list(argv))
-        if "--out" in argv:       # every parameter, as the real run records them (execute._same_params)
-            out, params = argv[argv.index("--out") + 1], asdict(params_from_argv(argv))
-        else:
-            out = argv[argv.index("--resume") + 1]
-            params = io.load_run(out).params
-        _fake_run(out, status, params=params)
-        return code
-
-    monkeypatch.setattr(cli, "main", fake_main)
+    monkeypatch.setattr(execute._Job, "run", fake_run)
 
 
 @pytest.mark.parametrize("status, code", [("completed", 0), ("contact", 0), ("failed", 1)])

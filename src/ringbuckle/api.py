@@ -23,8 +23,6 @@ is converted once, ``t_end = t_end_ms * 1e-3 / t_*``.
 
 from __future__ import annotations
 
-import dataclasses
-
 import math
 
 __all__ = ["simulate", "load_run", "physical_ring", "PHYSICAL_REQUIRED", "PHYSICAL_LOADS"]
@@ -105,6 +103,9 @@ def physical_ring(pressure=None, t_end=None, t_end_ms=None, **phys):
     physical = {"inputs": dict(given), "P": d["P"], "t_star": d["t_star"], "radius": float(given["radius"]),
                 "bending_stiffness": d["bending_stiffness"], "line_load": d["line_load"],
                 "n_star": d["n_star"], "t_end_ms": None if t_end is None else t_end * d["t_star"] * 1e3}
+    if given["thickness"] > given["radius"]:       # recorded only then: other rings' meta is unchanged
+        physical["warnings"] = [f"thickness {given['thickness']:g} m > radius {given['radius']:g} m: not a "
+                                "thin ring, the rod model (inextensible, unshearable) does not describe it"]
     return d["P"], t_end, physical
 
 
@@ -114,70 +115,55 @@ def _check_out(path):
     return check_output(path, "out")
 
 
-def run_params(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps=5e-3, seed=0,
-               mode=2, alpha0=0.01, save_every=1, start="consistent", continue_after_contact=False,
-               contact_distance=None, max_newton_iter=None, checkpoint_seconds=60.0,
-               youngs=None, density=None, radius=None, thickness=None, section=None, tension=None,
-               pressure_load=None, t_end_ms=None, **options):
-    """The validated :class:`~ringbuckle.integrate.run.RunParams` of the keywords, and the physical ring.
+def run_params(pressure=None, nodes=None, dt=None, t_end=None, *, t_end_ms=None, **keywords):
+    """The validated :class:`~ringbuckle.integrate.params.RunParams` of the keywords, and the physical ring.
 
     One place turns the options of ``ringbuckle simulate`` (or of :func:`simulate`)
-    into the run's parameters, so the command line, the API and the pipeline's
-    up-front checks agree. Returns ``(params, physical)``; ``physical`` is None for
-    a dimensionless run. Raises ``ValueError`` with a one-line message.
+    into the run's parameters, so the command line, the API and the pipeline
+    agree. Keywords are checked against the parameters' declarations
+    (:func:`ringbuckle.integrate.params.from_keywords`): unknown names, a bool or
+    a string where a number is wanted, parameters of the other ``init`` given
+    explicitly (``mode=`` without ``init="mode"``: refused, not inferred) are a
+    ``ValueError``; numpy scalars are taken as numbers. ``None`` means "the
+    default". Returns ``(params, physical)``; ``physical`` is None for a
+    dimensionless run. Raises ``ValueError`` with a one-line message.
     """
-    from .integrate.run import RunParams
+    from .integrate.params import from_keywords
 
-    pressure, t_end, physical = physical_ring(pressure, t_end, t_end_ms, youngs=youngs, density=density,
-                                              radius=radius, thickness=thickness, section=section,
-                                              tension=tension, pressure_load=pressure_load)
+    phys = {k: keywords.pop(k) for k in PHYSICAL_REQUIRED + PHYSICAL_LOADS if k in keywords}
+    pressure, t_end, physical = physical_ring(pressure, t_end, t_end_ms, **phys)
     if t_end is None:
         raise ValueError("give t_end (dimensionless)" + (" or t_end_ms" if physical else ""))
-    kw = dict(pressure=pressure, nodes=nodes, dt=dt, t_end=t_end, init=init, eps=eps, seed=seed,
-              mode=mode, alpha0=alpha0, save_every=save_every, start=start,
-              continue_after_contact=bool(continue_after_contact), checkpoint_seconds=checkpoint_seconds)
-    if contact_distance is not None:
-        kw["contact_distance"] = contact_distance
-    if max_newton_iter is not None:
-        kw["max_newton_iter"] = max_newton_iter
-    known = {f.name for f in dataclasses.fields(RunParams)}
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise ValueError(f"unknown option(s): {', '.join(unknown)}")
-    kw.update(options)
-    return RunParams(**kw).validate(), physical
+    kw = dict(pressure=pressure, nodes=nodes, dt=dt, t_end=t_end, **keywords)
+    return from_keywords({k: v for k, v in kw.items() if v is not None or k in keywords}), physical
 
 
-def simulate(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps=5e-3, seed=0, mode=2,
-             alpha0=0.01, save_every=1, start="consistent", continue_after_contact=False,
-             contact_distance=None, max_newton_iter=None, checkpoint_seconds=60.0,
-             youngs=None, density=None, radius=None, thickness=None, section=None, tension=None,
-             pressure_load=None, t_end_ms=None, out=None, progress=False, **options):
+def simulate(pressure=None, nodes=None, dt=None, t_end=None, *, out=None, progress=False, **keywords):
     """Run the nonlinear solver of Appendix A and return the run.
 
-    The keywords are the options of ``ringbuckle simulate`` (see
-    :class:`ringbuckle.run.RunParams`), plus the physical ring (see
-    :func:`physical_ring`).
+    The keywords are the options of ``ringbuckle simulate`` (the fields of
+    :class:`ringbuckle.integrate.params.RunParams`, underscores for dashes),
+    plus the physical ring (see :func:`physical_ring`).
 
     Parameters
     ----------
     pressure : float, optional
         Dimensionless pressure ``P = p a^3 / B`` (`eqn:Pdefn`).
-    nodes, dt, t_end, init, eps, seed, mode, alpha0, save_every, start,
-    continue_after_contact, contact_distance, max_newton_iter, checkpoint_seconds
-        As ``ringbuckle simulate``; ``t_end`` and ``dt`` in units of ``t_*``.
-    youngs, density, radius, thickness, section, tension, pressure_load : optional
-        The physical ring in SI units instead of ``pressure``.
-    t_end_ms : float, optional
-        Final time in ms (physical rings only), instead of ``t_end``.
+    nodes, dt, t_end : optional
+        N (default 256), the step (default 1e-3) and the final time, in units of ``t_*``.
     out : path, optional
         Also save the run there (atomically, with checkpoints).
     progress : bool
         Progress line on stderr (default off in the API).
-    **options
-        Any other field of :class:`ringbuckle.integrate.run.RunParams` (e.g. ``rtol``,
-        ``atol``, ``dt_max``, ``save_dt``, ``perturb=((2, 1e-8),)``: mode 2 added to the
-        start's radius at 1e-8, cos phase); an unknown keyword is a ``ValueError``.
+    **keywords
+        ``init`` ("noise" or "mode"), ``eps``, ``seed``, ``noise_nodes`` (noise only),
+        ``mode``, ``alpha0`` (mode only), ``save_every``, ``start``, ``continue_after_contact``,
+        ``contact_distance``, ``max_newton_iter``, ``checkpoint_seconds``, ``save_dt``,
+        ``rtol``, ``atol``, ``dt_max``, ``ramp_time``, ``scheme``, ``perturb=((2, 1e-8),)``
+        (mode 2 added to the start's radius at 1e-8, cos phase); the physical ring
+        ``youngs, density, radius, thickness, section, tension | pressure_load`` in SI
+        units instead of ``pressure``, and ``t_end_ms`` (physical rings only) instead of
+        ``t_end``. An unknown keyword is a ``ValueError``.
 
     Returns
     -------
@@ -186,18 +172,12 @@ def simulate(pressure=None, nodes=256, dt=1e-3, t_end=None, *, init="noise", eps
     Raises
     ------
     ValueError
-        A one-line message for the first bad keyword value.
+        A one-line message for the first bad keyword value (see :func:`run_params`).
     """
-    from .integrate.run import check_resources
+    from .integrate.checks import check_resources
     from .integrate.run import simulate as _simulate
 
-    params, physical = run_params(pressure, nodes, dt, t_end, init=init, eps=eps, seed=seed, mode=mode,
-                                  alpha0=alpha0, save_every=save_every, start=start,
-                                  continue_after_contact=continue_after_contact,
-                                  contact_distance=contact_distance, max_newton_iter=max_newton_iter,
-                                  checkpoint_seconds=checkpoint_seconds, youngs=youngs, density=density,
-                                  radius=radius, thickness=thickness, section=section, tension=tension,
-                                  pressure_load=pressure_load, t_end_ms=t_end_ms, **options)
+    params, physical = run_params(pressure, nodes, dt, t_end, **keywords)
     if out is not None:
         out = _check_out(out)
     check_resources(params)

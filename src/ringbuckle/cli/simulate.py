@@ -19,21 +19,6 @@ def mode_amplitude(text: str) -> tuple:
         raise argparse.ArgumentTypeError(f"expected MODE:AMPLITUDE (e.g. 2:1e-8), got {text!r}") from None
 
 
-#: the run flags and their defaults (those of RunParams); None in argparse means "not given",
-#: so that conflicting flags can be told apart from defaults
-DEFAULTS = dict(nodes=256, dt=1e-3, init="noise", eps=5e-3, seed=0, mode=2, alpha0=0.01, save_every=1,
-                start="consistent", checkpoint_seconds=60.0)
-NOISE_ONLY = ("eps", "seed", "noise_nodes")
-MODE_ONLY = ("mode", "alpha0")
-#: flags that make no sense with --resume (the run file holds every parameter, and is the output)
-RUN_FLAGS = ("pressure", "nodes", "dt", "t_end", "init", "eps", "seed", "mode", "alpha0", "save_every",
-             "start", "continue_after_contact", "contact_distance", "max_newton_iter",
-             "checkpoint_seconds", "out", "youngs", "density", "radius", "thickness", "section", "tension",
-             "pressure_load", "t_end_ms", "save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme",
-             "noise_nodes", "perturb")
-#: RunParams fields set by flags of their own, passed only when given (a flag left out keeps
-#: the RunParams default, so runs without it keep their parameters and their params hash)
-RUN_OPTIONS = ("save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme", "noise_nodes", "perturb")
 PHYSICAL = ("youngs", "density", "radius", "thickness", "section", "tension", "pressure_load")
 
 
@@ -41,48 +26,41 @@ def _flag(name):
     return "--" + name.replace("_", "-")
 
 
+def _run_flags():
+    """The run parameters that are flags (every field of RunParams with ``flag=True``)."""
+    from ..integrate.params import declarations
+
+    return {name: p for name, p in declarations().items() if p.flag}
+
+
+def _add_run_flag(p, name, decl):
+    """One ``ringbuckle simulate`` flag, from the parameter's declaration."""
+    from ..integrate.params import RunParams
+
+    default = getattr(RunParams, name, None)
+    shown = not (default is None or default is False or default == () or name == "t_end")  # t_end: needed
+    text = decl.help + ("" if not shown else f" (default {default:g})" if isinstance(default, float)
+                        else f" (default {default})")
+    kw = dict(default=None, help=text)
+    if decl.kind == "bool":
+        kw.update(action="store_true")
+    elif decl.kind == "modes":
+        kw.update(type=mode_amplitude, action="append", metavar=decl.metavar)
+    elif decl.kind == "choice" and name != "scheme":    # schemes: the registry's names and aliases
+        kw.update(choices=decl.choices)
+    elif decl.kind in ("number", "integer"):
+        kw.update(type=finite_float if decl.kind == "number" else int)
+    if decl.metavar and decl.kind != "modes":
+        kw["metavar"] = decl.metavar
+    p.add_argument(_flag(name), **kw)
+
+
 def register(sub):
     p = sub.add_parser("simulate", help="run the nonlinear ring solver",
                        description="Run the finite-difference solver of Appendix A and save RUN.npz. "
                                    "Negative values need no '=' (--dt -1e-3 is read as a value).")
-    p.add_argument("--pressure", type=finite_float, help="dimensionless pressure P = p a^3 / B")
-    p.add_argument("--nodes", type=int, help="number of nodes N (default 256)")
-    p.add_argument("--dt", type=finite_float, help="time step (default 1e-3); with --rtol the first step")
-    p.add_argument("--t-end", type=finite_float, help="final time")
-    p.add_argument("--init", choices=("noise", "mode"),
-                   help="noise on the radius (eq:Init_Conditions, default) or the WNA seed (eqn:WNA_IC)")
-    p.add_argument("--eps", type=finite_float, help="noise amplitude (default 5e-3; --init noise)")
-    p.add_argument("--seed", type=int, help="integer seed of the noise (default 0; --init noise)")
-    p.add_argument("--noise-nodes", type=int, default=None, metavar="M",
-                   help="draw the noise on M nodes and carry it to --nodes by Fourier resampling, so that "
-                        "one seed is one noise on every grid (default: on the run's own nodes; --init noise)")
-    p.add_argument("--mode", type=int, help="mode number n of the WNA seed (default 2; --init mode)")
-    p.add_argument("--alpha0", type=finite_float, help="WNA seed amplitude (default 0.01; --init mode)")
-    p.add_argument("--save-every", type=int, help="save every K-th step (default 1)")
-    p.add_argument("--save-dt", type=finite_float, default=None,
-                   help="save at the multiples of this time (default save-every x dt)")
-    p.add_argument("--rtol", type=finite_float, default=None,
-                   help="error-controlled steps with this relative tolerance of the shape (default: fixed steps)")
-    p.add_argument("--atol", type=finite_float, default=None,
-                   help="absolute position tolerance with --rtol (default 1e-6 x rtol)")
-    p.add_argument("--dt-max", type=finite_float, default=None, help="largest step with --rtol")
-    p.add_argument("--start", choices=("consistent", "paper"),
-                   help="project the initial shape on the discrete constraint (default) or use it as printed")
-    p.add_argument("--continue-after-contact", action="store_true", default=None,
-                   help="record the first self-contact but run on to t_end")
-    p.add_argument("--contact-distance", type=finite_float, default=None,
-                   help="contact when non-neighbouring parts come closer than this (default 0.01, at most 0.5)")
-    p.add_argument("--max-newton-iter", type=int, default=None, help="Newton iterations per attempt")
-    p.add_argument("--checkpoint-seconds", type=finite_float,
-                   help="write the run so far every this many seconds (default 60)")
-    p.add_argument("--ramp-time", type=finite_float, default=None, metavar="TAU",
-                   help="ramp the pressure linearly from 0 to P over TAU (default 0: sudden load)")
-    p.add_argument("--scheme", default=None,
-                   help="time scheme: bdf2 (the paper's, default; damps oscillations) or nondissipative "
-                        "(trapezoidal rule: no numerical damping, integrate/trapezoidal.py)")
-    p.add_argument("--perturb", type=mode_amplitude, action="append", default=None, metavar="N:AMP",
-                   help="add mode N at amplitude AMP (cos phase, radius AMP cos(N s)) to the initial shape "
-                        "explicitly, so that an unstable mode does not grow from round-off; repeatable")
+    for name, decl in _run_flags().items():
+        _add_run_flag(p, name, decl)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", metavar="RUN.npz",
                    help="continue an interrupted run to its t_end, with its own parameters, into the same file "
@@ -90,6 +68,11 @@ def register(sub):
     p.add_argument("--out", metavar="RUN.npz", help="output file")
     _register_physical(p)
     p.set_defaults(handler=handle)
+
+
+def _run_flag_names():
+    """Flags that make no sense with --resume (the run file holds every parameter, and is the output)."""
+    return tuple(_run_flags()) + ("out", "t_end_ms") + PHYSICAL
 
 
 def _register_physical(p):
@@ -124,6 +107,7 @@ def _given(args, names):
 def params_from_args(args):
     """The :class:`RunParams` and physical ring of parsed ``simulate`` flags (``UsageError`` if refused)."""
     from .. import api
+    from ..integrate.params import declarations
 
     phys = {k: getattr(args, k) for k in PHYSICAL if getattr(args, k) is not None}
     if phys and args.pressure is not None:
@@ -135,17 +119,15 @@ def params_from_args(args):
                                     ("--out", args.out)) if v is None or v == {}]
     if missing:
         raise UsageError(f"missing {', '.join(missing)} (or use --resume RUN.npz)")
-    init = args.init or DEFAULTS["init"]
-    wrong = _given(args, MODE_ONLY if init == "noise" else NOISE_ONLY)
+    init = args.init or "noise"
+    decl = declarations()
+    wrong = _given(args, [n for n in _run_flags() if decl[n].init not in (None, init)])
     if wrong:
         raise UsageError(f"{', '.join(wrong)} cannot be combined with --init {init} "
                          f"(--eps/--seed/--noise-nodes belong to --init noise, --mode/--alpha0 to --init mode)")
-    kw = {k: (getattr(args, k) if getattr(args, k) is not None else d) for k, d in DEFAULTS.items()}
-    kw.update(t_end=args.t_end, t_end_ms=args.t_end_ms, continue_after_contact=bool(args.continue_after_contact),
-              contact_distance=args.contact_distance, max_newton_iter=args.max_newton_iter, **phys)
-    kw.update({name: getattr(args, name) for name in RUN_OPTIONS if getattr(args, name) is not None})
+    kw = {name: getattr(args, name) for name in _run_flags() if getattr(args, name) is not None}
     try:
-        return api.run_params(args.pressure, **kw)
+        return api.run_params(t_end_ms=args.t_end_ms, **kw, **phys)
     except ValueError as exc:
         msg = str(exc)
         if msg.startswith("incomplete physical ring"):      # name the flags, not the keywords
@@ -182,11 +164,14 @@ def params_from_argv(argv):
 
 
 def handle(args) -> int:
+    import sys
+
     from ..io import RunFileError
-    from ..integrate.run import check_resources, resume, simulate
+    from ..integrate.checks import check_resources, notes
+    from ..integrate.run import resume, simulate
 
     if args.resume:
-        extra = _given(args, RUN_FLAGS)
+        extra = _given(args, _run_flag_names())
         if extra:
             raise UsageError(f"--resume continues the run with its own parameters into the same file; "
                              f"it cannot be combined with {', '.join(extra)}")
@@ -197,6 +182,8 @@ def handle(args) -> int:
         return _report(result, args.resume)
     params, physical = params_from_args(args)
     out = _check_out(args.out)
+    for note in notes(params):
+        print(f"ringbuckle: note: {note}", file=sys.stderr)
     try:
         check_resources(params)
         result = simulate(params, out=out, progress=not args.quiet,
@@ -206,7 +193,8 @@ def handle(args) -> int:
     return _report(result, out)
 
 
-def _report(result, out) -> int:
+def _report(result, out, log=None) -> int:
+    """The one-line summary of a run on ``log`` (default stderr); returns the exit status."""
     import sys
 
     m = result.meta
@@ -220,5 +208,5 @@ def _report(result, out) -> int:
                  f"dt in [{st['h_min']:.3g}, {st['h_max']:.3g}]")
     if m.get("message"):
         line += f"\n  {m['message']}"
-    print(line, file=sys.stderr)
+    print(line, file=sys.stderr if log is None else log)
     return {"completed": 0, "contact": 0, "interrupted": 130, "failed": 1}[m["status"]]

@@ -59,7 +59,20 @@ class TimeStepper:
     stats : NewtonStats
     """
 
+    #: the scheme's one name (``--scheme``, run ids, ``meta['scheme']``); registered in
+    #: :mod:`ringbuckle.integrate.schemes`
     name = "base"
+    #: how the run starts from rest (``meta['start_up']``)
+    start_up = ""
+    #: True if :meth:`_local_error` gives an estimate: the scheme takes ``rtol`` (error control)
+    error_estimate = False
+    #: the scheme's name in messages
+    label = "base"
+
+    @staticmethod
+    def growth_root(h: float) -> float:  # pragma: no cover - abstract
+        """|z| per step of the growing mode x'' = sigma^2 x under the scheme, h = sigma dt (exact: e^h)."""
+        raise NotImplementedError
 
     def __init__(self, ring, z0: np.ndarray, dt: float, max_iter: int = NEWTON_MAXITER,
                  compiled: bool | None = None, load=None):
@@ -108,6 +121,19 @@ class TimeStepper:
     def _restore(self, saved):
         state, self.t = saved
         self._set_history(state)
+
+    def snapshot(self):
+        """The stepper's state and its next step size, for :meth:`restore` (to redo a step)."""
+        return self._snapshot(), self.h_next
+
+    def restore(self, snap, h_max: float | None = None) -> None:
+        """Go back to a :meth:`snapshot`; with ``h_max``, the next step is at most ``h_max``
+        and not stretched onto a save time (run control redoing a step more finely)."""
+        saved, h_next = snap
+        self._restore(saved)
+        self.h_next = h_next if h_max is None else min(h_next, h_max)
+        if h_max is not None:
+            self.h_onto = False
 
     # -- checkpoint / resume -------------------------------------------------------
     def get_state(self) -> dict:

@@ -43,6 +43,14 @@ class BDF2Stepper(TimeStepper):
     """BDF2 (`eq:vxdef`, `eq:vydef`, `eq:z`), backward Euler for the first step."""
 
     name = "bdf2"
+    start_up = "first step backward Euler from rest, BDF2 after"
+    error_estimate = True          # Milne's device: predictor minus corrector (control.py)
+    label = "BDF2"
+
+    @staticmethod
+    def growth_root(h):
+        """BDF2 applied twice (`eq:vxdef`, `eq:z`): z = (2 + sqrt(1 + 2h)) / (3 - 2h), below 1 past h = 3/2."""
+        return (2.0 + (1.0 + 2.0 * h) ** 0.5) / (3.0 - 2.0 * h) if h != 1.5 else float("inf")
 
     def _init_history(self):
         # previous positions/velocities/states (newest first) and the last step size

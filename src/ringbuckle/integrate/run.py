@@ -17,11 +17,10 @@ from __future__ import annotations
 
 import math
 import os
-import resource
 import signal
 import sys
 import time
-from dataclasses import asdict, dataclass, fields
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -29,307 +28,17 @@ import numpy as np
 from ..io import OutputError, RunResult, load_run, output_lock, provenance, stable_hash
 from ..model import contact as contact_mod
 from ..model import energy as energy_mod
-from ..model.initial import LOWPASS_KMAX, equilibrium_force, initial_state
-from ..model.loads import ConstantPressure, RampPressure
-from ..theory import linear
+from ..model.initial import equilibrium_force, initial_state
 from ..model.physics import DiscreteRing
-from .bdf2 import BDF2Stepper
+from . import schemes
+from .checks import check_resources
 from .control import ErrorControl
-from .newton import NEWTON_MAXITER, ConvergenceError
-from .trapezoidal import TrapezoidalStepper
+from .newton import ConvergenceError
+from .params import RunParams
 
-#: ``--scheme`` name -> stepper class; the default is the paper's BDF2
-SCHEMES = {"bdf2": BDF2Stepper, "nondissipative": TrapezoidalStepper}
-START_UP = {"bdf2": "first step backward Euler from rest, BDF2 after",
-            "nondissipative": "first step Taylor (x1 = x0 + dt^2/2 a1) from rest, trapezoidal after"}
-
-MIN_NODES = 8   # below this the interleaved band has fewer than two blocks per side
-MAX_STEPS = 10**9            # t_end / dt beyond this is a typo, not a run (and overflows near 1e308)
-MAX_CONTACT_DISTANCE = 0.5   # half the radius: beyond ~pi/2 no segment pair is 2d apart (contact.py)
-MAX_ALPHA0 = 1.0             # eqn:WNA_IC is an expansion in alpha0; beyond 1 it is no shape of this ring
-MAX_PERTURB = 0.1            # an explicit seed is a linear one (initial.mode_displacement is first order)
-#: warn when dt * sigma_max exceeds this: BDF2 applied twice (eq:vxdef) grows a mode of rate sigma
-#: per step by z = (2 + sqrt(1 + 2h)) / (3 - 2h), h = sigma dt, i.e. at the rate ln(z)/dt, which is
-#: 7 % too fast at h = 0.5, 32 % at h = 1, and for h > 3/2 the growing root falls below 1: no growth
-GROWTH_STEP_WARN = 0.5
-#: memory per node and per saved frame (bytes): 7 fields kept as snapshots, a copy when the
-#: result is assembled, the tension: 13 doubles; per node for the solver (band LU, Jacobian,
-#: history, work arrays): about 500 doubles
-_BYTES_PER_NODE_FRAME = 13 * 8
-_BYTES_PER_NODE = 500 * 8
-
-
-@dataclass
-class RunParams:
-    """Every parameter of a run (stored in ``meta['params']``)."""
-
-    pressure: float
-    nodes: int = 256
-    dt: float = 1e-3
-    t_end: float = 1.0
-    init: str = "noise"
-    eps: float = 5e-3
-    seed: int = 0
-    mode: int = 2
-    alpha0: float = 0.01
-    save_every: int = 1
-    start: str = "consistent"
-    continue_after_contact: bool = False
-    contact_distance: float = contact_mod.DEFAULT_CONTACT_DISTANCE
-    max_newton_iter: int = NEWTON_MAXITER
-    checkpoint_seconds: float = 60.0
-    # error control (None = off; left out of params_hash when None, so older hashes hold)
-    save_dt: float | None = None     # snapshot interval (default save_every * dt)
-    rtol: float | None = None        # error-controlled steps (dt = the first step)
-    atol: float | None = None        # absolute position tolerance (default control.ATOL_PER_RTOL * rtol)
-    dt_max: float | None = None      # largest step under error control
-    ramp_time: float = 0.0           # tau of the ramp P(t) = P min(t/tau, 1); 0 = the sudden load
-    scheme: str = "bdf2"             # time scheme: "bdf2" (the paper's) or "nondissipative"
-    noise_nodes: int | None = None   # draw the noise on this many nodes, resample to N; None = N
-    perturb: tuple = ()              # ((n, a), ...): mode n added to the start at amplitude a (cos phase)
-
-    def validate(self) -> "RunParams":
-        """Raise ``ValueError`` with a one-line message for the first bad value."""
-        def bad(msg):
-            raise ValueError(msg)
-        for name in ("pressure", "dt", "t_end", "eps", "alpha0", "contact_distance", "checkpoint_seconds",
-                     "ramp_time"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
-                bad(f"{name} must be a finite number, got {v!r}")
-        for name in ("nodes", "seed", "mode", "save_every", "max_newton_iter"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, np.integer)) or isinstance(v, bool):
-                bad(f"{name} must be an integer, got {v!r}")
-        if self.checkpoint_seconds <= 0:
-            bad(f"checkpoint_seconds must be > 0, got {self.checkpoint_seconds}")
-        if self.pressure < 0:
-            bad(f"pressure must be >= 0 (external pressure), got {self.pressure}")
-        if self.pressure > linear.MAX_PRESSURE:
-            bad(f"pressure must be <= {linear.MAX_PRESSURE:g}, got {self.pressure}")
-        if self.nodes < MIN_NODES:
-            bad(f"nodes must be >= {MIN_NODES}, got {self.nodes}")
-        if self.dt <= 0:
-            bad(f"dt must be > 0, got {self.dt}")
-        if self.t_end <= 0:
-            bad(f"t_end must be > 0, got {self.t_end}")
-        if self.t_end < self.dt:
-            bad(f"t_end ({self.t_end}) must be at least one step dt ({self.dt})")
-        if self.init not in ("noise", "mode"):
-            bad(f"init must be 'noise' or 'mode', got {self.init!r}")
-        if self.eps < 0:
-            bad(f"eps must be >= 0, got {self.eps}")
-        if self.seed < 0:
-            bad(f"seed must be >= 0, got {self.seed}")
-        if self.mode < 2:
-            bad(f"mode must be >= 2 (n = 0, 1 are rigid motions), got {self.mode}")
-        if self.alpha0 <= 0:
-            bad(f"alpha0 must be > 0, got {self.alpha0}")
-        if self.save_every < 1:
-            bad(f"save_every must be >= 1, got {self.save_every}")
-        if self.start not in ("consistent", "paper"):
-            bad(f"start must be 'consistent' or 'paper', got {self.start!r}")
-        if self.contact_distance < 0:
-            bad(f"contact_distance must be >= 0, got {self.contact_distance}")
-        if self.scheme not in SCHEMES:
-            bad(f"scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}")
-        if self.scheme != "bdf2" and self.rtol is not None:
-            bad(f"rtol (error-controlled steps) needs scheme bdf2: scheme {self.scheme!r} has no error "
-                "estimate")
-        if self.max_newton_iter < 1:
-            bad(f"max_newton_iter must be >= 1, got {self.max_newton_iter}")
-        for name in ("save_dt", "rtol", "atol", "dt_max"):
-            v = getattr(self, name)
-            if v is None:
-                continue
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v <= 0:
-                bad(f"{name} must be a finite number > 0, got {v!r}")
-        if self.rtol is None:
-            for name in ("atol", "dt_max"):
-                if getattr(self, name) is not None:
-                    bad(f"{name} needs rtol (error-controlled steps)")
-            if self.save_dt is not None:
-                k = self.save_dt / self.dt
-                if round(k) < 1 or abs(k - round(k)) > 1e-9 * k:
-                    bad(f"save_dt ({self.save_dt}) must be a multiple of dt ({self.dt}) with fixed steps")
-        else:
-            if self.rtol >= 1:
-                bad(f"rtol must be < 1, got {self.rtol}")
-            if self.dt_max is not None and self.dt_max < self.dt:
-                bad(f"dt_max ({self.dt_max}) must be >= the first step dt ({self.dt})")
-            if self.start == "paper":
-                # the printed shape violates the discrete constraint: the first step
-                # projects it with an impulse ~ 1/dt^2, so the answer depends on the
-                # first step by construction and no tolerance can be honoured
-                bad("rtol needs start 'consistent' (the paper start's first-step impulse depends on dt)")
-        if self.rtol is None and self.t_end / self.dt > MAX_STEPS:
-            bad(f"t_end / dt = {self.t_end / self.dt:.3g} steps is more than {MAX_STEPS:.0e}")
-        if self.contact_distance > MAX_CONTACT_DISTANCE:
-            bad(f"contact_distance must be <= {MAX_CONTACT_DISTANCE} (the ring has radius 1), "
-                f"got {self.contact_distance}")
-        if self.init == "noise" and self.eps >= 1:
-            bad(f"eps must be < 1 (the radius 1 + U(-eps, eps) must stay positive), got {self.eps}")
-        if self.init == "mode":
-            if self.alpha0 > MAX_ALPHA0:
-                bad(f"alpha0 must be <= {MAX_ALPHA0} (eqn:WNA_IC is an expansion in alpha0), got {self.alpha0}")
-            # the consistent start keeps |k| <= min(N/4, 32) (initial.LOWPASS_KMAX): a higher
-            # seed would be filtered away and the run would start from a circle
-            kmax = min(self.nodes // 4, LOWPASS_KMAX) if self.start == "consistent" else self.nodes // 2 - 1
-            if self.mode > kmax:
-                why = ("the consistent start keeps modes |k| <= min(N/4, 32)" if self.start == "consistent"
-                       else "N nodes resolve modes below N/2")
-                bad(f"mode {self.mode} is not resolved with nodes={self.nodes} ({why}: at most {kmax}); "
-                    "use more nodes")
-        if self.ramp_time < 0:
-            bad(f"ramp_time must be >= 0 (0 = sudden load), got {self.ramp_time}")
-        if self.noise_nodes is not None:
-            v = self.noise_nodes
-            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < MIN_NODES:
-                bad(f"noise_nodes must be an integer >= {MIN_NODES} or None, got {v!r}")
-            if self.init != "noise":
-                bad(f"noise_nodes belongs to init 'noise' (the noise of eq:Init_Conditions), got init {self.init!r}")
-        self.perturb = _perturb_pairs(self.perturb)
-        if self.perturb:
-            if self.start != "consistent":
-                bad("perturb needs start 'consistent' (the paper start is the shape as printed)")
-            kmax = min(self.nodes // 4, LOWPASS_KMAX)
-            for n, a in self.perturb:
-                if not 2 <= n <= kmax:
-                    bad(f"perturb mode {n} must be in 2..{kmax} (n = 0, 1 are rigid motions; the consistent "
-                        f"start keeps modes |k| <= min(N/4, 32) at nodes={self.nodes})")
-                if not 0 < a <= MAX_PERTURB:
-                    bad(f"perturb amplitude of mode {n} must be in (0, {MAX_PERTURB}] (a linear seed), got {a!r}")
-        return self
-
-    def load(self):
-        """The pressure load: :class:`ConstantPressure` (``ramp_time = 0``) or :class:`RampPressure`."""
-        if self.ramp_time > 0:
-            return RampPressure(self.pressure, self.ramp_time)
-        return ConstantPressure(self.pressure)
-
-    @property
-    def adaptive(self) -> bool:
-        return self.rtol is not None
-
-    @property
-    def save_interval(self) -> float:
-        return self.save_dt if self.save_dt is not None else self.save_every * self.dt
-
-    @property
-    def fixed_save_every(self) -> int:
-        """Steps between snapshots of a fixed-step run."""
-        return self.save_every if self.save_dt is None else int(round(self.save_dt / self.dt))
-
-    def meta_dict(self) -> dict:
-        """Every parameter as JSON data (``meta['params']``; ``perturb`` as lists, as a run file reads back)."""
-        d = asdict(self)
-        d["perturb"] = [[int(n), float(a)] for n, a in d["perturb"]]
-        return d
-
-    def hash_dict(self) -> dict:
-        """The parameters that enter ``params_hash``: the error-control ones only when set."""
-        d = asdict(self)
-        for name in ("save_dt", "rtol", "atol", "dt_max"):
-            if d[name] is None:
-                del d[name]
-        if d["ramp_time"] == 0.0:        # the sudden load: hashes of runs without a ramp do not change
-            del d["ramp_time"]
-        if d["scheme"] == "bdf2":         # BDF2 runs keep the hash they had before schemes existed
-            del d["scheme"]
-        if d["noise_nodes"] in (None, d["nodes"]):   # the noise as printed: hashes do not change
-            del d["noise_nodes"]
-        if not d["perturb"]:                          # only explicit seeds: other hashes do not change
-            del d["perturb"]
-        else:
-            d["perturb"] = [[int(n), float(a)] for n, a in d["perturb"]]
-        return d
-
-    @property
-    def n_steps(self) -> int:
-        return max(1, int(round(self.t_end / self.dt)))
-
-    def memory_bytes(self) -> int:
-        """Estimated peak memory of the run (snapshots and solver), in bytes."""
-        frames = (int(self.t_end / self.save_interval) if self.adaptive else self.n_steps // self.save_every) + 2
-        return self.nodes * (frames * _BYTES_PER_NODE_FRAME + _BYTES_PER_NODE)
-
-    def result_hash(self) -> str:
-        """:func:`~ringbuckle.io.stable_hash` of every parameter that changes the result.
-
-        ``checkpoint_seconds`` only decides when the run is written, not what it computes.
-        """
-        cast = {"float": float, "int": int, "bool": bool, "str": str, "int | None": int}
-        # 5 and 5.0 are the same pressure: hash the values as their declared types (options
-        # that are unset are left out, as in params_hash)
-        types = {f.name: f.type for f in fields(self)}
-        d = {k: (v if k == "perturb" else cast[types[k]](v) if types[k] in cast else float(v))
-             for k, v in self.hash_dict().items() if k != "checkpoint_seconds"}
-        return stable_hash(d)
-
-    def warnings(self) -> list:
-        """Legal but doubtful choices, recorded in ``meta['warnings']`` and printed on stderr."""
-        out = []
-        h = self.dt * linear.sigma_max(self.pressure)
-        if h > GROWTH_STEP_WARN and not self.adaptive:   # error control chooses its own steps
-            out.append(f"dt * sigma_max = {h:.3g} > {GROWTH_STEP_WARN}: the step does not resolve the "
-                       f"fastest growth (eq:Sigma, sigma_max = {h / self.dt:.4g}); "
-                       + ("BDF2 suppresses it entirely above 1.5" if h > 1.5 else
-                          "BDF2 overestimates it by 7 % or more") + "; use a smaller dt")
-        return out
-
-
-def _perturb_pairs(value) -> tuple:
-    """``perturb`` as a tuple of ``(int n, float a)`` (from a tuple, or the lists of a run file's JSON)."""
-    msg = f"perturb must be a sequence of (mode, amplitude) pairs, got {value!r}"
-    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
-        raise ValueError(msg)
-    out = []
-    for pair in value:
-        if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
-            raise ValueError(msg)
-        n, a = pair
-        if not isinstance(n, (int, np.integer)) or isinstance(n, (bool, np.bool_)):
-            raise ValueError(f"perturb mode must be an integer, got {n!r}")
-        if not isinstance(a, (int, float, np.integer, np.floating)) or isinstance(a, (bool, np.bool_)) \
-                or not math.isfinite(a):
-            raise ValueError(f"perturb amplitude must be a finite number, got {a!r}")
-        out.append((int(n), float(a)))
-    if len({n for n, _ in out}) != len(out):
-        raise ValueError(f"perturb names a mode twice: {value!r}")
-    return tuple(out)
-
-
-def available_memory() -> int:
-    """Bytes this process may use: the least of physical memory, RLIMIT_AS and the cgroup limit."""
-    limits = []
-    with _suppress():
-        limits.append(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
-    soft = resource.getrlimit(resource.RLIMIT_AS)[0]
-    if soft != resource.RLIM_INFINITY:
-        limits.append(soft)
-    for f in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
-        with _suppress():
-            text = Path(f).read_text().strip()
-            if text.isdigit():
-                limits.append(int(text))
-    return min(limits) if limits else 2**62
-
-
-class _suppress:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, typ, exc, tb):
-        return typ is not None and issubclass(typ, (OSError, ValueError))
-
-
-def check_resources(params: RunParams) -> None:
-    """Raise ``ValueError`` if the run cannot fit in memory (refuse before computing)."""
-    need, have = params.memory_bytes(), available_memory()
-    if need > 0.8 * have:
-        raise ValueError(f"the run needs about {need / 2**30:.3g} GiB of memory ({params.nodes} nodes, "
-                         f"{params.n_steps // params.save_every + 1} saved frames), more than the "
-                         f"{have / 2**30:.3g} GiB available; use fewer --nodes or a larger --save-every")
+#: ``--scheme`` name -> stepper class (the registry, :mod:`.schemes`)
+SCHEMES = schemes.SCHEMES
+__all__ = ["RunParams", "check_resources", "check_writable", "resume", "simulate", "SCHEMES"]
 
 
 def check_writable(path) -> None:
@@ -366,11 +75,12 @@ class _Interrupt:
 class _Progress:
     """A progress line on stderr for runs longer than a few seconds."""
 
-    def __init__(self, total, enabled=True, delay=3.0):
+    def __init__(self, total, enabled=True, delay=3.0, stream=None):
         self.total, self.enabled, self.delay = total, enabled, delay
+        self.stream = sys.stderr if stream is None else stream
         self.t0 = time.perf_counter()
         self.last = 0.0
-        self.tty = sys.stderr.isatty()
+        self.tty = self.stream.isatty()
         self.shown = False
 
     def update(self, done, t):
@@ -385,12 +95,12 @@ class _Progress:
         eta = now / frac - now if frac > 0 else float("nan")
         bar = "#" * int(30 * frac)
         msg = f"[{bar:<30}] {100 * frac:5.1f}%  t={t:.4g}  {now:.0f}s elapsed, ~{eta:.0f}s left"
-        print(("\r" if self.tty else "") + msg, end="" if self.tty else "\n", file=sys.stderr, flush=True)
+        print(("\r" if self.tty else "") + msg, end="" if self.tty else "\n", file=self.stream, flush=True)
         self.shown = True
 
     def close(self):
         if self.shown and self.tty:
-            print(file=sys.stderr)
+            print(file=self.stream)
 
 
 class _Recorder:
@@ -416,7 +126,7 @@ class _Recorder:
                          **{k: np.array(v) for k, v in self.e.items()})
 
 
-def simulate(params: RunParams, out=None, progress=True, _resume=None, extra_meta=None) -> RunResult:
+def simulate(params: RunParams, out=None, progress=True, _resume=None, extra_meta=None, log=None) -> RunResult:
     """Run the solver; save to ``out`` (atomically, also at checkpoints) if given.
 
     Returns the :class:`RunResult`; its ``meta['status']`` is ``completed``,
@@ -425,25 +135,28 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None, extra_met
     into ``meta`` and kept by :func:`resume`. With ``out``, the run holds
     :func:`~ringbuckle.io.output_lock` on it from start to final save (a
     second writer raises :class:`~ringbuckle.io.OutputLockedError`), and
-    SIGINT/SIGTERM during the final save only let the save finish.
+    SIGINT/SIGTERM during the final save only let the save finish. Warnings and
+    the progress line go to ``log`` (default ``sys.stderr``).
     """
     params.validate()
     if out is None:
-        return _simulate(params, None, progress, _resume, extra_meta)
+        return _simulate(params, None, progress, _resume, extra_meta, log)
     with output_lock(out):
-        return _simulate(params, out, progress, _resume, extra_meta)
+        return _simulate(params, out, progress, _resume, extra_meta, log)
 
 
-def _simulate(params, out, progress, _resume, extra_meta=None):
+def _simulate(params, out, progress, _resume, extra_meta=None, log=None):
+    log = sys.stderr if log is None else log
     ring = DiscreteRing(params.nodes, params.pressure)
     load = params.load()
     Stepper = SCHEMES[params.scheme]
     rec = _Recorder()
     wall_before = 0.0
     contact_time = None
-    warnings = params.warnings()
+    # the physical ring's own doubts (api.physical_ring: thickness > radius, ...) join the run's
+    warnings = params.warnings() + list(((extra_meta or {}).get("physical") or {}).get("warnings", ()))
     for w in warnings:
-        print(f"ringbuckle: warning: {w}", file=sys.stderr)
+        print(f"ringbuckle: warning: {w}", file=log)
     if _resume is None:
         kw = dict(eps=params.eps, seed=params.seed, mode=params.mode, alpha0=params.alpha0,
                   start=params.start, noise_nodes=params.noise_nodes, perturb=params.perturb)
@@ -480,7 +193,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
     base_meta = {"params": params.meta_dict(), "params_hash": stable_hash(params.hash_dict()),
                  "scheme": params.scheme, **provenance(), "ds": ring.ds, "warnings": warnings,
                  "t0_forces": "ring at rest: tension from eq:GOE-Polar-End with zero velocity (initial.rest_force); the first Newton guess is the pressurised circle's force",
-                 "start_up": START_UP[params.scheme],
+                 "start_up": Stepper.start_up,
                  "load": load.meta(),
                  "energy": "model.energy: K = ds/2 sum |v_i+1/2|^2 (midpoint averages of the scheme's nodal velocity), "
                            "B = ds/2 sum kappa_i+1/2^2, area = shoelace, energy = K + B + W, "
@@ -512,10 +225,10 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
         if _resume is not None and "refine_dt_max" in _resume.state:
             refining = float(_resume.state["refine_dt_max"])
             ctl.dt_max = min(ctl.dt_max, params.dt)
-        bar = _Progress(t_final, enabled=progress)
+        bar = _Progress(t_final, enabled=progress, stream=log)
     else:
         save_every = params.fixed_save_every
-        bar = _Progress(n_steps - j0, enabled=progress)
+        bar = _Progress(n_steps - j0, enabled=progress, stream=log)
     base_meta["stepping"] = (f"error-controlled BDF2, rtol={params.rtol}, snapshots by stepping onto "
                              f"the multiples of save_dt={params.save_interval:g}" if adaptive else
                              f"fixed steps dt={params.dt:g}")
@@ -548,7 +261,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
             target = (k_save * params.save_every) * params.dt
         else:
             target = k_save * save_dt
-        pre = (stepper._snapshot(), stepper.h_next, k_save)
+        pre = (stepper.snapshot(), k_save)
         stepper.step_adaptive(target, ctl)
         if stepper.t == target:
             k_save += 1
@@ -571,9 +284,8 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
                     x, y = stepper.z[0], stepper.z[1]
                     if watch(x, y):
                         if adaptive and refining is None and stepper.log.h_last > params.dt * (1 + 1e-9):
-                            saved, h_next, k_save = pre
-                            stepper._restore(saved)
-                            stepper.h_next, stepper.h_onto = min(h_next, params.dt), False
+                            saved, k_save = pre
+                            stepper.restore(saved, h_max=params.dt)
                             refining, ctl.dt_max = ctl.dt_max, min(ctl.dt_max, params.dt)
                             stepper.log.contact_redone += 1
                             j -= 1
@@ -597,7 +309,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
                     try:
                         partial(j, "interrupted", f"checkpoint at t={stepper.t:.6g} (run in progress)").save(out)
                     except OutputError as exc:   # a checkpoint is insurance: warn, go on
-                        print(f"ringbuckle: warning: checkpoint not written: {exc}", file=sys.stderr)
+                        print(f"ringbuckle: warning: checkpoint not written: {exc}", file=log)
                     last_ckpt = time.perf_counter()
         except ConvergenceError as exc:
             status, message = "failed", str(exc)
@@ -617,11 +329,11 @@ def _simulate(params, out, progress, _resume, extra_meta=None):
             result.save(out)
         if intr.signal is not None and status != "interrupted":
             print(f"ringbuckle: {intr.signal} received after the run ended; it was saved first",
-                  file=sys.stderr)
+                  file=log)
     return result
 
 
-def resume(path, progress=True) -> RunResult:
+def resume(path, progress=True, log=None) -> RunResult:
     """Continue an interrupted run file to its ``t_end``; rewrite it as one run from t = 0.
 
     Checks that ``path`` can be rewritten before computing, and holds its lock
@@ -640,4 +352,4 @@ def resume(path, progress=True) -> RunResult:
                 if getattr(prev, k) is not None:
                     setattr(prev, k, getattr(prev, k)[keep])
         extra = {k: prev.meta[k] for k in ("physical",) if k in prev.meta}
-        return _simulate(params, path, progress, prev, extra)
+        return _simulate(params, path, progress, prev, extra, log)

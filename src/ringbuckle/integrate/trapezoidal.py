@@ -68,10 +68,18 @@ from ..model.physics import X, Y
 from .base import TimeStepper
 
 
-class TrapezoidalStepper(TimeStepper):
+class NondissipativeStepper(TimeStepper):
     """Trapezoidal / average-acceleration Newmark rule: no numerical dissipation."""
 
     name = "nondissipative"
+    start_up = "first step Taylor (x1 = x0 + dt^2/2 a1) from rest, trapezoidal after"
+    error_estimate = False         # no embedded estimate: fixed steps only
+    label = "the trapezoidal rule"
+
+    @staticmethod
+    def growth_root(h):
+        """|z| = |1 + h/2| / |1 - h/2| (average acceleration on x'' = sigma^2 x); unbounded at h = 2."""
+        return abs(1.0 + 0.5 * h) / abs(1.0 - 0.5 * h) if h != 2.0 else float("inf")
 
     def _init_history(self):
         self._x = self.z[X:Y + 1].copy()
@@ -143,3 +151,7 @@ def lam_midpoint(lam):
     """
     lam = np.asarray(lam, dtype=float)
     return 0.5 * (lam[1:] + lam[:-1])
+
+
+#: the earlier name of :class:`NondissipativeStepper` (kept for importers)
+TrapezoidalStepper = NondissipativeStepper

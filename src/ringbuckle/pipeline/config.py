@@ -56,39 +56,13 @@ def check_keys(cfg):
              f"seeded modes {seeded} (config['seeded']['modes'][*]['n'])")
 
 
-#: which keys set the runs of each plan group (for the error message of a bad run)
+#: which keys set the runs of each plan group (for the error message of a bad run,
+#: :func:`ringbuckle.pipeline.specs.check_runs`)
 GROUP_KEYS = {"zoology": "zoology.*, resolution.*", "mode_selection": "mode_selection.*, resolution.*",
               "experiment": "experiment.*, resolution.*", "seeded": "seeded.modes, seeded.alpha0, resolution.*",
               "area_check": "seeded.area_check_nodes, seeded.modes", "growth": "growth.cases, growth.resolutions",
               "length": "length.*, resolution.*", "long_time": "long_time.*",
               "long_time_seed": "long_time.cases, long_time.perturb_amplitudes"}
-
-
-def check_runs(groups, cfg_solver):
-    """Validate every run of a plan as ``ringbuckle simulate`` would, before any job starts.
-
-    Catches a step larger than a run (``resolution.dt`` vs a short ``t_end``),
-    a mode the grid cannot carry (``seeded.area_check_nodes`` too small for
-    ``n``), too many steps, ...; raises ``ValueError`` naming the group's keys.
-    """
-    from ..cli import UsageError
-    from ..cli.simulate import params_from_argv
-    from .plan import simulate_argv
-
-    for group, items in groups.items():
-        for rid, spec in items:
-            try:
-                params_from_argv(simulate_argv(spec, cfg_solver) + ["--out", "x.npz"])
-            except (ValueError, UsageError) as exc:
-                _bad(f"run {rid} of group '{group}' (keys {GROUP_KEYS.get(group, group)})", str(exc))
-
-
-def check_config(cfg):
-    """Every check beyond the schema: finite numbers, cross-key checks, every planned run valid."""
-    from .plan import plan
-
-    check_finite(cfg)
-    plan(cfg)   # plan runs check_keys first and check_runs last
 
 
 def parse_config_strings(cfg):

@@ -25,7 +25,8 @@ import sys
 import traceback
 from pathlib import Path
 
-from .plan import simulate_argv
+from .specs import run_params, simulate_argv
+
 
 def partial_path(out) -> Path:
     """Where an interrupted run waits to be resumed (beside the output, hidden)."""
@@ -39,29 +40,26 @@ def kept_path(out) -> Path:
     return out.with_name(f".{out.stem}.kept.npz")
 
 
-def _same_params(meta_params: dict, argv: list) -> bool:
-    """True if a partial run was made with every result-changing parameter that ``argv`` implies.
+def _same_params(meta_params: dict, want) -> bool:
+    """True if a run was made with every result-changing parameter of ``want`` (a :class:`RunParams`).
 
     Compares :meth:`RunParams.result_hash` (every parameter but
     ``checkpoint_seconds``: solver options such as ``continue_after_contact``
-    and ``contact_distance`` included) of the partial's ``meta['params']`` and
-    of the :class:`RunParams` that ``ringbuckle simulate ARGV`` would run.
+    and ``contact_distance`` included) of the run's ``meta['params']`` and of ``want``.
     """
     from dataclasses import fields
 
-    from ..cli.simulate import params_from_argv
-    from ..integrate.run import RunParams
+    from ..integrate.params import RunParams
 
     try:
         names = {f.name for f in fields(RunParams)}
-        old = RunParams(**{k: v for k, v in meta_params.items() if k in names})
-        new = params_from_argv(list(argv) + ["--out", "x.npz"])
+        old = RunParams(**{k: v for k, v in meta_params.items() if k in names}).validate()
     except Exception:                       # an unreadable or old partial is not resumable
         return False
-    return old.result_hash() == new.result_hash()
+    return old.result_hash() == want.result_hash()
 
 
-def _final_run(path, argv):
+def _final_run(path, want):
     """The run in ``path`` if it is a final run (completed, contact, failed) of these parameters, else None."""
     from .. import io
 
@@ -69,22 +67,24 @@ def _final_run(path, argv):
         run = io.load_run(path)
     except io.RunFileError:
         return None
-    final = run.status in ("completed", "contact", "failed") and _same_params(run.params, argv)
+    final = run.status in ("completed", "contact", "failed") and _same_params(run.params, want)
     return run if final else None
 
 
-def _finished(out, argv) -> bool:
+def _finished(out, want) -> bool:
     """True if ``out`` already holds a final run of these parameters (written by an orphaned job)."""
-    return _final_run(out, argv) is not None
+    return _final_run(out, want) is not None
 
 
 def simulate(spec: dict, out, cfg_solver: dict | None = None, log=sys.stderr) -> int:
-    """Run ``ringbuckle simulate`` for ``spec`` into ``out``; return an exit status.
+    """Run ``spec`` into ``out`` with the solver; return an exit status (that of ``ringbuckle simulate``).
 
     Writes into :func:`partial_path` first and renames it to ``out`` once the
     run has a final status (``completed``, ``contact`` or ``failed``). A partial
     file left by an interrupted earlier attempt with the same parameters is
-    resumed (``ringbuckle simulate --resume``) instead of starting again.
+    resumed (as ``ringbuckle simulate --resume``) instead of starting again.
+    The parameters come from the spec (:func:`~ringbuckle.pipeline.specs.run_params`);
+    the equivalent command line is only logged.
 
     Holds the lock of ``out`` (:func:`ringbuckle.io.output_lock`) throughout,
     waiting for it if another job has it: after ``kill -9`` of snakemake its
@@ -95,47 +95,76 @@ def simulate(spec: dict, out, cfg_solver: dict | None = None, log=sys.stderr) ->
 
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    argv = simulate_argv(spec, cfg_solver or {})
+    cfg_solver = cfg_solver or {}
+    try:
+        params, physical = run_params(spec, cfg_solver)
+    except ValueError as exc:                 # as the command line: one line, status 2
+        print(f"pipeline: ringbuckle simulate: error: {exc}", file=log)
+        return 2
 
     def waiting():
         print(f"pipeline: waiting for another process writing {out} (an orphaned job?)", file=log, flush=True)
 
     with io.output_lock(out, wait=True, on_wait=waiting):
-        if _finished(out, argv):
+        if _finished(out, params):
             print(f"pipeline: {out} was completed by another process; kept", file=log)
             return 0
-        return _simulate_locked(argv, out, cfg_solver or {}, log)
+        job = _Job(spec, params, physical, cfg_solver, log)
+        return _simulate_locked(job, out, log)
 
 
-def _simulate_locked(argv, out, cfg_solver, log) -> int:
-    from .. import cli, io
+class _Job:
+    """One run of a simulate job: its parameters, physical ring and how it is logged."""
+
+    def __init__(self, spec, params, physical, cfg_solver, log):
+        self.argv = simulate_argv(spec, cfg_solver)
+        self.params, self.physical = params, physical
+        self.quiet = bool(cfg_solver.get("quiet", False))
+        self.log = log
+
+    def run(self, partial, resume_it: bool):
+        """Run (or resume) into ``partial``; returns ``(status code, result or None)``."""
+        from ..cli.simulate import _report
+        from ..integrate import checks, run
+        from ..io import RunFileError
+
+        argv = ["simulate", "--resume", str(partial)] if resume_it else self.argv + ["--out", str(partial)]
+        print("pipeline: ringbuckle " + " ".join(argv + (["--quiet"] if self.quiet else [])),
+              file=self.log, flush=True)
+        try:
+            if resume_it:
+                result = run.resume(partial, progress=not self.quiet, log=self.log)
+            else:
+                checks.check_resources(self.params)
+                extra = {"physical": self.physical} if self.physical else None
+                result = run.simulate(self.params, out=partial, progress=not self.quiet, extra_meta=extra,
+                                      log=self.log)
+        except (RunFileError, ValueError) as exc:      # as the command line: one line, status 2
+            print(f"ringbuckle simulate: error: {exc}", file=self.log)
+            return 2, None
+        except (OSError, MemoryError) as exc:          # full disk, ...: one line, status 1
+            print(f"ringbuckle simulate: error: {exc.__class__.__name__}: {exc}", file=self.log)
+            return 1, None
+        return _report(result, partial, log=self.log), result
+
+
+def _simulate_locked(job, out, log) -> int:
+    from .. import io
 
     partial = partial_path(out)
+    resumable = False
     if partial.exists():
         try:
             old = io.load_run(partial)
-            resumable = old.status == "interrupted" and _same_params(old.params, argv)
+            resumable = old.status == "interrupted" and _same_params(old.params, job.params)
         except io.RunFileError as exc:
             print(f"pipeline: ignoring unusable partial file: {exc}", file=log)
             resumable = False
         if resumable:
             print(f"pipeline: resuming {partial} from t = {old.t[-1]:.6g}", file=log)
-            argv = ["simulate", "--resume", str(partial)]
         else:
             partial.unlink()
-    if argv[1] != "--resume":
-        argv += ["--out", str(partial)]
-    if cfg_solver.get("quiet", False):
-        argv.append("--quiet")
-    print("pipeline: ringbuckle " + " ".join(argv), file=log, flush=True)
-    old_stderr = sys.stderr
-    sys.stderr = log
-    try:
-        code = cli.main(argv)
-    except SystemExit as exc:  # argparse errors
-        code = exc.code if isinstance(exc.code, int) else 2
-    finally:
-        sys.stderr = old_stderr
+    code, _ = job.run(partial, resumable)
     if not partial.exists():
         print(f"pipeline: ringbuckle simulate exited with status {code} and wrote no run",
               file=log)
@@ -196,7 +225,7 @@ def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr) 
         out.parent.mkdir(parents=True, exist_ok=True)
         print(f"pipeline: [{i}/{len(outs)}] {out.name}", file=log, flush=True)
         try:
-            if _restore_kept(out, simulate_argv(spec, cfg_solver), commit):
+            if _restore_kept(out, run_params(spec, cfg_solver)[0], commit):
                 print(f"pipeline: restored {out} from its kept copy", file=log)
                 code = 0
             else:

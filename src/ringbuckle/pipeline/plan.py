@@ -15,48 +15,10 @@ from __future__ import annotations
 import math
 
 from ..theory import linear, units
-from .config import check_keys, check_runs
+from .config import check_finite, check_keys
+from .specs import SPEC_KEYS, check_runs, run_id, simulate_argv
 
-#: keys of a run specification, in the order used by :func:`run_id` (``rtol`` and
-#: ``noise_nodes`` are added only when set, so the specs and ids of other runs do not change)
-SPEC_KEYS = ("init", "pressure", "nodes", "dt", "t_end", "eps", "seed", "mode", "alpha0",
-             "save_every", "start", "ramp_time", "scheme")
-
-
-def _fmt(value):
-    """Short, exact-enough text for a number in a run id."""
-    if isinstance(value, float):
-        text = f"{value:.6g}"
-    else:
-        text = str(value)
-    return text.replace("+", "")
-
-
-def run_id(spec: dict) -> str:
-    """A readable, unique file stem for a run specification.
-
-    Every parameter that changes the trajectory is in the name, so equal specs
-    give equal names (and share one file) and different specs never collide.
-    """
-    parts = [spec["init"], f"P{_fmt(spec['pressure'])}", f"N{spec['nodes']}",
-             f"dt{_fmt(spec['dt'])}", f"T{_fmt(spec['t_end'])}"]
-    if spec["init"] == "noise":
-        parts += [f"eps{_fmt(spec['eps'])}", f"seed{spec['seed']}"]
-    else:
-        parts += [f"n{spec['mode']}", f"a{_fmt(spec['alpha0'])}"]
-    parts += [f"k{spec['save_every']}", spec["start"]]
-    if spec.get("rtol") is not None:            # fixed-step runs keep their ids
-        parts.append(f"rtol{_fmt(spec['rtol'])}")
-    if spec.get("ramp_time", 0.0) > 0:          # only ramps: the ids of sudden-load runs do not change
-        parts.append(f"ramp{_fmt(spec['ramp_time'])}")
-    # before the scheme, so that a scheme's runs still end in its name
-    for n, a in spec.get("perturb") or ():       # only explicit seeds: other ids do not change
-        parts.append(f"pert{n}x{_fmt(float(a))}")
-    if spec.get("scheme", "bdf2") != "bdf2":     # BDF2 ids are those from before schemes existed
-        parts.append(spec["scheme"])
-    if spec.get("noise_nodes") is not None:      # only resampled noise: other ids do not change
-        parts.append(f"noiseN{spec['noise_nodes']}")
-    return "_".join(parts)
+__all__ = ["SPEC_KEYS", "run_id", "simulate_argv", "plan", "check_config", "all_runs", "batches"]
 
 
 def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=None,
@@ -158,7 +120,7 @@ def plan(cfg) -> dict:
 
     Raises ``ValueError`` naming the config key if the config implies a run
     that never ends or that ``ringbuckle simulate`` would refuse
-    (:func:`~ringbuckle.pipeline.config.check_keys`, :func:`~ringbuckle.pipeline.config.check_runs`).
+    (:func:`~ringbuckle.pipeline.config.check_keys`, :func:`~ringbuckle.pipeline.specs.check_runs`).
     """
     check_keys(cfg)
     groups = {}
@@ -231,6 +193,12 @@ def _orbit_period(n, P, alpha0):
     from ..analysis.long_time import orbit_theory
 
     return orbit_theory(n, P, alpha0)[1]
+
+
+def check_config(cfg):
+    """Every check beyond the schema: finite numbers, cross-key checks, every planned run valid."""
+    check_finite(cfg)
+    plan(cfg)   # plan runs check_keys first and check_runs last
 
 
 def long_time_specs(cfg) -> list:
@@ -357,37 +325,6 @@ def all_runs(groups: dict) -> dict:
                 raise ValueError(f"run id collision: {rid}")
             out[rid] = spec
     return out
-
-
-def simulate_argv(spec: dict, cfg_solver: dict) -> list:
-    """The ``ringbuckle simulate`` arguments for a run specification (no ``--out``)."""
-    if spec.get("physical"):
-        load = [a for k, v in spec["physical"].items()
-                for a in (f"--{k}", v if isinstance(v, str) else repr(float(v)))]
-    else:
-        load = ["--pressure", repr(spec["pressure"])]
-    argv = ["simulate", *load, "--nodes", str(spec["nodes"]),
-            "--dt", repr(spec["dt"]), "--t-end", repr(spec["t_end"]),
-            "--save-every", str(spec["save_every"]), "--start", spec["start"]]
-    if spec["init"] == "noise":
-        argv += ["--init", "noise", "--eps", repr(spec["eps"]), "--seed", str(spec["seed"])]
-    else:
-        argv += ["--init", "mode", "--mode", str(spec["mode"]), "--alpha0", repr(spec["alpha0"])]
-    if spec.get("rtol") is not None:
-        argv += ["--rtol", repr(spec["rtol"])]
-    if spec.get("ramp_time", 0.0) > 0:
-        argv += ["--ramp-time", repr(spec["ramp_time"])]
-    if spec.get("scheme", "bdf2") != "bdf2":
-        argv += ["--scheme", spec["scheme"]]
-    if spec.get("noise_nodes") is not None:
-        argv += ["--noise-nodes", str(spec["noise_nodes"])]
-    for n, a in spec.get("perturb") or ():
-        argv += ["--perturb", f"{int(n)}:{float(a)!r}"]
-    if cfg_solver.get("continue_after_contact"):
-        argv.append("--continue-after-contact")
-    if cfg_solver.get("contact_distance") is not None:
-        argv += ["--contact-distance", repr(cfg_solver["contact_distance"])]
-    return argv
 
 
 # ---------------------------------------------------------------- simulate jobs
