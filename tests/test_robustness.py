@@ -427,15 +427,15 @@ def test_config_strings_from_the_command_line_are_parsed():
 def test_partial_with_other_solver_options_is_not_resumed(tmp_path, interrupted_run):
     """_same_params compares the result hash: continue_after_contact or contact_distance differ -> rerun."""
     from ringbuckle.pipeline.execute import _same_params
+    from ringbuckle.pipeline.specs import run_params
 
     params = rio.load_run(interrupted_run).params
     spec = {"init": "noise", "pressure": 5.0, "nodes": 16, "dt": 0.01, "t_end": 0.2, "eps": 5e-3, "seed": 0,
             "mode": None, "alpha0": None, "save_every": 1, "start": "consistent"}
-    argv = pipeline.simulate_argv(spec, {})
-    assert _same_params(params, argv)
-    assert not _same_params(params, pipeline.simulate_argv(spec, {"continue_after_contact": True}))
-    assert not _same_params(params, pipeline.simulate_argv(spec, {"contact_distance": 0.02}))
-    assert not _same_params(params, pipeline.simulate_argv({**spec, "seed": 1}, {}))
+    assert _same_params(params, run_params(spec, {})[0])
+    assert not _same_params(params, run_params(spec, {"continue_after_contact": True})[0])
+    assert not _same_params(params, run_params(spec, {"contact_distance": 0.02})[0])
+    assert not _same_params(params, run_params({**spec, "seed": 1}, {})[0])
 
 
 def test_pipeline_waits_for_an_orphan_and_keeps_its_result(tmp_path):

@@ -1,0 +1,208 @@
+"""Trackers of a run (py-pde's ``trackers``): each is called after every accepted step.
+
+The :class:`~ringbuckle.integrate.controller.Controller` calls
+``tracker.handle(ctl)`` for each tracker in turn after a step; ``handle``
+returns the next time t it wants to be called (``ctl.t`` or less: at the
+next step), and ends the run by raising :class:`FinishRun` (a
+``StopIteration``, whose status the controller records) or asks for the step
+to be redone more finely by raising :class:`RedoStep`. The order of the list
+is the order of the work after a step: contact watch, recorder (snapshots and
+load work), contact stop, progress, signals, checkpoints.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import time
+
+import numpy as np
+
+from ..io import OutputError, RunResult
+from ..model import contact as contact_mod
+from ..model import energy as energy_mod
+from ..model.physics import DiscreteRing
+
+
+class FinishRun(StopIteration):
+    """Raised by a tracker to end the run with ``status`` and ``message``."""
+
+    def __init__(self, status, message):
+        super().__init__(message)
+        self.status, self.message = status, message
+
+
+class RedoStep(Exception):
+    """Raised by a tracker when the step just taken was undone (to be redone more finely)."""
+
+
+class Tracker:
+    """The base: called after every step."""
+
+    def handle(self, ctl) -> float:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+class ContactTracker(Tracker):
+    """Watches for self-contact (:class:`~ringbuckle.model.contact.ContactWatch`) until the first one.
+
+    A contact inside an error-controlled step longer than ``dt`` makes the stepping redo that
+    step with steps <= ``dt`` (:meth:`AdaptiveStepping.redo_finer`), so the contact time is
+    resolved as finely as in the fixed-step run."""
+
+    def __init__(self, contact_distance):
+        self.watch = contact_mod.ContactWatch(contact_distance)
+
+    def handle(self, ctl):
+        ctl.hit = False
+        if ctl.contact_time is None and self.watch(ctl.stepper.z[0], ctl.stepper.z[1]):
+            if ctl.stepping.redo_finer():
+                ctl.j -= 1
+                raise RedoStep
+            ctl.contact_time = ctl.stepper.t
+            ctl.hit = True
+            ctl.stepping.contact_found()
+        return ctl.stepper.t
+
+
+class RecorderTracker(Tracker):
+    """The load work over the step, and a snapshot at each save time and at the first contact."""
+
+    def handle(self, ctl):
+        st = ctl.stepper
+        # after the contact check: a redone contact step must not count its load work twice
+        ctl.work.advance(st.t, st.z[0], st.z[1])
+        if ctl.snap or ctl.hit:
+            ctl.rec.add(st.t, st.z, st.v, ctl.work.value(st.t, st.z[0], st.z[1]))
+        return st.t
+
+
+class ContactStop(Tracker):
+    """Ends the run at the first self-contact unless ``continue_after_contact``."""
+
+    def __init__(self, go_on):
+        self.go_on = go_on
+
+    def handle(self, ctl):
+        if ctl.hit and not self.go_on:
+            raise FinishRun("contact", f"self-contact at t={ctl.contact_time:.6g}")
+        return ctl.stepper.t
+
+
+class ProgressTracker(Tracker):
+    """The progress line (:class:`_Progress`)."""
+
+    def __init__(self, bar):
+        self.bar = bar
+
+    def handle(self, ctl):
+        self.bar.update(ctl.stepping.progress_done(ctl.j), ctl.stepper.t)
+        return ctl.stepper.t
+
+
+class SignalTracker(Tracker):
+    """Ends the run after the step in which SIGINT/SIGTERM arrived (:class:`_Interrupt`)."""
+
+    def __init__(self, intr):
+        self.intr = intr
+
+    def handle(self, ctl):
+        if self.intr.signal is not None:
+            raise FinishRun("interrupted", f"stopped by {self.intr.signal} at t={ctl.stepper.t:.6g}")
+        return ctl.stepper.t
+
+
+class CheckpointTracker(Tracker):
+    """Writes the run so far to ``out`` every ``seconds`` of wall time (insurance: a failure warns)."""
+
+    def __init__(self, out, seconds, log):
+        self.out, self.seconds, self.log = out, seconds, log
+        self.last = time.perf_counter()
+
+    def handle(self, ctl):
+        if time.perf_counter() - self.last > self.seconds:
+            try:
+                ctl.partial("interrupted", f"checkpoint at t={ctl.stepper.t:.6g} (run in progress)").save(self.out)
+            except OutputError as exc:
+                print(f"ringbuckle: warning: checkpoint not written: {exc}", file=self.log)
+            self.last = time.perf_counter()
+        return ctl.stepper.t
+
+
+class _Interrupt:
+    """SIGINT/SIGTERM set a flag; the loop stops at the end of the current step."""
+
+    def __init__(self):
+        self.signal = None
+        self._old = {}
+
+    def __enter__(self):
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self._old[sig] = signal.signal(sig, self._handler)
+            except ValueError:           # not the main thread
+                pass
+        return self
+
+    def _handler(self, signum, frame):
+        self.signal = signal.Signals(signum).name
+
+    def __exit__(self, *exc):
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+
+
+class _Progress:
+    """A progress line on stderr for runs longer than a few seconds."""
+
+    def __init__(self, total, enabled=True, delay=3.0, stream=None):
+        self.total, self.enabled, self.delay = total, enabled, delay
+        self.stream = sys.stderr if stream is None else stream
+        self.t0 = time.perf_counter()
+        self.last = 0.0
+        self.tty = self.stream.isatty()
+        self.shown = False
+
+    def update(self, done, t):
+        if not self.enabled:
+            return
+        now = time.perf_counter() - self.t0
+        interval = 0.5 if self.tty else 10.0
+        if now < self.delay or now - self.last < interval:
+            return
+        self.last = now
+        frac = done / self.total
+        eta = now / frac - now if frac > 0 else float("nan")
+        bar = "#" * int(30 * frac)
+        msg = f"[{bar:<30}] {100 * frac:5.1f}%  t={t:.4g}  {now:.0f}s elapsed, ~{eta:.0f}s left"
+        print(("\r" if self.tty else "") + msg, end="" if self.tty else "\n", file=self.stream, flush=True)
+        self.shown = True
+
+    def close(self):
+        if self.shown and self.tty:
+            print(file=self.stream)
+
+
+class _Recorder:
+    def __init__(self):
+        self.t, self.z = [], []
+        self.e = {k: [] for k in energy_mod.ENERGY_FIELDS}
+
+    def add(self, t, z, v, work):
+        """A saved level: its state, and its energy from the scheme's own velocity ``v``."""
+        self.add_saved(t, z, energy_mod.energies(z, v, work))
+
+    def add_saved(self, t, z, energies):
+        self.t.append(float(t))
+        self.z.append(np.array(z))
+        for k in self.e:
+            self.e[k].append(float(energies[k]))
+
+    def result(self, ring, meta, state=None):
+        Z = np.array(self.z)                  # (T, 6, N)
+        lam = DiscreteRing.tension(np.moveaxis(Z, 1, 0))
+        return RunResult(t=np.array(self.t), s=ring.s.copy(), x=Z[:, 0], y=Z[:, 1], theta=Z[:, 2],
+                         kappa=Z[:, 3], Fx=Z[:, 4], Fy=Z[:, 5], lam=lam, meta=meta, state=state or {},
+                         **{k: np.array(v) for k, v in self.e.items()})
+
+
