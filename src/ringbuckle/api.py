@@ -73,6 +73,7 @@ def physical_ring(pressure=None, t_end=None, t_end_ms=None, **phys):
     unknown = sorted(set(given) - set(PHYSICAL_REQUIRED) - set(PHYSICAL_LOADS))
     if unknown:
         raise ValueError(f"unknown physical input(s): {', '.join(unknown)}")
+    given = {k: v if k == "section" else _physical_number(k, v) for k, v in given.items()}
     if t_end is not None and t_end_ms is not None:
         raise ValueError("give t_end (dimensionless) or t_end_ms, not both")
     if not given:
@@ -107,6 +108,17 @@ def physical_ring(pressure=None, t_end=None, t_end_ms=None, **phys):
         physical["warnings"] = [f"thickness {given['thickness']:g} m > radius {given['radius']:g} m: not a "
                                 "thin ring, the rod model (inextensible, unshearable) does not describe it"]
     return d["P"], t_end, physical
+
+
+def _physical_number(name, value):
+    """A physical input as a float: numpy scalars taken, bool and str refused (``youngs=True`` is not 1 Pa)."""
+    import numbers
+
+    import numpy as np
+
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a number (SI units), got {value!r}")
+    return float(value) if isinstance(value, np.generic) else value
 
 
 def _check_out(path):

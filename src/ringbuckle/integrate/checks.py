@@ -157,9 +157,9 @@ def warnings(p) -> list:
 def notes(p) -> list:
     """Things worth saying about a legal choice (printed by ``ringbuckle simulate``, not recorded)."""
     out = []
-    if p.rtol is not None and p.save_dt is None:
-        out.append(f"--rtol without --save-dt: snapshots at the multiples of save_every x dt = "
-                   f"{p.save_interval:g} (the steps are chosen by the error control)")
+    if p.rtol is not None and p.save_dt is None and p.save_every == 1:
+        out.append(f"--rtol without --save-dt (or --save-every > 1): the steps land on every save time, "
+                   f"every dt = {p.dt:g}, so the error control changes nothing; give --save-dt")
     return out
 
 
