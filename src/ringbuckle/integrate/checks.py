@@ -19,8 +19,8 @@ import numpy as np
 
 from ..model.initial import LOWPASS_KMAX
 from ..theory import linear
-from .params import MAX_PERTURB
 
+MAX_PERTURB = 0.1            # an explicit seed is a linear one (initial.mode_displacement is first order)
 MAX_STEPS = 10**9            # t_end / dt beyond this is a typo, not a run (and overflows near 1e308)
 MAX_ALPHA0 = 1.0             # eqn:WNA_IC is an expansion in alpha0; beyond 1 it is no shape of this ring
 #: below this, the error estimate (differences of O(1) positions) is round-off: no step can meet it

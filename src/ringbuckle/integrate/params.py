@@ -24,7 +24,6 @@ from .newton import NEWTON_MAXITER
 
 MIN_NODES = 8   # below this the interleaved band has fewer than two blocks per side
 MAX_CONTACT_DISTANCE = 0.5   # half the radius: beyond ~pi/2 no segment pair is 2d apart (contact.py)
-MAX_PERTURB = 0.1            # an explicit seed is a linear one (initial.mode_displacement is first order)
 _ALWAYS = object()           # "never left out of params_hash"
 
 

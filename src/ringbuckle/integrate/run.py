@@ -1,16 +1,15 @@
-"""Run control: parameters, the time loop, snapshots, contact, interruption, resume.
+"""A run: its start (or resume), the controller and trackers, the result.
 
-:func:`simulate` owns everything around the stepper (py-pde's ``Controller``
-role): validation of parameters, the initial state, saving at the multiples of
-``save_dt`` (default ``save_every * dt``), fixed steps or error-controlled ones
-(``rtol``, :mod:`ringbuckle.integrate.control`: the steps land on the save
-times, and a step longer than ``dt`` that ends in contact is redone with steps
-≤ ``dt``, so the contact time is resolved as in the fixed-step run), stopping
-at self-contact (:class:`~ringbuckle.model.contact.ContactWatch`), periodic
-checkpoints, clean
-interruption on SIGINT/SIGTERM, and a :class:`~ringbuckle.io.RunResult` with
-provenance and cost. A run that stops early (``interrupted``) carries the
-solver's history in ``state`` so that :func:`resume` continues it bit for bit.
+:func:`simulate` validates the :class:`~ringbuckle.integrate.params.RunParams`,
+builds the initial state (or, in :func:`resume`, the solver's history of an
+interrupted run), and hands the loop to the
+:class:`~ringbuckle.integrate.controller.Controller` with its stepping (fixed
+steps, or error-controlled ones landing on the multiples of ``save_dt``) and its
+trackers (:mod:`~ringbuckle.integrate.trackers`: contact watch, snapshots, contact
+stop, progress, SIGINT/SIGTERM, checkpoints). The result is a
+:class:`~ringbuckle.io.RunResult` with provenance and cost; a run that stops
+early (``interrupted``) carries the solver's history in ``state`` so that
+:func:`resume` continues it bit for bit.
 """
 
 from __future__ import annotations
