@@ -191,3 +191,18 @@ def test_a_tracker_ends_the_run_by_raising(monkeypatch):
     monkeypatch.setattr(Controller, "run", lambda self, trackers, *a: run(self, trackers + [StopAt()], *a))
     r = ringbuckle.simulate(**SMALL)
     assert r.status == "interrupted" and r.meta["steps_done"] == 3 and r.meta["message"] == "three steps"
+
+
+def test_config_schemes_are_checked_against_the_registry():
+    import copy
+    from pathlib import Path
+
+    import yaml
+
+    from ringbuckle import pipeline
+
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "workflow/config/smoke.yaml").read_text())
+    bad = copy.deepcopy(cfg)
+    bad["long_time"]["schemes"] = ["bdf2", "leapfrog"]
+    with pytest.raises(ValueError, match=r"config\['long_time'\]\['schemes'\]\[1\]: 'leapfrog' is not a time scheme"):
+        pipeline.plan(bad)

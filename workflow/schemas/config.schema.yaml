@@ -542,11 +542,11 @@ properties:
       save_every: {type: integer, minimum: 1, default: 10, description: save every k-th step}
       schemes:
         type: array
-        items: {enum: [bdf2, nondissipative]}
+        items: {type: string}
         minItems: 1
         uniqueItems: true
         default: [bdf2, nondissipative]
-        description: time schemes to compare (ringbuckle simulate --scheme)
+        description: time schemes to compare (ringbuckle simulate --scheme); each must be registered in ringbuckle.integrate.schemes (checked on load)
       cases:
         type: array
         minItems: 1

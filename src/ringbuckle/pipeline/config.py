@@ -33,7 +33,8 @@ def check_keys(cfg):
       below, no mode grows (`eq:Sigma`) and ``t_end = sigma_t_end / sigma_max``
       would be unbounded;
     * every ``growth.cases`` mode is unstable at its pressure (n^2 - 1 < P);
-    * ``seeded.lambda_mode`` is one of the ``seeded.modes``.
+    * ``seeded.lambda_mode`` is one of the ``seeded.modes``;
+    * every ``long_time.schemes`` entry is a registered scheme (:mod:`ringbuckle.integrate.schemes`).
     """
     from ..theory import linear
 
@@ -50,6 +51,12 @@ def check_keys(cfg):
         if linear.sigma2(n, p) <= 0:
             _bad(f"config['growth']['cases'][{i}]", f"mode n = {n} is not unstable at pressure {p} "
                  f"(p_{n} = n^2 - 1 = {n * n - 1}; eq:Sigma needs pressure > p_n)")
+    from ..integrate.schemes import SCHEMES
+
+    for i, name in enumerate(cfg["long_time"]["schemes"]):
+        if name not in SCHEMES:             # the registry, not a list in the schema: one line per scheme
+            _bad(f"config['long_time']['schemes'][{i}]", f"{name!r} is not a time scheme "
+                 f"(ringbuckle.integrate.schemes: {', '.join(SCHEMES)})")
     seeded = [case["n"] for case in cfg["seeded"]["modes"]]
     if cfg["seeded"]["lambda_mode"] not in seeded:
         _bad("config['seeded']['lambda_mode']", f"{cfg['seeded']['lambda_mode']} is not among the "
