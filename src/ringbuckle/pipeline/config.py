@@ -33,7 +33,8 @@ def check_keys(cfg):
       below, no mode grows (`eq:Sigma`) and ``t_end = sigma_t_end / sigma_max``
       would be unbounded;
     * every ``growth.cases`` mode is unstable at its pressure (n^2 - 1 < P);
-    * ``seeded.lambda_mode`` is one of the ``seeded.modes``.
+    * ``seeded.lambda_mode`` is one of the ``seeded.modes``;
+    * every ``long_time.schemes`` entry is a registered scheme (:mod:`ringbuckle.integrate.schemes`).
     """
     from ..theory import linear
 
@@ -50,45 +51,25 @@ def check_keys(cfg):
         if linear.sigma2(n, p) <= 0:
             _bad(f"config['growth']['cases'][{i}]", f"mode n = {n} is not unstable at pressure {p} "
                  f"(p_{n} = n^2 - 1 = {n * n - 1}; eq:Sigma needs pressure > p_n)")
+    from ..integrate.schemes import SCHEMES
+
+    for i, name in enumerate(cfg["long_time"]["schemes"]):
+        if name not in SCHEMES:             # the registry, not a list in the schema: one line per scheme
+            _bad(f"config['long_time']['schemes'][{i}]", f"{name!r} is not a time scheme "
+                 f"(ringbuckle.integrate.schemes: {', '.join(SCHEMES)})")
     seeded = [case["n"] for case in cfg["seeded"]["modes"]]
     if cfg["seeded"]["lambda_mode"] not in seeded:
         _bad("config['seeded']['lambda_mode']", f"{cfg['seeded']['lambda_mode']} is not among the "
              f"seeded modes {seeded} (config['seeded']['modes'][*]['n'])")
 
 
-#: which keys set the runs of each plan group (for the error message of a bad run)
+#: which keys set the runs of each plan group (for the error message of a bad run,
+#: :func:`ringbuckle.pipeline.specs.check_runs`)
 GROUP_KEYS = {"zoology": "zoology.*, resolution.*", "mode_selection": "mode_selection.*, resolution.*",
               "experiment": "experiment.*, resolution.*", "seeded": "seeded.modes, seeded.alpha0, resolution.*",
               "area_check": "seeded.area_check_nodes, seeded.modes", "growth": "growth.cases, growth.resolutions",
               "length": "length.*, resolution.*", "long_time": "long_time.*",
               "long_time_seed": "long_time.cases, long_time.perturb_amplitudes"}
-
-
-def check_runs(groups, cfg_solver):
-    """Validate every run of a plan as ``ringbuckle simulate`` would, before any job starts.
-
-    Catches a step larger than a run (``resolution.dt`` vs a short ``t_end``),
-    a mode the grid cannot carry (``seeded.area_check_nodes`` too small for
-    ``n``), too many steps, ...; raises ``ValueError`` naming the group's keys.
-    """
-    from ..cli import UsageError
-    from ..cli.simulate import params_from_argv
-    from .plan import simulate_argv
-
-    for group, items in groups.items():
-        for rid, spec in items:
-            try:
-                params_from_argv(simulate_argv(spec, cfg_solver) + ["--out", "x.npz"])
-            except (ValueError, UsageError) as exc:
-                _bad(f"run {rid} of group '{group}' (keys {GROUP_KEYS.get(group, group)})", str(exc))
-
-
-def check_config(cfg):
-    """Every check beyond the schema: finite numbers, cross-key checks, every planned run valid."""
-    from .plan import plan
-
-    check_finite(cfg)
-    plan(cfg)   # plan runs check_keys first and check_runs last
 
 
 def parse_config_strings(cfg):
