@@ -11,6 +11,21 @@ if _MISSING:
     pytest.exit(f"missing {', '.join(_MISSING)}: install the environment first "
                 "(pip install -r environment.txt)", returncode=4)
 
+# The tests run on the pinned floating-point path, as the command and the pipeline do (so an
+# in-process API run and a `ringbuckle simulate` subprocess agree bit for bit): if this process
+# started without it, start it again once with it (ringbuckle._platform; RINGBUCKLE_NATIVE_CPU=1
+# turns the pin off).
+from ringbuckle import _platform  # noqa: E402
+
+
+def pytest_configure(config):
+    capture = config.pluginmanager.getplugin("capturemanager")
+    if capture is not None:          # give the terminal back before the restart
+        capture.suspend_global_capture(in_=True)
+    _platform.reexec_if_needed()
+    if capture is not None:
+        capture.resume_global_capture()
+
 # the Agg backend for every test that draws (set before matplotlib is first imported)
 os.environ.setdefault("MPLBACKEND", "Agg")
 

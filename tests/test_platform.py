@@ -88,3 +88,13 @@ def test_opt_out_disables_the_pin(monkeypatch):
     monkeypatch.setenv(_platform.OPT_OUT, "1")
     assert not _platform.enabled()
     assert _platform.state() == {"enabled": False, "pinned": False}
+
+
+@pytest.mark.skipif(not X86, reason="the pin covers x86-64 CPUs")
+def test_the_test_process_itself_is_pinned():
+    """conftest restarts pytest once with the pin, so in-process API runs match the command's."""
+    if os.environ.get(_platform.OPT_OUT, "") not in ("", "0"):
+        pytest.skip("RINGBUCKLE_NATIVE_CPU is set")
+    import numba  # noqa: F401  (so its target is part of the state)
+
+    assert _platform.state()["pinned"] is True, _platform.state()

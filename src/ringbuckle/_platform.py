@@ -98,13 +98,19 @@ def apply() -> None:
 
 
 def reexec_if_needed() -> None:
-    """Restart this program once with glibc's variant pinned (glibc reads it only at start).
+    """Restart this program once with every pinned path in force, if it is not.
 
-    Called by the ``ringbuckle`` command before it parses its arguments; never
-    from a library call (``cli.main(argv)`` in a test or a notebook). A second
-    start costs about 20 ms (the interpreter, before any heavy import).
+    glibc reads its variable only when a process starts, and numpy and OpenBLAS
+    theirs when they load, so a process that started without the pin (or loaded
+    numpy before ringbuckle) can only get it by starting again. Called by the
+    ``ringbuckle`` command before it parses its arguments, and by the test
+    suite's conftest; never from a library call (``cli.main(argv)`` in a
+    notebook). A second start costs about 20 ms (the interpreter, before any
+    heavy import).
     """
-    if not enabled() or _AT_IMPORT["glibc_masked"] or os.environ.get(_REEXEC_GUARD):
+    if not enabled() or os.environ.get(_REEXEC_GUARD):
+        return
+    if _AT_IMPORT["glibc_masked"] and not _AT_IMPORT["numpy_loaded"]:
         return
     apply()
     os.environ[_REEXEC_GUARD] = "1"
