@@ -1,7 +1,9 @@
 """Figures: tables -> .pdf and .png, one draw function per figure.
 
 * :mod:`~ringbuckle.plotting.style`: the journal style, shared helpers, the atomic save;
-* :mod:`~ringbuckle.plotting.paper`: the ten figures of the paper;
+* :mod:`~ringbuckle.plotting.paper`: Figs 1, 5, 6, 7, 9 (the schematic and the seeded modes);
+* :mod:`~ringbuckle.plotting.modes`: Figs 2, 3, 4 (noise runs: the soap-film ring, zoology, mode number);
+* :mod:`~ringbuckle.plotting.area`: Fig. 8 (area change); :mod:`~ringbuckle.plotting.length`: Fig. 10;
 * :mod:`~ringbuckle.plotting.long_time`: Fig. 11, the WNA orbit with both time schemes.
 * :mod:`~ringbuckle.plotting.statistics`: fig12 (mode statistics), fig13 (coarsening).
 
@@ -13,9 +15,9 @@ from __future__ import annotations
 
 def figure_builders() -> dict:
     """rule name -> draw function, over every figure module."""
-    from . import loading_rate, long_time, paper, statistics
+    from . import area, length, loading_rate, long_time, modes, paper, statistics
 
-    return {**paper.FIGURES,
+    return {**paper.FIGURES, **modes.FIGURES, **area.FIGURES, **length.FIGURES,
             **statistics.FIGURES,
             **loading_rate.FIGURES,
             **long_time.FIGURES}

@@ -1,4 +1,4 @@
-"""The figures of the paper: one draw function per figure.
+"""The figures of the paper on the seeded modes and the schematic: Figs 1, 5, 6, 7 and 9.
 
 Each ``figNN(tables, config)`` reads only tidy tables (``results/*.csv``, as
 DataFrames) and returns a Matplotlib figure; :func:`ringbuckle.plotting.run_rule`
@@ -13,10 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import colors as mcolors
 
-from ..analysis import diagnostics
-from ..theory import linear
-from .style import BLUE, COLUMN, GOLD, PAGE, STATUS_MARK, label, ring_axes, status_note
-
+from .style import BLUE, COLUMN, PAGE, STATUS_MARK, ring_axes, status_note
 
 # --------------------------------------------------------------------------- Fig. 1
 def fig01(tables, config):
@@ -75,130 +72,6 @@ def fig01(tables, config):
     ring_axes(ax)
     ax.set_xlim(-1.6, 1.45)
     ax.set_ylim(-1.45, 1.45)
-    return fig
-
-
-# --------------------------------------------------------------------------- Fig. 2
-def fig02(tables, config):
-    """The paper's soap-film ring (P ≈ 105) simulated: a time series of shapes in mm and ms."""
-    shapes, summary = tables["shapes"], tables["experiment"].iloc[0]
-    times = sorted(shapes["t_ms"].unique())
-    fig, axes = plt.subplots(1, len(times), figsize=(PAGE, PAGE / len(times) * 1.15))
-    lim = 1.1 * np.abs(shapes[["x_mm", "y_mm"]].to_numpy()).max()
-    for ax, t in zip(np.atleast_1d(axes), times):
-        g = shapes[shapes["t_ms"] == t].sort_values("s")
-        xs, ys = np.append(g["x_mm"], g["x_mm"].iloc[0]), np.append(g["y_mm"], g["y_mm"].iloc[0])
-        ax.fill(xs, ys, color="#cfe3f3")
-        ax.plot(xs, ys, color="k", lw=1.2)
-        ax.set_xlim(-lim, lim)
-        ax.set_ylim(-lim, lim)
-        ring_axes(ax)
-        ax.set_title(f"$t$ = {t:.1f} ms\n($t/t_*$ = {g['t'].iloc[0]:.3f})", fontsize=7)
-    ax0 = np.atleast_1d(axes)[0]
-    ax0.plot([-lim * 0.9, -lim * 0.9 + 10], [-lim * 0.95] * 2, color="k", lw=1.5)
-    ax0.text(-lim * 0.9 + 5, -lim * 1.02, "10 mm", ha="center", va="top", fontsize=6.5)
-    note = status_note(summary["status"], summary["contact_time"])
-    n_vis = int(summary["n_visible"])
-    seen = (f"{n_vis} lobes observed at first visibility" if n_vis > 0
-            else f"not yet visible; {int(summary['n_final'])} lobes in the last frame")
-    fig.suptitle(f"Simulation (not the experiment) of the soap-film ring: E = {summary['youngs'] / 1e3:g} kPa, "
-                 f"h = {summary['thickness'] * 1e3:g} mm, a = {summary['radius'] * 1e3:g} mm, "
-                 f"γ = {summary['tension'] * 1e3:g} mN/m, so P = {summary['P']:.1f}, "
-                 f"$t_*$ = {summary['t_star']:.3f} s\n"
-                 f"linear theory predicts n* = {int(summary['n_star'])} lobes; the simulation shows {seen}"
-                 + (f"  [{note}]" if note else ""), fontsize=7, y=1.2)
-    return fig
-
-
-# --------------------------------------------------------------------------- Fig. 3
-def fig03(tables, config):
-    """Zoology: profiles coloured by time for each pressure (one panel per P)."""
-    df = tables["shapes"]
-    pressures = sorted(df["P"].unique())
-    ncol = min(3, len(pressures))
-    nrow = int(np.ceil(len(pressures) / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(PAGE, PAGE / ncol * nrow * 1.02), squeeze=False)
-    tpos = df.loc[df["t"] > 0, "t"]
-    norm = mcolors.LogNorm(vmin=tpos.min(), vmax=df["t"].max())
-    # viridis without its near-white yellow end, so the late profiles keep their contrast
-    cmap = mcolors.LinearSegmentedColormap.from_list("viridis_dark", plt.get_cmap("viridis")(np.linspace(0, 0.78, 256)))
-    for ax, P in zip(axes.flat, pressures):
-        g = df[df["P"] == P]
-        for t, h in g.groupby("t"):
-            h = h.sort_values("s")
-            xs, ys = np.append(h["x"], h["x"].iloc[0]), np.append(h["y"], h["y"].iloc[0])
-            if t == 0:
-                ax.plot(xs, ys, color="0.6", lw=0.6, ls="--")
-            else:
-                ax.plot(xs, ys, color=cmap(norm(t)), lw=0.9)
-        r0 = g.iloc[0]
-        # lobes counted in the shapes drawn (the last profile), not at first visibility
-        last = g[g["t"] == g["t"].max()].sort_values("s")
-        n_last = diagnostics.crest_count(last["x"].to_numpy(), last["y"].to_numpy())
-        note = status_note(r0["status"], r0["contact_time"])
-        # three short lines, so neighbouring titles never collide: P and n*, the lobes drawn, why it ended
-        end = {"contact": "stopped at self-contact", "failed": "run FAILED"}.get(r0["status"], note or " ")
-        ax.set_title(f"P = {P:g} (n* = {int(r0['n_star'])})\n{n_last} lobes at t = {last['t'].iloc[0]:.3g}"
-                     f"\n{end}", fontsize=7,
-                     color="#b03030" if r0["status"] == "failed" else "k")
-        lim = max(1.12, 1.04 * float(np.max(np.abs(g[["x", "y"]].to_numpy()))))
-        ax.set_xlim(-lim, lim)
-        ax.set_ylim(-lim, lim)
-        ring_axes(ax)
-    for ax in list(axes.flat)[len(pressures):]:
-        ax.axis("off")
-    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-    cb = fig.colorbar(sm, ax=axes, shrink=0.8, pad=0.02, fraction=0.03)
-    cb.set_label(r"$t$")
-    return fig
-
-
-# --------------------------------------------------------------------------- Fig. 4
-def fig04(tables, config):
-    """Mode number vs P: numerics (seeds, spread), n*, n_c of eq:ModeSelection, (P/2)^(1/2)."""
-    df = tables["modes"]
-    fig, ax = plt.subplots(figsize=(COLUMN, COLUMN * 0.8))
-    Pmin, Pmax = 3.0, max(300.0, df["P"].max() * 1.1)
-    Pg = np.geomspace(Pmin + 1e-6, Pmax, 600)
-    ax.plot(Pg, linear.continuous_mode(Pg), "k-", lw=1.0, label=r"$n_c$: fastest real mode number")
-    ax.plot(Pg, linear.asymptotic_mode(Pg), "k--", lw=0.8, label=r"$(P/2)^{1/2}$, large $P$")
-    nstar = [linear.most_unstable_mode(p)[0] for p in Pg]
-    ax.plot(Pg, nstar, color="#c0392b", lw=0.6, alpha=0.5, drawstyle="steps-mid")
-    seen = df[df["n_observed"].notna()]
-    # every seed, slightly spread in P so coincident points stay visible
-    seeds = sorted(df["seed"].unique())
-    spread = {s: 1 + 0.025 * (i - (len(seeds) - 1) / 2) for i, s in enumerate(seeds)}
-    for status, marker, face in (("completed", "o", BLUE), ("contact", "o", BLUE), ("failed", "x", "#b03030")):
-        g = seen[seen["status"] == status]
-        if len(g):
-            ax.scatter(g["P"] * g["seed"].map(spread), g["n_observed"].astype(float), s=22, marker=marker,
-                       color=face, alpha=0.55, lw=0.8, zorder=3,
-                       label="numerics" + ("" if status != "failed" else " (failed run)"))
-    ax.scatter(sorted(df["P"].unique()), [linear.most_unstable_mode(p)[0] for p in sorted(df["P"].unique())],
-               s=6, color="#c0392b", zorder=4, label=r"$n^*$ (most unstable integer mode)")
-    unseen = df[df["n_observed"].isna()]
-    if len(unseen):
-        ax.scatter(unseen["P"], np.full(len(unseen), 1.6), marker="v", s=12, color="0.5",
-                   label="not visible / failed")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel(r"$P$")
-    ax.set_ylabel(r"mode number $n$")
-    ticks = [2, 3, 4, 5, 6, 8, 10, 12]
-    ax.set_yticks(ticks)
-    ax.set_yticklabels([str(t) for t in ticks])
-    ax.minorticks_off()
-    ax.set_xticks([3, 10, 30, 100, 300])
-    ax.set_xticklabels(["3", "10", "30", "100", "300"])
-    ax.set_xlim(Pmin, Pmax)
-    top = float(seen["n_observed"].max()) if len(seen) else 2.0
-    ax.set_ylim(1.5, max(14.0, top) * 1.15)          # room above the highest observed mode
-    if top > 12:
-        ax.set_yticks(ticks + [14])
-        ax.set_yticklabels([str(t) for t in ticks + [14]])
-    h, lab = ax.get_legend_handles_labels()
-    uniq = dict(zip(lab, h))
-    ax.legend(uniq.values(), uniq.keys(), loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     return fig
 
 
@@ -286,67 +159,6 @@ def fig07(tables, config):
     return fig
 
 
-# --------------------------------------------------------------------------- Fig. 8
-def fig08(tables, config):
-    """Area change: (a) vs α², (b) vs t − t_1% with exp(2σt), (c) error vs α with slope 4."""
-    all_n = tables["area"]
-    n_main = config["resolution"]["nodes"]
-    df = all_n[all_n["N"] == n_main]
-    cases = [(c["n"], c["shape_pressure"]) for c in config["seeded"]["modes"]]
-    colours = [GOLD, BLUE, "#7f3fbf", "#2e8b57"]
-    fig, axes = plt.subplots(1, 3, figsize=(PAGE, PAGE * 0.3))
-    for (n, P), c in zip(cases, colours):
-        g = df[(df["n"] == n) & np.isclose(df["P"], P)].sort_values("t")
-        if not len(g):
-            continue
-        # the growing phase, up to the first maximum of alpha
-        g = g.iloc[: int(np.argmax(g["alpha"].to_numpy())) + 1]
-        lab = f"P = {P:g} (n = {n}){STATUS_MARK.get(g['status'].iloc[0], '')}"
-        a2 = g["alpha"] ** 2
-        axes[0].plot(a2, g["dA_over_A_num"], color=c, lw=1.1, label=lab)
-        axes[0].plot(a2, (n * n - 1) / 2 * a2, color=c, lw=0.9, ls="--")
-        pos = g["dA_over_A_num"] > 0
-        axes[1].semilogy(g["t_minus_t1pct"][pos], g["dA_over_A_num"][pos], color=c, lw=1.1, label=lab)
-        sig = g["sigma_theory"].iloc[0]
-        tt = g["t_minus_t1pct"].to_numpy()
-        early = tt[(tt <= 0.5)]
-        axes[1].semilogy(early, 0.01 * np.exp(2 * sig * early), color=c, ls=":", lw=1.0)
-        e = g[g["abs_error"] > 0]
-        axes[2].loglog(e["alpha"], e["abs_error"], color=c, lw=1.1, label=f"{lab}, N = {n_main}")
-        # the coarser grid beside it: the dip and the small-alpha floor are its O(N^-2) alpha^2 part
-        for N in sorted(set(all_n["N"]) - {n_main}):
-            h = all_n[(all_n["n"] == n) & np.isclose(all_n["P"], P) & (all_n["N"] == N)].sort_values("t")
-            if len(h):
-                h = h.iloc[: int(np.argmax(h["alpha"].to_numpy())) + 1]
-                h = h[h["abs_error"] > 0]
-                axes[2].loglog(h["alpha"], h["abs_error"], color=c, lw=0.8, ls=(0, (2, 1)), label=f"N = {N}")
-    a = np.geomspace(0.02, 0.3, 10)
-    ref = df["abs_error"][df["alpha"].between(0.1, 0.12)].median()
-    if np.isfinite(ref) and ref > 0:
-        axes[2].loglog(a, ref * (a / 0.11) ** 4, "k--", lw=0.8, label=r"$\propto\alpha^4$")
-    axes[0].set_xlabel(r"$\alpha(t)^2$")
-    axes[0].set_ylabel(r"$\Delta A/A(0)$")
-    axes[0].plot([], [], "k--", lw=0.9, label=r"$(n^2-1)\alpha^2/2$")
-    axes[1].set_xlabel(r"$t - t_{1\%}$")
-    axes[1].set_ylabel(r"$\Delta A/A(0)$")
-    axes[1].plot([], [], "k:", lw=1.0, label=r"$\propto e^{2\sigma t}$")
-    axes[2].set_xlabel(r"$\alpha(t)$")
-    axes[2].set_ylabel(r"$|\Delta A/A(0) - (n^2-1)\alpha^2/2|$")
-    for ax, letter in zip(axes, "abc"):
-        label(ax, letter)
-        if letter == "c":    # (c) has four curves crossing the panel: its legend goes beside it
-            ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=6.5)
-    axes[0].set_xlim(left=0)
-    axes[0].set_ylim(bottom=0)
-    fig.tight_layout(w_pad=1.0)
-    # (a) and (b) share one legend below them: inside, it would cover the curves
-    h0, l0 = axes[0].get_legend_handles_labels()
-    h1, l1 = axes[1].get_legend_handles_labels()
-    fig.legend(h0 + h1[-1:], l0 + l1[-1:], loc="upper center", bbox_to_anchor=(0.35, 0.0), ncol=4,
-               fontsize=6.5)
-    return fig
-
-
 # --------------------------------------------------------------------------- Fig. 9
 def fig09(tables, config):
     """λ(s,t) at P = 8.7 (n = 3) for 1/2 <= t <= 2: numerics (solid) vs WNA (dotted)."""
@@ -376,53 +188,4 @@ def fig09(tables, config):
     return fig
 
 
-# --------------------------------------------------------------------------- Fig. 10
-FLOOR = 1e-17  # errors below round-off are drawn at this floor (an exact zero has no logarithm)
-
-
-def fig10(tables, config):
-    """|ℓ(t) − 2π|/2π vs t: (a) P = 8, 32, 128 at the default resolution; (b) P = 128, three (N, dt)."""
-    df = tables["length_error"]
-    fig, axes = plt.subplots(1, 2, figsize=(PAGE, PAGE * 0.32), sharey=True)
-    res = config["resolution"]
-    markers = ["o", "s", "<", "^", "D", "v"]
-    every = max(1, int(df.groupby("run").size().median() // 30))
-
-    def draw(ax, g, marker, label):
-        # each run over its own duration (t / t_end), so P = 8's long run does not squeeze the others
-        g = g.sort_values("t")
-        t_end = float(g["t"].max())
-        ax.semilogy(g["t"] / t_end, np.maximum(g["rel_length_error"], FLOOR), ls="-", lw=0.6, marker=marker,
-                    ms=3, mfc="none", markevery=every,
-                    label=f"{label}, $t_{{end}}$ = {t_end:.3g}" + STATUS_MARK.get(g["status"].iloc[0], ""))
-
-    for P, mk in zip(config["length"]["pressures"], markers):
-        g = df[np.isclose(df["P"], P) & (df["N"] == res["nodes"]) & np.isclose(df["dt"], res["dt"])]
-        if len(g):
-            draw(axes[0], g, mk, f"P = {P:g}")
-    axes[0].set_title(f"(a) N = {res['nodes']}, Δt = {res['dt']:g}")
-    Pb = config["length"]["resolution_pressure"]
-    for r, mk in zip(config["length"]["resolutions"], ["^", "s", "o", "D", "v"]):
-        g = df[np.isclose(df["P"], Pb) & (df["N"] == r["nodes"]) & np.isclose(df["dt"], r["dt"])]
-        if len(g):
-            draw(axes[1], g, mk, f"N = {r['nodes']}, Δt = {r['dt']:g}")
-    axes[1].set_title(f"(b) P = {Pb:g}")
-    for ax in axes:
-        ax.axhline(1e-12, color="#b03030", lw=0.7, ls="--")
-        ax.axhline(FLOOR, color="0.6", lw=0.5, ls=":")
-        ax.set_xlabel(r"$t/t_{end}$ of each run")
-        ax.set_xlim(0, 1.02)
-        ax.legend(loc="upper left", ncol=1)
-    for ax in axes:
-        ax.text(0.98, FLOOR / 1.6, "exact zeros (length 2π to the last bit) drawn at $10^{-17}$", ha="right",
-                va="top", fontsize=6, color="0.4", transform=ax.get_yaxis_transform())
-    axes[0].text(0.98, 1e-12, r"$10^{-12}$ (App. A)", ha="right", va="bottom", fontsize=6,
-                 color="#b03030", transform=axes[0].get_yaxis_transform())
-    axes[0].set_ylabel(r"$|\ell(t)-2\pi|/2\pi$")
-    axes[0].set_ylim(FLOOR / 30, 1e-9)
-    return fig
-
-
-FIGURES = {"plot_fig01": fig01, "plot_fig02": fig02, "plot_fig03": fig03, "plot_fig04": fig04,
-           "plot_fig05": fig05, "plot_fig06": fig06, "plot_fig07": fig07, "plot_fig08": fig08,
-           "plot_fig09": fig09, "plot_fig10": fig10}
+FIGURES = {"plot_fig01": fig01, "plot_fig05": fig05, "plot_fig06": fig06, "plot_fig07": fig07, "plot_fig09": fig09}
