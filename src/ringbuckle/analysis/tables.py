@@ -224,12 +224,20 @@ def tabulate_shapes(runs, config):
 
 
 def tabulate_length(runs, config):
-    """length_error.csv: |ℓ(t) − 2π|/2π of `eq:elltj` for the runs of Fig. 10."""
+    """length_error.csv: |ℓ(t) − 2π|/2π of `eq:elltj` for the runs of Fig. 10.
+
+    ``panel`` says which panel of Fig. 10 draws the run: the group lists the
+    ``length.pressures`` runs (panel a) first, then the ``length.resolutions`` runs
+    (panel b); a run in both (the same spec twice) is written once with ``panel`` "ab".
+    Fig. 10 selects by ``run`` and ``panel``, never by (P, N, dt), which two runs can share.
+    """
+    n_a = len(config["length"]["pressures"])
+    panels = {}
+    for i, run in enumerate(runs):
+        panels[run.rid] = panels.get(run.rid, "") + ("a" if i < n_a else "b")
     rows = []
     seen = set()
     for run in runs:
-        # the panel-(a) run at P = resolution_pressure and the default (N, dt) is also a
-        # panel-(b) run: one row per sample, Fig. 10 selects its panels by (P, N, dt)
         if run.rid in seen:
             continue
         seen.add(run.rid)
@@ -238,6 +246,7 @@ def tabulate_length(runs, config):
         base = run.base()
         for t, e in zip(r.t, err):
             rows.append({"P": run.spec["pressure"], "N": run.spec["nodes"], "dt": run.spec["dt"],
+                         "panel": "".join(sorted(set(panels[run.rid]))),
                          "t": float(t), "rel_length_error": float(e), **base})
     return {"length_error": pd.DataFrame(rows)}
 

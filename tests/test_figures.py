@@ -1,0 +1,97 @@
+"""The figures draw the data they say they draw.
+
+Each test builds a small table by hand (the independent reference: the rows it wrote),
+draws the figure, and reads back what was drawn: which run a curve comes from, its status
+label, the data selection (by run id, not by parameters two runs share).
+"""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from ringbuckle.plotting import style
+
+style.style()
+
+
+# ------------------------------------------------------------------ Fig. 10
+def _length_rows(run, P, N, dt, t, err, status, panel, contact=np.nan):
+    return pd.DataFrame({"P": P, "N": N, "dt": dt, "panel": panel, "t": t, "rel_length_error": err,
+                         "run": run, "status": status, "contact_time": contact, "t_last": t[-1]})
+
+
+LENGTH_CONFIG = {"resolution": {"nodes": 256, "dt": 1e-3},
+                 "length": {"pressures": [8, 128], "resolution_pressure": 128,
+                            "resolutions": [{"nodes": 128, "dt": 5e-3}, {"nodes": 256, "dt": 1e-3}]}}
+
+
+def _length_table():
+    t1, t2, t3 = np.linspace(0, 0.63, 8), np.linspace(0, 0.189, 5), np.linspace(0, 0.19, 4)
+    # the P = 128 run of panel (a) (to contact) and the one of panel (b) share (P, N, dt):
+    # the completed one sorts first, as in the committed table that joined them
+    return pd.concat([
+        _length_rows("r128_T0.189", 128, 256, 1e-3, t2, np.full(5, 2e-16), "completed", "b"),
+        _length_rows("r128_T0.63", 128, 256, 1e-3, t1, np.zeros(8), "contact", "a", contact=0.193),
+        _length_rows("r8", 8, 256, 1e-3, t1 * 4, np.zeros(8), "contact", "a", contact=2.63),
+        _length_rows("r128_N128", 128, 128, 5e-3, t3, np.zeros(4), "completed", "b"),
+    ], ignore_index=True)
+
+
+def test_fig10_selects_each_run_by_id():
+    from ringbuckle.plotting.length import length_series
+
+    series = length_series(_length_table(), LENGTH_CONFIG)
+    a = {lab: g["run"].unique().tolist() for lab, g in series["a"]}
+    b = {lab: g["run"].unique().tolist() for lab, g in series["b"]}
+    # one run per curve, and each label carries that run's own status
+    assert a == {"P = 8: contact at t = 2.63": ["r8"], "P = 128: contact at t = 0.193": ["r128_T0.63"]}
+    assert b == {"N = 128, Δt = 0.005: completed, $t_{end}$ = 0.19": ["r128_N128"],
+                 "N = 256, Δt = 0.001: completed, $t_{end}$ = 0.189": ["r128_T0.189"]}
+    assert [len(g) for _, g in series["a"]] == [8, 8]
+
+
+def test_fig10_draws_every_run_with_its_own_zero_row():
+    from ringbuckle.plotting.length import FLOOR, fig10
+
+    fig = fig10({"length_error": _length_table()}, LENGTH_CONFIG)
+    ax_b = fig.axes[1]
+    lines = {ln.get_label(): ln for ln in ax_b.get_lines() if not ln.get_label().startswith("_")}
+    zeros = lines["N = 128, Δt = 0.005: completed, $t_{end}$ = 0.19"]
+    other = lines["N = 256, Δt = 0.001: completed, $t_{end}$ = 0.189"]
+    # x is t itself (not t/t_end): the table's times, unscaled
+    np.testing.assert_array_equal(zeros.get_xdata(), np.linspace(0, 0.19, 4))
+    # the all-zero N = 128 run sits on a row no other run uses, so it is not hidden
+    ydata = np.asarray(zeros.get_ydata())
+    assert np.all(ydata == ydata[0]) and ydata[0] <= FLOOR
+    assert ydata[0] not in np.asarray(other.get_ydata())
+
+
+def test_fig10_without_panel_column_says_so():
+    from ringbuckle.plotting.length import fig10
+
+    with pytest.raises(ValueError, match="panel"):
+        fig10({"length_error": _length_table().drop(columns="panel")}, LENGTH_CONFIG)
+
+
+class _FakeRun:
+    """A run as tabulate_length sees it: an id, a spec and a result (a circle of 16 nodes)."""
+
+    def __init__(self, rid, P, N):
+        s = np.linspace(0, 2 * np.pi, N, endpoint=False)
+        self.rid, self.spec = rid, {"pressure": P, "nodes": N, "dt": 1e-3}
+        x, y = np.sin(s)[None], -np.cos(s)[None]
+        self.result = type("R", (), {"x": x, "y": y, "t": np.array([0.0])})()
+
+    def base(self):
+        return {"run": self.rid, "status": "completed", "contact_time": np.nan, "t_last": 0.0}
+
+
+def test_length_table_says_which_panel_draws_each_run():
+    from ringbuckle.analysis.tables import tabulate_length
+
+    # the group order of the plan: the length.pressures runs (a), then the resolutions (b);
+    # "shared" is listed in both, as the same spec would be
+    runs = [_FakeRun("p8", 8, 16), _FakeRun("shared", 128, 16), _FakeRun("n128", 128, 8),
+            _FakeRun("shared", 128, 16)]
+    df = tabulate_length(runs, LENGTH_CONFIG)["length_error"]
+    assert dict(zip(df["run"], df["panel"])) == {"p8": "a", "shared": "ab", "n128": "b"}
