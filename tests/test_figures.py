@@ -95,3 +95,49 @@ def test_length_table_says_which_panel_draws_each_run():
             _FakeRun("shared", 128, 16)]
     df = tabulate_length(runs, LENGTH_CONFIG)["length_error"]
     assert dict(zip(df["run"], df["panel"])) == {"p8": "a", "shared": "ab", "n128": "b"}
+
+
+# ------------------------------------------------------------------ Fig. 11
+LONG_CONFIG = {"long_time": {"nodes": 64, "dt": 5e-3, "alpha0": 0.01}}
+
+
+def _series(mode2=True):
+    t = np.linspace(0, 10, 51)
+    rows = []
+    for scheme in ("bdf2", "nondissipative"):
+        for n, dp in ((2, 0.1), (3, 0.1)):
+            g = {"run": f"{scheme}{n}", "status": "contact" if n == 3 else "completed", "scheme": scheme,
+                 "n": n, "delta_pressure": dp, "nodes": 64, "t": t, "alpha": 0.01 + 0.01 * np.sin(t) ** 2,
+                 "alpha_theory": 0.01 + 0.01 * np.sin(t) ** 2, "energy_change": -3e-7 * np.sin(t) ** 2}
+            if mode2:
+                g["mode2_amplitude"] = 1e-14 * np.exp(3.5 * t)
+            rows.append(pd.DataFrame(g))
+    return pd.concat(rows, ignore_index=True)
+
+
+def test_fig11_draws_the_mode2_amplitude_and_states_scales_in_words():
+    from ringbuckle.plotting.long_time import fig11
+
+    fig = fig11({"series": _series()}, LONG_CONFIG)
+    twins = [ax for ax in fig.axes if ax.get_yscale() == "log"]
+    assert len(twins) == 1          # only the n = 3 case: for n = 2, mode 2 is the orbit itself
+    drawn = [ln.get_ydata() for ln in twins[0].get_lines()]
+    np.testing.assert_array_equal(drawn[0], 1e-14 * np.exp(3.5 * np.linspace(0, 10, 51)))
+    # the growth reference e^{sigma_2 t} with sigma_2 of eq:Sigma at P = 8.1 (sqrt(12.95 ...) = 3.5)
+    from ringbuckle.theory import linear
+    assert f"{np.sqrt(linear.sigma2(2, 8.1)):.2g}" in twins[0].get_ylabel()
+    labels = {t.get_text() for t in fig.legends[0].get_texts()}
+    assert not labels & {"bdf2", "nondissipative"}        # no code names in the legend
+    # the energy scale is in the axis label, not in Matplotlib's corner offset text
+    fig.canvas.draw()
+    energy_axes = [ax for ax in fig.axes if "E(t)" in ax.get_ylabel()]
+    assert all("10^{-7}" in ax.get_ylabel() and ax.yaxis.get_offset_text().get_text() == "" for ax in energy_axes)
+    text = " ".join(t.get_text() for t in fig.texts)
+    assert "N = 64" in text and "Δt = 0.005" in text and "E = K + B + P A" in text
+
+
+def test_fig11_without_mode2_column_draws_no_mode2_axis():
+    from ringbuckle.plotting.long_time import fig11
+
+    fig = fig11({"series": _series(mode2=False)}, LONG_CONFIG)
+    assert not [ax for ax in fig.axes if ax.get_yscale() == "log"]

@@ -2,20 +2,53 @@
 
 Top row: α_num(t) (`eqn:AlphaNum`) of the BDF2 and the nondissipative runs, and the
 amplitude equation `eq:ampEq` (closed form, :func:`ringbuckle.theory.wna.amplitude`),
-one column per case (n, ΔP). Bottom row: E(t) − E(0) of both runs
-(:mod:`ringbuckle.model.energy`). Only the runs at the study's own N are drawn.
+one column per case (n, ΔP). Bottom row: E(t) − E(0) of both runs, with
+E = K + B + P·A (:mod:`ringbuckle.model.energy`). Only the runs at the study's own N are drawn.
+
+For a case with n > 2, mode 2 is unstable as well whenever P > p_2 = 3 (`eq:Sigma`): it grows
+from round-off at σ₂ and ends the orbit. When ``long_time_series.csv`` has a
+``mode2_amplitude`` column, that amplitude is drawn on a log axis at the right of the α panel,
+with the linear growth e^{σ₂ t} beside it.
 """
 
 from __future__ import annotations
 
+import math
 import string
 
 import matplotlib.pyplot as plt
+import numpy as np
 
-from .style import BLUE, GOLD, PAGE, STATUS_MARK, label
+from ..theory import linear
+from .style import BLUE, GOLD, PAGE, STATUS_MARK, label, power_of_ten
 
 SCHEME_STYLE = {"bdf2": dict(color=GOLD, lw=1.0, ls="-"),
                 "nondissipative": dict(color=BLUE, lw=0.8, ls="--")}
+SCHEME_NAME = {"bdf2": "BDF2 (the paper's scheme)", "nondissipative": "trapezoidal rule (nondissipative)"}
+MODE2 = "mode2_amplitude"
+LINEAR_LIMIT = 1e-3   # the mode-2 amplitude is anchored to e^{σ₂ t} where it is still this small
+
+
+def _mode2(ax, g, P):
+    """The mode-2 amplitude of each scheme on a right log axis, and e^{σ₂ t} through it."""
+    ar = ax.twinx()
+    for scheme, gs in g.groupby("scheme"):
+        gs = gs.sort_values("t")
+        amp = gs[MODE2].to_numpy(float)
+        ar.semilogy(gs["t"], np.where(amp > 0, amp, np.nan), color="0.45", lw=0.7,
+                    ls=SCHEME_STYLE.get(scheme, {}).get("ls", "-"))
+    gs = g[g["scheme"] == g["scheme"].iloc[0]].sort_values("t")
+    t, amp = gs["t"].to_numpy(float), gs[MODE2].to_numpy(float)
+    small = np.flatnonzero((amp > 0) & (amp < LINEAR_LIMIT))
+    sigma2 = math.sqrt(max(linear.sigma2(2, P), 0.0))
+    if small.size and sigma2 > 0:
+        k = small[-1]
+        ar.semilogy(t, amp[k] * np.exp(sigma2 * (t - t[k])), color="0.45", lw=0.6, ls=":")
+    ar.set_ylim(1e-12, 1.0)
+    ar.set_ylabel("mode-2 amplitude (grey)\n" rf"dotted: $e^{{\sigma_2 t}}$, $\sigma_2$ = {sigma2:.2g}",
+                  fontsize=6, color="0.35")
+    ar.tick_params(axis="y", colors="0.35", labelsize=6)
+    return ar
 
 
 def fig11(tables, config):
@@ -29,26 +62,35 @@ def fig11(tables, config):
     for j, (n, dp) in enumerate(cases):
         g = df[(df["n"] == n) & (df["delta_pressure"] == dp)]
         ax, ae = axes[0, j], axes[1, j]
-        first = True
+        ref = g[g["scheme"] == g["scheme"].iloc[0]].sort_values("t")
+        ax.plot(ref["t"], ref["alpha_theory"], color="k", lw=0.6, ls=":", label="amplitude equation (closed form)")
+        scale = power_of_ten(g["energy_change"])
         for scheme, gs in g.groupby("scheme"):
             gs = gs.sort_values("t")
-            if first:
-                ax.plot(gs["t"], gs["alpha_theory"], color="k", lw=0.6, ls=":", label="amplitude equation")
-                first = False
-            tag = scheme + STATUS_MARK.get(gs["status"].iloc[0], "")
+            status = gs["status"].iloc[0]
+            tag = SCHEME_NAME.get(scheme, scheme)
             ax.plot(gs["t"], gs["alpha"], label=tag, **SCHEME_STYLE.get(scheme, {}))
-            ae.plot(gs["t"], gs["energy_change"], label=tag, **SCHEME_STYLE.get(scheme, {}))
-        ax.set_title(rf"$n={n}$, $\Delta P={dp:g}$")
+            ae.plot(gs["t"], gs["energy_change"] / 10.0 ** scale, label=tag, **SCHEME_STYLE.get(scheme, {}))
+            if status != "completed":
+                ax.plot(gs["t"].iloc[-1], gs["alpha"].iloc[-1], "x", color=SCHEME_STYLE[scheme]["color"], ms=4)
+        ends = sorted({STATUS_MARK.get(s, s).strip(" ()") for s in g["status"]} - {""})
+        P = n * n - 1 + dp
+        why = " (mode 2 from round-off)" if n > 2 and linear.sigma2(2, P) > 0 else ""
+        ax.set_title(rf"$n={n}$, $\Delta P={dp:g}$ ($P$ = {P:g})" + (f"\n× : {', '.join(ends)}{why}" if ends else ""))
+        if n > 2 and MODE2 in g:
+            _mode2(ax, g, P)
         ax.set_xlabel(r"$t$")
         ae.set_xlabel(r"$t$")
-        ae.ticklabel_format(axis="y", style="sci", scilimits=(0, 0))
+        ae.set_ylabel(rf"$E(t)-E(0)$ [$10^{{{scale}}}$]" if scale else r"$E(t)-E(0)$")
         label(ax, string.ascii_lowercase[j % 26])
         label(ae, string.ascii_lowercase[(ncol + j) % 26])
     axes[0, 0].set_ylabel(r"$\alpha_{\rm num}$")
-    axes[1, 0].set_ylabel(r"$E(t)-E(0)$")
-    axes[0, -1].legend(loc="upper right", fontsize=6)
-    axes[1, -1].legend(loc="lower left", fontsize=6)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    h, lab = axes[0, 0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=3, bbox_to_anchor=(0.5, 0.0))
+    fig.text(0.5, -0.035, f"fixed steps, N = {c['nodes']}, Δt = {c['dt']:g}, α(0) = {c['alpha0']:g};  "
+             r"$E = K + B + P A$: kinetic + bending energy + pressure × enclosed area (conserved by the "
+             "exact dynamics)", ha="center", va="top", fontsize=6.5)
     return fig
 
 

@@ -60,3 +60,21 @@ def save(fig, path) -> None:
     metadata = {"CreationDate": None} if ext == "pdf" else {"Software": None} if ext == "png" else None
     with io.atomic_write(path, "wb") as fh:
         fig.savefig(fh, format=ext, metadata=metadata)
+
+
+def power_of_ten(values) -> int:
+    """The power of ten of the largest |value| (0 for none or all zero): a scale to state in an
+    axis label instead of Matplotlib's offset text in the corner."""
+    v = np.abs(np.asarray(values, dtype=float))
+    v = v[np.isfinite(v) & (v > 0)]
+    if not v.size:
+        return 0
+    k = int(np.floor(np.log10(v.max())))
+    return 0 if -2 <= k <= 2 else k
+
+
+def dark_viridis():
+    """viridis without its near-white yellow end, so the late curves keep their contrast on white."""
+    from matplotlib import colors as mcolors
+
+    return mcolors.LinearSegmentedColormap.from_list("viridis_dark", plt.get_cmap("viridis")(np.linspace(0, 0.78, 256)))
