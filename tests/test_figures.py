@@ -141,3 +141,22 @@ def test_fig11_without_mode2_column_draws_no_mode2_axis():
 
     fig = fig11({"series": _series(mode2=False)}, LONG_CONFIG)
     assert not [ax for ax in fig.axes if ax.get_yscale() == "log"]
+
+
+# ------------------------------------------------------------------ Fig. 13
+def test_surviving_median_counts_runs_not_frames_and_stops_below_half():
+    from ringbuckle.plotting.statistics import BIN, surviving_median
+
+    # 4 runs, 10 frames per bin; run k ends (self-contact) after bin k + 1 and holds 6 + k crests;
+    # the longest-lived run has the most crests, so a median over frames (or over the last
+    # survivors) would rise at late times
+    rows = []
+    for k in range(4):
+        for b in range(k + 2):
+            t = b * BIN + np.linspace(-0.1, 0.1, 10) * BIN
+            rows.append(pd.DataFrame({"run": f"r{k}", "sigma_t": t, "crests": 6 + k}))
+    q = surviving_median(pd.concat(rows, ignore_index=True), runs=4)
+    # bins 0, 1: all 4 runs; bin 2: runs 1-3 (3 >= 2 left); bin 3: runs 2, 3 (2 = half); bin 4: one run: stop
+    assert q["left"].tolist() == [4, 4, 3, 2]
+    np.testing.assert_allclose(q["median"], [7.5, 7.5, 8.0, 8.5])   # medians of {6,7,8,9}, {7,8,9}, {8,9}
+    np.testing.assert_allclose(q.index, [0, BIN, 2 * BIN, 3 * BIN])

@@ -73,62 +73,111 @@ def fig12(tables, config):
     return fig
 
 
-def fig13(tables, config):
-    """(a) crests vs sigma_max t per P (median over seeds, range shaded); (b) space-time crests of the
-    example run with its mergers; (c) d(s) around the first merger of the example run."""
-    counts, events, crests, shapes = tables["counts"], tables["events"], tables["crests"], tables["shapes"]
-    summ = tables["coarsening"]
-    ex = config["coarsening"]["example"]
-    fig, axes = plt.subplots(1, 3, figsize=(PAGE, PAGE * 0.36))
-    a, b, c = axes
+BIN = 0.25   # sigma_max t bins of a quarter growth time, common to the runs of one P
+
+
+def surviving_median(g, runs):
+    """Crest count per sigma_max t bin over the runs still going: median, quartiles, runs left.
+
+    Each run contributes one value per bin (its median over the frames in the bin), so a bin
+    counts runs, not frames; the median stops at the first bin where fewer than half of the
+    ``runs`` of this P remain (later medians would be those of the few longest-lived runs),
+    counted from the first bin where at least half have become visible.
+    """
+    grid = np.round(g["sigma_t"] / BIN) * BIN
+    per_run = g.groupby([grid, g["run"]])["crests"].median()
+    q = per_run.groupby(level=0).agg(median="median", q1=lambda v: v.quantile(0.25),
+                                     q3=lambda v: v.quantile(0.75), left="count")
+    enough = q["left"].to_numpy() >= runs / 2
+    if not enough.any():
+        return q.iloc[:0]
+    first = int(np.argmax(enough))
+    short = np.flatnonzero(~enough[first:])
+    return q.iloc[first: first + short[0]] if short.size else q.iloc[first:]
+
+
+def _counts_panel(a, counts, summ):
     pressures = sorted(counts["P"].unique())
     cmap = plt.get_cmap("viridis")
     for i, P in enumerate(pressures):
         g = counts[(counts["P"] == P) & (counts["crests"] > 0)]
-        col = cmap(i / max(1, len(pressures) - 1))
-        grid = np.round(g["sigma_t"] * 4) / 4            # common sigma t bins of 1/4 growth time
-        q = g.groupby(grid)["crests"].agg(["median", "min", "max", "count"])
-        q = q[q["count"] >= max(1, summ[summ["P"] == P].shape[0] // 2)]
-        a.plot(q.index, q["median"], color=col, lw=1.0, label=f"P = {P:g} (n* = {linear.most_unstable_mode(P)[0]})")
-        a.fill_between(q.index, q["min"], q["max"], color=col, alpha=0.15, lw=0)
+        col = cmap(0.9 * i / max(1, len(pressures) - 1))
+        rows = summ[summ["P"] == P]
+        q = surviving_median(g, len(rows))
+        mergers, splits = int(rows["mergers"].sum()), int(rows["splits"].sum())
+        a.plot(q.index, q["median"], color=col, lw=1.0, drawstyle="steps-mid",
+               label=f"P = {P:g} (n* = {linear.most_unstable_mode(P)[0]}): "
+                     f"{mergers} mergers, {splits} split{'s' if splits != 1 else ''} in {len(rows)} runs")
+        a.fill_between(q.index, q["q1"], q["q3"], color=col, alpha=0.12, lw=0, step="mid")
+        if len(q):
+            a.plot(q.index[-1], q["median"].iloc[-1], "o", ms=2.5, color=col)
     a.set_xlabel(r"$\sigma_{\max} t$")
-    a.set_ylabel("crests (median over seeds, range)")
-    a.legend(loc="upper right", fontsize=5.5)
+    a.set_ylabel("crests (median over the runs left)")
+    a.yaxis.set_major_locator(plt.MaxNLocator(integer=True))
+    a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), fontsize=5.5, ncol=1, title_fontsize=5.5,
+             title="shaded: interquartile range; each median ends (dot)\nwhere fewer than half of its runs are left")
     label(a, "a")
-    cr = crests[np.isclose(crests["P"], ex["pressure"]) & (crests["seed"] == ex["seed"])]
-    for _, tr in cr.groupby("track"):
+
+
+def _tracks_panel(b, crests, events, ex):
+    run = (np.isclose(crests["P"], ex["pressure"]) & (crests["seed"] == ex["seed"]))
+    for _, tr in crests[run].groupby("track"):
         b.plot(tr["s"], tr["sigma_t"], ".", ms=1.2, color="k")
-    ev = events[np.isclose(events["P"], ex["pressure"]) & (events["seed"] == ex["seed"]) & (events["kind"] == "merge")]
+    mine = events[np.isclose(events["P"], ex["pressure"]) & (events["seed"] == ex["seed"])]
+    ev, sp = mine[mine["kind"] == "merge"], mine[mine["kind"] == "split"]
     b.scatter(ev["s"], ev["sigma_t"], s=28, facecolors="none", edgecolors=RED, lw=1.0, zorder=4,
               label=f"merger ({len(ev)})")
+    b.scatter(sp["s"], sp["sigma_t"], s=28, marker="^", facecolors="none", edgecolors=BLUE, lw=1.0, zorder=4,
+              label=f"split ({len(sp)})")
     b.set_xlim(0, 2 * np.pi)
     b.set_xticks([0, np.pi, 2 * np.pi])
     b.set_xticklabels(["0", r"$\pi$", r"$2\pi$"])
     b.set_xlabel(r"crest position $s$")
     b.set_ylabel(r"$\sigma_{\max} t$")
-    b.set_title(f"P = {ex['pressure']:g}, seed {ex['seed']}", fontsize=7)
-    b.legend(loc="lower right")
+    # the key sits above the panel: inside, its circle would read as one more merger
+    b.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, title=f"P = {ex['pressure']:g}, seed {ex['seed']}",
+             title_fontsize=6.5, fontsize=6)
     label(b, "b")
+
+
+def _merger_panel(c, shapes, summ, ex, prominence):
     sh = shapes[np.isclose(shapes["P"], ex["pressure"]) & (shapes["seed"] == ex["seed"])]
-    if len(sh):
-        s0 = float(sh["event_s"].iloc[0])
-        for role, color in (("before", "0.6"), ("last", BLUE), ("merged", RED), ("after", "k")):
-            h = sh[sh["role"] == role].sort_values("s")
-            if not len(h):
-                continue
-            ds = (h["s"].to_numpy() - s0 + np.pi) % (2 * np.pi) - np.pi     # centred on the vanished crest
-            o = np.argsort(ds)
-            c.plot(ds[o], -h["d"].to_numpy()[o], color=color, lw=0.9,
-                   label=rf"$\sigma t$ = {h['sigma_t'].iloc[0]:.2f} ({role})")
-        c.axvline(0, color="0.8", lw=0.5)
-        c.set_xlim(-2.2 * np.pi / max(1, int(summ["n_star"].max())), 2.2 * np.pi / max(1, int(summ["n_star"].max())))
-        c.set_xlabel(r"$s - s_{\rm merger}$")
-        c.set_ylabel(r"inward displacement $-d$")
-        c.legend(loc="best", fontsize=5)
-    else:
+    if not len(sh):
         c.text(0.5, 0.5, "no merger in the example run", ha="center", transform=c.transAxes)
+        label(c, "c")
+        return
+    s0 = float(sh["event_s"].iloc[0])
+    words = {"before": "before", "last": "last frame with both crests",
+             "merged": f"merged: prominence < {100 * prominence:g} % of max|d|", "after": "after"}
+    for role, color in (("before", "0.6"), ("last", BLUE), ("merged", RED), ("after", "k")):
+        h = sh[sh["role"] == role].sort_values("s")
+        if not len(h):
+            continue
+        ds = (h["s"].to_numpy() - s0 + np.pi) % (2 * np.pi) - np.pi     # centred on the vanished crest
+        o = np.argsort(ds)
+        c.plot(ds[o], -h["d"].to_numpy()[o], color=color, lw=0.9,
+               label=rf"$\sigma t$ = {h['sigma_t'].iloc[0]:.2f}: {words[role]}")
+    c.axvline(0, color="0.8", lw=0.5)
+    half = 2.2 * np.pi / max(1, int(summ["n_star"].max()))
+    c.set_xlim(-half, half)
+    c.set_xlabel(r"$s - s_{\rm merger}$")
+    c.set_ylabel(r"inward displacement $-d$")
+    c.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), fontsize=5.5,
+             title="a merger is a crest's prominence falling below the threshold,\nnot a topological event",
+             title_fontsize=5.5)
     label(c, "c")
-    fig.tight_layout()
+
+
+def fig13(tables, config):
+    """(a) crests vs sigma_max t per P (median over the runs left, IQR); (b) space-time crests of the
+    example run with its mergers and splits; (c) d(s) around the first merger of the example run."""
+    ex = config["coarsening"]["example"]
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(PAGE, PAGE * 0.5))
+    _counts_panel(a, tables["counts"], tables["coarsening"])
+    _tracks_panel(b, tables["crests"], tables["events"], ex)
+    _merger_panel(c, tables["shapes"], tables["coarsening"], ex, config["coarsening"].get("prominence", 0.1))
+    # the keys of (a) and (c) sit below the panels, off the data
+    fig.subplots_adjust(left=0.07, right=0.99, top=0.86, bottom=0.42, wspace=0.38)
     return fig
 
 
