@@ -160,3 +160,16 @@ def test_surviving_median_counts_runs_not_frames_and_stops_below_half():
     assert q["left"].tolist() == [4, 4, 3, 2]
     np.testing.assert_allclose(q["median"], [7.5, 7.5, 8.0, 8.5])   # medians of {6,7,8,9}, {7,8,9}, {8,9}
     np.testing.assert_allclose(q.index, [0, BIN, 2 * BIN, 3 * BIN])
+
+
+# ------------------------------------------------------------------ Fig. 2
+def test_fig02_says_how_typical_the_shown_seed_is():
+    from ringbuckle.plotting.modes import how_typical
+
+    dist = pd.DataFrame({"P": 105.0, "n": [5, 6, 7, 8, 9], "observed_count": [2, 4, 6, 4, 0],
+                         "predicted_fraction": [0.056, 0.201, 0.365, 0.321, 0.057], "prediction_seeds": 1000})
+    text = how_typical(dist, 104.667, 5)
+    # the row n = 5 of the hand-made table: 5.6 %, 2 of the 16 seeds; the most likely count 7
+    assert "5.6 %" in text and "2 of 16" in text and "most likely 7" in text and "1000 seeds" in text
+    assert how_typical(dist, 64.0, 5) == ""          # no ensemble near this P: no claim
+    assert how_typical(None, 104.667, 5) == ""

@@ -111,7 +111,8 @@ TABLE_RULES = (
 
 FIGURE_RULES = (
     FigureRule("plot_fig01", "fig01_schematic"),
-    FigureRule("plot_fig02", "fig02_experiment", (("experiment", "experiment.csv"), ("shapes", "shapes_experiment.csv"))),
+    FigureRule("plot_fig02", "fig02_experiment", (("experiment", "experiment.csv"), ("shapes", "shapes_experiment.csv"),
+                                                  ("distribution", "mode_statistics_distribution.csv"))),
     FigureRule("plot_fig03", "fig03_zoology", (("shapes", "shapes_zoology.csv"),)),
     FigureRule("plot_fig04", "fig04_mode_selection", (("modes", "mode_selection.csv"),)),
     FigureRule("plot_fig05", "fig05_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),)),

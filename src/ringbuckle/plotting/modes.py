@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import re
+
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import colors as mcolors
@@ -12,6 +14,26 @@ from ..theory import linear
 from .style import BLUE, COLUMN, PAGE, ring_axes, status_note
 
 # --------------------------------------------------------------------------- Fig. 2
+def how_typical(dist, P, n, rel=0.02):
+    """A sentence on how often n lobes appear at this P: the linear prediction's frequency and
+    the simulated ensemble's count (``mode_statistics_distribution.csv``, the ensemble whose P is
+    within ``rel`` of P); ``""`` if there is no such ensemble or no count."""
+    if dist is None or not len(dist) or n <= 0:
+        return ""
+    Ps = np.unique(dist["P"].to_numpy(float))
+    near = Ps[np.argmin(np.abs(Ps - P))]
+    if abs(near - P) > rel * P:
+        return ""
+    g = dist[np.isclose(dist["P"], near)]
+    row = g[g["n"] == n]
+    pred = float(row["predicted_fraction"].iloc[0]) if len(row) else 0.0
+    seen = int(row["observed_count"].iloc[0]) if len(row) else 0
+    mode = int(g.loc[g["predicted_fraction"].idxmax(), "n"])
+    return (f"how typical: {n} lobes has probability {100 * pred:.1f} % in the linear prediction "
+            f"({int(g['prediction_seeds'].iloc[0])} seeds at P = {near:g}; most likely {mode}) "
+            f"and appeared in {seen} of {int(g['observed_count'].sum())} simulated seeds")
+
+
 def fig02(tables, config):
     """The paper's soap-film ring (P ≈ 105) simulated: a time series of shapes in mm and ms."""
     shapes, summary = tables["shapes"], tables["experiment"].iloc[0]
@@ -34,12 +56,16 @@ def fig02(tables, config):
     n_vis = int(summary["n_visible"])
     seen = (f"{n_vis} lobes observed at first visibility" if n_vis > 0
             else f"not yet visible; {int(summary['n_final'])} lobes in the last frame")
+    typical = how_typical(tables.get("distribution"), float(summary["P"]), n_vis)
+    seed = re.search(r"_seed(\d+)", str(summary.get("run", "")))
+    which = f"this seed ({seed.group(1)})" if seed else "this seed"
     fig.suptitle(f"Simulation (not the experiment) of the soap-film ring: E = {summary['youngs'] / 1e3:g} kPa, "
                  f"h = {summary['thickness'] * 1e3:g} mm, a = {summary['radius'] * 1e3:g} mm, "
                  f"γ = {summary['tension'] * 1e3:g} mN/m, so P = {summary['P']:.1f}, "
                  f"$t_*$ = {summary['t_star']:.3f} s\n"
-                 f"linear theory predicts n* = {int(summary['n_star'])} lobes; the simulation shows {seen}"
-                 + (f"  [{note}]" if note else ""), fontsize=7, y=1.2)
+                 f"linear theory predicts n* = {int(summary['n_star'])} lobes; {which} shows {seen}"
+                 + (f"  [{note}]" if note else "") + (f"\n{typical}" if typical else ""),
+                 fontsize=7, y=1.2 if not typical else 1.28)
     return fig
 
 
