@@ -173,3 +173,17 @@ def test_fig02_says_how_typical_the_shown_seed_is():
     assert "5.6 %" in text and "2 of 16" in text and "most likely 7" in text and "1000 seeds" in text
     assert how_typical(dist, 64.0, 5) == ""          # no ensemble near this P: no claim
     assert how_typical(None, 104.667, 5) == ""
+
+
+# ------------------------------------------------------------------ Fig. 8
+def test_fig08_marks_the_zero_crossing_of_the_area_error():
+    from ringbuckle.plotting.area import dip
+
+    # |c2 alpha^2 + c4 alpha^4| with c2 < 0 < c4 vanishes at alpha = sqrt(-c2/c4) = 0.03
+    alpha = np.geomspace(0.01, 0.3, 400)
+    c2, c4 = -9e-7, 1e-3
+    a, e = dip(pd.DataFrame({"alpha": alpha, "abs_error": np.abs(c2 * alpha**2 + c4 * alpha**4)}))
+    # the grid's spacing in log alpha is 0.85 %: the nearest sample to the root is within it
+    assert a == pytest.approx(0.03, rel=0.0086)
+    # a pure power law has no dip
+    assert dip(pd.DataFrame({"alpha": alpha, "abs_error": c4 * alpha**4})) is None
