@@ -187,3 +187,28 @@ def test_fig08_marks_the_zero_crossing_of_the_area_error():
     assert a == pytest.approx(0.03, rel=0.0086)
     # a pure power law has no dip
     assert dip(pd.DataFrame({"alpha": alpha, "abs_error": c4 * alpha**4})) is None
+
+
+# ------------------------------------------------------------------ Fig. 12
+def test_fig12_keys_disc_size_and_keeps_the_largest_disc_inside():
+    from matplotlib.colors import to_hex
+
+    from ringbuckle.plotting.statistics import fig12
+    from ringbuckle.plotting.style import BLUE
+
+    dist = pd.DataFrame({"P": [4.0, 4.0, 300.0, 300.0], "n": [2, 3, 12, 15], "observed_count": [3, 1, 2, 2],
+                         "observed_fraction": [0.75, 0.25, 0.5, 0.5], "predicted_fraction": [0.8, 0.2, 0.5, 0.5],
+                         "prediction_seeds": 1000})
+    main = {"variant": "main", "runs": 4}
+    for key in ("agreement", "frac_n_star", "frac_within_1"):
+        main.update({key: 0.5, f"{key}_lo": 0.2, f"{key}_hi": 0.8})
+    summ = pd.DataFrame([{**main, "P": 4.0}, {**main, "P": 300.0}])
+    fig = fig12({"distribution": dist, "summary": summ}, {})
+    a, b = fig.axes[:2]
+    texts = [t.get_text() for t in a.get_legend().get_texts()]
+    assert sum(t.startswith("disc area") for t in texts) == 3
+    # the top disc (n = 15 at P = 300) has room: y and P axes reach 20 % beyond it
+    assert a.get_ylim()[1] >= 15 * 1.2 and a.get_xlim()[1] >= 300 * 1.2
+    # blue means "simulations" in both panels
+    sim_b = [c for c in b.containers if "simulations" in c.get_label()]
+    assert sim_b and all(to_hex(c.lines[0].get_color()) == to_hex(BLUE) for c in sim_b)

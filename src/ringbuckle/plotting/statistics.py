@@ -19,57 +19,77 @@ def _p_axis(ax, Pmin, Pmax):
     ax.set_xlim(Pmin, Pmax)
 
 
+PREDICTION = ("linear prediction ({seeds} seeds): each seed's noise\nprojected on the Fourier modes, "
+              "each grown\nat its linear rate (eq:Sigma); no solver")
+SIZE_KEY = (0.1, 0.5, 1.0)   # fractions of seeds shown in the disc-size key
+
+
+def _frequency_panel(a, dist, main, Pmin, Pmax):
+    Pg = np.geomspace(Pmin + 1e-6, Pmax, 600)
+    a.plot(Pg, linear.continuous_mode(Pg), "k-", lw=0.9, label=r"$n_c$: fastest real mode number")
+    a.plot(Pg, linear.asymptotic_mode(Pg), "k--", lw=0.7, label=r"$(P/2)^{1/2}$")
+    a.plot(Pg, [linear.most_unstable_mode(p)[0] for p in Pg], color=RED, lw=0.6, drawstyle="steps-mid",
+           label=r"$n^*$, most unstable integer mode")
+    scale = 160.0
+    ob = dist[dist["observed_count"] > 0]
+    # simulations filled below, predictions as rings on top: a ring never tints a disc into a third colour
+    a.scatter(ob["P"], ob["n"], s=scale * ob["observed_fraction"], color=BLUE, alpha=0.45, lw=0, zorder=3,
+              label=f"simulations ({int(main['runs'].max())} seeds per P)")
+    pr = dist[dist["predicted_fraction"] > 0]
+    a.scatter(pr["P"], pr["n"], s=scale * pr["predicted_fraction"], facecolors="none", edgecolors=GOLD,
+              lw=0.9, zorder=4, label=PREDICTION.format(seeds=int(dist["prediction_seeds"].iloc[0])))
+    for f in SIZE_KEY:
+        a.scatter([], [], s=scale * f, color="0.6", lw=0, label=f"disc area: {100 * f:g} % of seeds")
+    _p_axis(a, Pmin, Pmax)
+    a.set_yscale("log")
+    top = max(16.0, float(dist["n"].max()) * 1.2)     # the largest disc at the top stays whole
+    ticks = [t for t in (2, 3, 4, 5, 6, 8, 10, 12, 14, 16, 20) if t < top]
+    a.set_yticks(ticks)
+    a.set_yticklabels([str(t) for t in ticks])
+    a.minorticks_off()
+    a.set_ylim(1.7, top)
+    a.set_xlabel(r"$P$")
+    a.set_ylabel(r"lobe count $n$ at first visibility")
+    a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, fontsize=5.5)
+    label(a, "a")
+
+
+def _fractions_panel(b, main, Pmin, Pmax):
+    # colour = source (blue simulations, gold linear prediction, black their per-seed agreement);
+    # marker = quantity, as in (a)
+    off = {"agreement": 1.0, "frac_n_star": 0.96, "frac_within_1": 1.04}
+    for key, color, marker, face, text in (
+            ("agreement", "k", "o", "k", "prediction = simulation, seed by seed"),
+            ("frac_n_star", BLUE, "s", BLUE, r"simulations: $n = n^*$"),
+            ("frac_within_1", BLUE, "^", "white", r"simulations: $|n - n^*| \leq 1$")):
+        P = main["P"].to_numpy(float) * off[key]
+        y = main[key].to_numpy(float)
+        err = np.vstack([y - main[f"{key}_lo"].to_numpy(float), main[f"{key}_hi"].to_numpy(float) - y])
+        b.errorbar(P, y, yerr=err, fmt=marker, ms=3, color=color, mfc=face, lw=0.7, capsize=1.5, label=text)
+    if "predicted_frac_n_star" in main:
+        b.plot(main["P"], main["predicted_frac_n_star"], color=GOLD, lw=0.9, ls="-",
+               label=r"linear prediction: $n = n^*$")
+        b.plot(main["P"], main["predicted_frac_within_1"], color=GOLD, lw=0.9, ls="--",
+               label=r"linear prediction: $|n - n^*| \leq 1$")
+    _p_axis(b, Pmin, Pmax)
+    b.set_ylim(0, 1.08)
+    b.set_xlabel(r"$P$")
+    b.set_ylabel("fraction of seeds (95 % Wilson interval)")
+    b.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1, fontsize=5.5)
+    label(b, "b")
+
+
 def fig12(tables, config):
     """(a) observed frequency of each n vs P (marker area), predicted P(n|P), n*, n_c, (P/2)^(1/2);
     (b) per-seed agreement of prediction and simulation, and the fractions n = n*, |n - n*| <= 1."""
     dist = tables["distribution"]
     summ = tables["summary"]
     main = summ[summ["variant"] == "main"].sort_values("P")
-    fig, (a, b) = plt.subplots(1, 2, figsize=(PAGE, PAGE * 0.40))
-    Pmin, Pmax = 3.0, max(330.0, float(dist["P"].max()) * 1.15)
-    Pg = np.geomspace(Pmin + 1e-6, Pmax, 600)
-    a.plot(Pg, linear.continuous_mode(Pg), "k-", lw=0.9, label=r"$n_c$")
-    a.plot(Pg, linear.asymptotic_mode(Pg), "k--", lw=0.7, label=r"$(P/2)^{1/2}$")
-    a.plot(Pg, [linear.most_unstable_mode(p)[0] for p in Pg], color=RED, lw=0.6, drawstyle="steps-mid",
-           label=r"$n^*$")
-    scale = 160.0
-    pr = dist[dist["predicted_fraction"] > 0]
-    a.scatter(pr["P"], pr["n"], s=scale * pr["predicted_fraction"], facecolors="none", edgecolors=GOLD,
-              lw=0.9, zorder=3, label=f"linear prediction ({int(dist['prediction_seeds'].iloc[0])} seeds)")
-    ob = dist[dist["observed_count"] > 0]
-    a.scatter(ob["P"], ob["n"], s=scale * ob["observed_fraction"], color=BLUE, alpha=0.6, lw=0, zorder=4,
-              label=f"simulations ({int(main['runs'].max())} seeds per P)")
-    _p_axis(a, Pmin, Pmax)
-    a.set_yscale("log")
-    ticks = [2, 3, 4, 5, 6, 8, 10, 12, 14]
-    a.set_yticks(ticks)
-    a.set_yticklabels([str(t) for t in ticks])
-    a.minorticks_off()
-    a.set_ylim(1.7, max(16.0, float(dist["n"].max()) + 1))
-    a.set_xlabel(r"$P$")
-    a.set_ylabel(r"lobe count $n$ at first visibility")
-    a.legend(loc="upper left", bbox_to_anchor=(0.0, 0.93), markerscale=0.6)
-    label(a, "a")
-    off = {"agreement": 1.0, "frac_n_star": 0.96, "frac_within_1": 1.04}
-    for key, color, marker, text in (("agreement", "k", "o", "prediction = simulation (per seed)"),
-                                     ("frac_n_star", RED, "s", r"$n = n^*$"),
-                                     ("frac_within_1", BLUE, "^", r"$|n - n^*| \leq 1$")):
-        P = main["P"].to_numpy(float) * off[key]
-        y = main[key].to_numpy(float)
-        err = np.vstack([y - main[f"{key}_lo"].to_numpy(float), main[f"{key}_hi"].to_numpy(float) - y])
-        b.errorbar(P, y, yerr=err, fmt=marker, ms=3, color=color, lw=0.7, capsize=1.5, label=text)
-    if "predicted_frac_n_star" in main:
-        b.plot(main["P"], main["predicted_frac_n_star"], color=RED, lw=0.7, ls=":",
-               label=r"$n = n^*$, linear prediction (many seeds)")
-        b.plot(main["P"], main["predicted_frac_within_1"], color=BLUE, lw=0.7, ls=":",
-               label=r"$|n - n^*| \leq 1$, linear prediction")
-    _p_axis(b, Pmin, Pmax)
-    b.set_ylim(0, 1.12)
-    b.set_xlabel(r"$P$")
-    b.set_ylabel("fraction of seeds (95 % Wilson interval)")
-    b.legend(loc="lower left", fontsize=5.5)
-    label(b, "b")
-    fig.tight_layout()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(PAGE, PAGE * 0.55))
+    Pmin, Pmax = 3.0, max(330.0, float(dist["P"].max()) * 1.25)   # room for the largest P's discs
+    _frequency_panel(a, dist, main, Pmin, Pmax)
+    _fractions_panel(b, main, Pmin, Pmax)
+    fig.subplots_adjust(left=0.08, right=0.99, top=0.98, bottom=0.36, wspace=0.25)
     return fig
 
 
