@@ -212,3 +212,29 @@ def test_fig12_keys_disc_size_and_keeps_the_largest_disc_inside():
     # blue means "simulations" in both panels
     sim_b = [c for c in b.containers if "simulations" in c.get_label()]
     assert sim_b and all(to_hex(c.lines[0].get_color()) == to_hex(BLUE) for c in sim_b)
+
+
+# ------------------------------------------------------------------ step control, Figs 3, 4, 14
+def test_step_control_reads_the_run_ids():
+    from ringbuckle.plotting.style import step_control
+
+    # ids as ringbuckle.pipeline.plan.run_id writes them: _rtol<r> only on adaptive runs
+    df = pd.DataFrame({"P": [8.0, 32.0, 64.0, 64.0],
+                       "run": ["noise_P8_N256_dt0.001_T3.46_eps0.005_seed0_k17_consistent_rtol0.01",
+                               "noise_P32_N256_dt0.001_T1_eps0.005_seed0_k3_consistent_rtol0.01",
+                               "noise_P64_N256_dt0.002_T1_eps0.005_seed0_k1_consistent",
+                               "noise_P64_N256_dt0.002_T1_eps0.005_seed0_k1_consistent"]})
+    assert step_control(df) == ("adaptive steps (error-controlled, rtol = 0.01) at P ≤ 32; "
+                                "fixed steps Δt = 0.002 at P ≥ 64")
+    assert step_control(df[df["P"] < 40]) == "adaptive steps (error-controlled, rtol = 0.01)"
+
+
+def test_fig14_states_resolution_seeds_and_the_rise():
+    from ringbuckle.plotting.loading_rate import run_note
+
+    df = pd.DataFrame({"N": 128, "seed": [0, 1, 2, 0], "P_f": 32.0,
+                       "run": [f"noise_P32_N128_dt0.001_T1_eps0.005_seed{s}_k1_consistent_rtol0.01_ramp1"
+                               for s in (0, 1, 2, 0)]})
+    note = run_note(df)
+    assert "N = 128" in note and "same 3 noise seeds (0-2)" in note and "rtol = 0.01" in note
+    assert "τσ ≈ 2" in note

@@ -1,5 +1,8 @@
 """Fig. 14: the mode selected under a ramped pressure against tau sigma_max(P_f).
 
+The note under the panels states the runs' resolution and shared seeds, and why the count rises
+above n* near τσ ≈ 2 (:mod:`ringbuckle.theory.ramp`: the adiabatic growth of the oscillating modes).
+
 Reads ``loading_rate.csv`` (one row per run) and ``loading_rate_prediction.csv``
 (:mod:`ringbuckle.analysis.loading_rate`); one panel per final pressure P_f.
 """
@@ -9,7 +12,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .style import BLUE, PAGE, label
+from .style import BLUE, PAGE, label, step_control
 
 RED = "#c0392b"
 
@@ -56,8 +59,21 @@ def fig14(tables, config):
         label(ax, "abc"[k % 3])
     h, lab = axes[0, 0].get_legend_handles_labels()
     uniq = dict(zip(lab, h))
-    fig.legend(uniq.values(), uniq.keys(), loc="upper center", ncol=4, bbox_to_anchor=(0.5, 0.0))
+    fig.legend(uniq.values(), uniq.keys(), loc="upper center", ncol=4, bbox_to_anchor=(0.5, -0.03))
+    fig.text(0.5, -0.17, run_note(df), ha="center", va="top", fontsize=6.5)
     return fig
+
+
+def run_note(df):
+    """What the runs are (resolution, stepping, shared seeds) and why the count rises above n* near τσ ≈ 2."""
+    nodes = ", ".join(str(int(N)) for N in sorted(df["N"].unique()))
+    seeds = sorted(int(s) for s in df["seed"].unique())
+    span = f"{seeds[0]}-{seeds[-1]}" if seeds == list(range(seeds[0], seeds[-1] + 1)) else ", ".join(map(str, seeds))
+    return (f"runs: N = {nodes}, {step_control(df, by='P_f', name='$P_f$')}; "
+            f"the same {len(seeds)} noise seeds ({span}) at every τ and $P_f$.\n"
+            "The rise above n* near τσ ≈ 2 is in the linear theory too: until P(t) passes $p_k = k^2-1$, mode k "
+            r"oscillates and its amplitude grows adiabatically as $(\omega_k(0)/\omega_k(t))^{1/2}$," "\n"
+            "which favours the high modes; on slower ramps the head start of the low modes wins.")
 
 
 FIGURES = {"plot_fig14": fig14}

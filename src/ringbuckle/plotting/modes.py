@@ -11,7 +11,7 @@ from matplotlib import colors as mcolors
 
 from ..analysis import diagnostics
 from ..theory import linear
-from .style import BLUE, COLUMN, PAGE, ring_axes, status_note
+from .style import BLUE, COLUMN, PAGE, dark_viridis, ring_axes, status_note, step_control
 
 # --------------------------------------------------------------------------- Fig. 2
 def how_typical(dist, P, n, rel=0.02):
@@ -80,7 +80,7 @@ def fig03(tables, config):
     tpos = df.loc[df["t"] > 0, "t"]
     norm = mcolors.LogNorm(vmin=tpos.min(), vmax=df["t"].max())
     # viridis without its near-white yellow end, so the late profiles keep their contrast
-    cmap = mcolors.LinearSegmentedColormap.from_list("viridis_dark", plt.get_cmap("viridis")(np.linspace(0, 0.78, 256)))
+    cmap = dark_viridis()
     for ax, P in zip(axes.flat, pressures):
         g = df[df["P"] == P]
         for t, h in g.groupby("t"):
@@ -109,10 +109,16 @@ def fig03(tables, config):
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     cb = fig.colorbar(sm, ax=axes, shrink=0.8, pad=0.02, fraction=0.03)
     cb.set_label(r"$t$")
+    fig.text(0.45, 0.1, "lobes: crests of the last profile drawn (maxima of the inward displacement with "
+             "prominence ≥ 10 % of max|d|), not the count at first visibility of Figs 4 and 12\n"
+             f"one seed per P; {step_control(df)}", ha="center", va="top", fontsize=6.5)
     return fig
 
 
 # --------------------------------------------------------------------------- Fig. 4
+SPREAD = 0.025   # the seeds of one P drawn at P × (1 + SPREAD × offset), so coincident counts stay visible
+
+
 def fig04(tables, config):
     """Mode number vs P: numerics (seeds, spread), n*, n_c of eq:ModeSelection, (P/2)^(1/2)."""
     df = tables["modes"]
@@ -122,19 +128,22 @@ def fig04(tables, config):
     ax.plot(Pg, linear.continuous_mode(Pg), "k-", lw=1.0, label=r"$n_c$: fastest real mode number")
     ax.plot(Pg, linear.asymptotic_mode(Pg), "k--", lw=0.8, label=r"$(P/2)^{1/2}$, large $P$")
     nstar = [linear.most_unstable_mode(p)[0] for p in Pg]
-    ax.plot(Pg, nstar, color="#c0392b", lw=0.6, alpha=0.5, drawstyle="steps-mid")
+    ax.plot(Pg, nstar, color="#c0392b", lw=0.6, alpha=0.5, drawstyle="steps-mid",
+            label=r"$n^*(P)$: most unstable integer mode (staircase, dots at the simulated P)")
     seen = df[df["n_observed"].notna()]
     # every seed, slightly spread in P so coincident points stay visible
     seeds = sorted(df["seed"].unique())
-    spread = {s: 1 + 0.025 * (i - (len(seeds) - 1) / 2) for i, s in enumerate(seeds)}
+    spread = {s: 1 + SPREAD * (i - (len(seeds) - 1) / 2) for i, s in enumerate(seeds)}
     for status, marker, face in (("completed", "o", BLUE), ("contact", "o", BLUE), ("failed", "x", "#b03030")):
         g = seen[seen["status"] == status]
         if len(g):
             ax.scatter(g["P"] * g["seed"].map(spread), g["n_observed"].astype(float), s=22, marker=marker,
                        color=face, alpha=0.55, lw=0.8, zorder=3,
-                       label="numerics" + ("" if status != "failed" else " (failed run)"))
+                       label=(f"simulations, {len(seeds)} seeds per P (drawn spread by ±{100 * SPREAD * (len(seeds) - 1) / 2:g} % "
+                              "in P, so equal counts do not coincide)"
+                              if status != "failed" else "simulation (failed run)"))
     ax.scatter(sorted(df["P"].unique()), [linear.most_unstable_mode(p)[0] for p in sorted(df["P"].unique())],
-               s=6, color="#c0392b", zorder=4, label=r"$n^*$ (most unstable integer mode)")
+               s=6, color="#c0392b", zorder=4, label=r"$n^*(P)$: most unstable integer mode (staircase, dots at the simulated P)")
     unseen = df[df["n_observed"].isna()]
     if len(unseen):
         ax.scatter(unseen["P"], np.full(len(unseen), 1.6), marker="v", s=12, color="0.5",
@@ -157,7 +166,8 @@ def fig04(tables, config):
         ax.set_yticklabels([str(t) for t in ticks + [14]])
     h, lab = ax.get_legend_handles_labels()
     uniq = dict(zip(lab, h))
-    ax.legend(uniq.values(), uniq.keys(), loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
+    ax.legend(uniq.values(), uniq.keys(), loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1,
+              title=f"lobe count at first visibility (max |d| = 2 % of a)\n{step_control(df)}", title_fontsize=5.5)
     return fig
 
 

@@ -78,3 +78,34 @@ def dark_viridis():
     from matplotlib import colors as mcolors
 
     return mcolors.LinearSegmentedColormap.from_list("viridis_dark", plt.get_cmap("viridis")(np.linspace(0, 0.78, 256)))
+
+
+def step_control(df, by="P", name=None) -> str:
+    """How the runs of a table were stepped, in words, from their run ids.
+
+    An adaptive run's id ends in ``_rtol<r>`` (:func:`ringbuckle.pipeline.plan.run_id`): it took
+    error-controlled steps (the id's ``dt`` the first one); any other run took fixed steps of
+    ``dt``. The values of column ``by`` (called ``name`` in the text) are listed where the table
+    mixes both.
+    """
+    import re
+
+    runs = df.drop_duplicates("run")
+    ids = runs["run"].astype(str)
+    rtol = ids.map(lambda r: (re.search(r"_rtol([0-9.eE+-]+)", r) or [None, None])[1])
+    dt = ids.map(lambda r: float(re.search(r"_dt([0-9.eE+-]+?)_", r).group(1)))
+    parts = [(f"adaptive steps (error-controlled, rtol = {float(r):g})", runs[rtol == r])
+             for r in sorted(set(rtol.dropna()), key=float)]
+    parts += [(f"fixed steps Δt = {d:g}", runs[rtol.isna() & (dt == d)]) for d in sorted(set(dt[rtol.isna()]))]
+    if len(parts) == 1 or by not in runs:
+        return "; ".join(p for p, _ in parts)
+    every = set(runs[by])
+
+    def where(values):
+        values, rest = sorted(set(values)), every - set(values)
+        if all(v > max(values) for v in rest):
+            return f"{name or by} ≤ {max(values):g}"
+        if all(v < min(values) for v in rest):
+            return f"{name or by} ≥ {min(values):g}"
+        return f"{name or by} = {', '.join(f'{x:g}' for x in values)}"
+    return "; ".join(f"{p} at {where(g[by])}" for p, g in parts)
