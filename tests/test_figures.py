@@ -238,3 +238,41 @@ def test_fig14_states_resolution_seeds_and_the_rise():
     note = run_note(df)
     assert "N = 128" in note and "same 3 noise seeds (0-2)" in note and "rtol = 0.01" in note
     assert "τσ ≈ 2" in note
+
+
+# ------------------------------------------------------------------ the report's captions
+REPORT = __import__("pathlib").Path(__file__).resolve().parents[1] / "workflow" / "report"
+CAPTIONS = sorted(REPORT.glob("*.rst"))
+
+
+@pytest.mark.parametrize("path", CAPTIONS, ids=lambda p: p.name)
+def test_report_caption_renders_without_rst_errors(path):
+    # Snakemake renders these with docutils: "|n - n*|" unescaped is a substitution reference
+    # and renders as an error box; docutils reports it at level >= 2 (warning)
+    docutils_core = pytest.importorskip("docutils.core")
+    import io
+
+    messages = io.StringIO()
+    docutils_core.publish_doctree(path.read_text(), settings_overrides={"warning_stream": messages,
+                                                                         "report_level": 2})
+    assert messages.getvalue() == ""
+
+
+@pytest.mark.parametrize("path", CAPTIONS, ids=lambda p: p.name)
+def test_report_names_modules_that_exist(path):
+    import importlib
+    import re
+
+    for name in set(re.findall(r"``(ringbuckle(?:\.[a-z_]+)+)``", path.read_text())):
+        parts = name.split(".")
+        for k in range(len(parts), 0, -1):      # the longest importable prefix, then attributes
+            try:
+                obj = importlib.import_module(".".join(parts[:k]))
+            except ImportError:
+                continue
+            for attr in parts[k:]:
+                obj = getattr(obj, attr, None)
+            assert obj is not None, f"{path.name} names {name}, which does not exist"
+            break
+        else:
+            pytest.fail(f"{path.name} names {name}, which does not import")
