@@ -251,10 +251,29 @@ def test_plot_selected_mode_and_energy(tmp_path):
     fig, info = quicklook_figure(path)
     assert info["selected_mode"] == 3
     ax_d = fig.axes[3]
-    assert ax_d.get_title() == "(d) energy"
+    assert ax_d.get_title() == "(d) energy drift, relative to the kinetic energy"
     ydata = {ln.get_label(): ln.get_ydata() for ln in ax_d.get_lines()}
-    np.testing.assert_array_equal(ydata["kinetic"], kinetic)
-    np.testing.assert_array_equal(ydata["energy"], 2 + kinetic)
+    # E - E(0) on the scale max K (= 1 here): (2 + K) - 2 = K up to the rounding of 2 + K,
+    # half an ulp of 2 (2.2e-16) in the sum, so at most one ulp of 2 after the subtraction
+    np.testing.assert_allclose(ydata["(E − E(0)) / max K"], kinetic, rtol=0, atol=np.spacing(2.0))
+    np.testing.assert_array_equal(ydata["K / max K"], kinetic)
+
+
+def test_plot_header_states_the_step_control(tmp_path):
+    # an adaptive run: the header gives rtol and the steps actually taken, not the first dt
+    from ringbuckle.io import load_run
+    from ringbuckle.plotting.quicklook import quicklook_figure
+
+    path = tmp_path / "a.npz"
+    ringbuckle.simulate(pressure=12.0, nodes=32, dt=0.01, t_end=0.1, init="mode", mode=3, rtol=1e-2, out=path)
+    steps = load_run(path).meta["steps"]
+    fig, _ = quicklook_figure(path)
+    title = fig._suptitle.get_text()
+    assert "adaptive steps, rtol = 0.01" in title and "dt = " not in title
+    assert f"h = {steps['h_min']:.2g} … {steps['h_max']:.2g}" in title
+    fixed = tmp_path / "f.npz"
+    ringbuckle.simulate(pressure=12.0, nodes=32, dt=0.01, t_end=0.05, init="mode", mode=3, out=fixed)
+    assert "fixed steps dt = 0.01" in quicklook_figure(fixed)[0]._suptitle.get_text()
 
 
 @pytest.mark.slow

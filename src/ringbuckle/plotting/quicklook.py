@@ -10,11 +10,13 @@ Four panels:
     snapshot) highlighted: its growth should be :math:`\\propto\\cosh\\sigma t`
     (`eq:Sigma`);
 (c) the relative length error :math:`|\\ell-2\\pi|/2\\pi` (`eq:elltj`);
-(d) the energies if the run file has arrays ``energy`` / ``kinetic`` /
-    ``bending``, otherwise the maximum radial deviation with the visibility
-    threshold.
+(d) the energy drift :math:`(E - E(0))/\\max K` with :math:`K/\\max K` if the run file has
+    arrays ``energy`` and ``kinetic`` (E = K + B + P A, :mod:`ringbuckle.model.energy`: E
+    itself is dominated by P A), otherwise the maximum radial deviation with the
+    visibility threshold.
 
-The title carries the status, the contact time and the parameters.
+The title carries the status, the contact time, the parameters and the step control
+(adaptive: rtol and the range of steps taken; fixed: dt).
 """
 
 from __future__ import annotations
@@ -66,7 +68,7 @@ def quicklook(path, out, units="dimensionless"):
     import matplotlib.pyplot as plt
 
     from ..io import atomic_write, check_output
-    from .style import STYLE
+    from .style import STYLE, dark_viridis
 
     out = Path(out)
     suffix = out.suffix.lower()
@@ -111,7 +113,7 @@ def quicklook_figure(path, units="dimensionless"):
     import matplotlib.pyplot as plt
     from matplotlib import colors as mcolors
 
-    from .style import STYLE
+    from .style import STYLE, dark_viridis
 
     t = run.t
     tt = t * T
@@ -126,7 +128,7 @@ def quicklook_figure(path, units="dimensionless"):
     with plt.rc_context(STYLE):
         fig, axes = plt.subplots(2, 2, figsize=(7.0, 5.6), constrained_layout=True)
         (ax_a, ax_b), (ax_c, ax_d) = axes
-        cmap = plt.get_cmap("viridis")
+        cmap = dark_viridis()      # no near-white yellow end: the last profile stays readable
         norm = mcolors.Normalize(tt[0], tt[-1] if tt[-1] > tt[0] else tt[0] + 1.0)
 
         # (a) profiles coloured by time
@@ -170,11 +172,7 @@ def quicklook_figure(path, units="dimensionless"):
 
         # (d) energies, if stored; else the visibility measure
         if extra:
-            for k, a in extra.items():
-                ax_d.plot(tt, a, lw=1.0, label=k)
-            ax_d.legend()
-            ax_d.set_ylabel("energy (B/a)")
-            ax_d.set_title("(d) energy")
+            _energy_panel(ax_d, tt, extra)
         else:
             D = np.max(np.abs(diagnostics.radial_deviation(run.x, run.y)), axis=-1) * L
             ax_d.semilogy(tt, np.where(D > 0, D, np.nan), color="k", lw=0.9)
@@ -192,6 +190,34 @@ def quicklook_figure(path, units="dimensionless"):
     return fig, {"selected_mode": int(selected), "n_star": n_star}
 
 
+def _energy_panel(ax, tt, extra):
+    """E − E(0) on the scale of the kinetic energy (`E = K + B + P A` is conserved up to the
+    scheme's error; E itself is dominated by P A, which hides the drift), and K on the same scale."""
+    if "energy" in extra and "kinetic" in extra and np.max(extra["kinetic"]) > 0:
+        k_max = float(np.max(extra["kinetic"]))
+        ax.plot(tt, (extra["energy"] - extra["energy"][0]) / k_max, color="k", lw=1.0, label="(E − E(0)) / max K")
+        ax.plot(tt, extra["kinetic"] / k_max, color="0.6", lw=0.8, label="K / max K")
+        ax.set_ylabel(f"energy / max K (max K = {k_max:.3g} B/a)")
+        ax.set_title("(d) energy drift, relative to the kinetic energy")
+    else:
+        for k, a in extra.items():
+            ax.plot(tt, a - a[0] if k == "energy" else a, lw=1.0, label="E − E(0)" if k == "energy" else k)
+        ax.set_ylabel("energy (B/a)")
+        ax.set_title("(d) energy")
+    ax.legend()
+
+
+def step_text(run):
+    """The step control of a run in words: adaptive (rtol and the step range taken) or fixed dt."""
+    p, steps = run.params, run.meta.get("steps") or {}
+    if p.get("rtol") is not None:
+        text = f"adaptive steps, rtol = {p['rtol']:g}"
+        if steps.get("h_min") is not None:
+            text += f", h = {steps['h_min']:.2g} … {steps['h_max']:.2g} ({steps.get('accepted', '?')} steps)"
+        return text
+    return f"fixed steps dt = {p.get('dt')}"
+
+
 def _title(run, phys, units):
     p = run.params
     m = run.meta
@@ -205,7 +231,7 @@ def _title(run, phys, units):
     init = p.get("init", "?")
     seed = f"eps = {p.get('eps')}, seed = {p.get('seed')}" if init == "noise" else \
         f"n = {p.get('mode')}, alpha0 = {p.get('alpha0')}"
-    line2 = (f"P = {p.get('pressure', float('nan')):.6g}, N = {p.get('nodes')}, dt = {p.get('dt')}, "
+    line2 = (f"P = {p.get('pressure', float('nan')):.6g}, N = {p.get('nodes')}, {step_text(run)}, "
              f"t_end = {p.get('t_end', float('nan')):.6g}, init = {init} ({seed}), start = {p.get('start')}")
     lines = [line1, line2]
     if phys:
