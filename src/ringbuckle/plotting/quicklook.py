@@ -68,7 +68,7 @@ def quicklook(path, out, units="dimensionless"):
     import matplotlib.pyplot as plt
 
     from ..io import atomic_write, check_output
-    from .style import STYLE, dark_viridis
+    from .style import STYLE
 
     out = Path(out)
     suffix = out.suffix.lower()
