@@ -70,12 +70,18 @@ def test_gif_frame_count_and_size(tiny_run, tmp_path, capsys, every):
     with Image.open(out) as im:
         assert im.size == (4 * 50, 4 * 50)   # 4 x 4 inch figure at --dpi 50
         assert im.info.get("loop") == 0
-    # colour by time: the ring is drawn in viridis(0) at t = 0 and viridis(1) at the end
+    # colour by time: the ring is drawn in the map's first colour at t = 0 and its last at the end;
+    # the map is viridis without its near-white end, so its last colour is viridis(0.78)
     import matplotlib
+
+    from ringbuckle.plotting.style import dark_viridis
+
+    cmap = dark_viridis()
+    np.testing.assert_allclose(cmap(1.0), matplotlib.colormaps["viridis"](0.78), atol=2 / 255)
 
     # 12/255 per channel: the octree quantiser moves a flat colour by a few units at most
     def count(frame, c):
-        rgb = np.array(matplotlib.colormaps["viridis"](c)[:3]) * 255
+        rgb = np.array(cmap(c)[:3]) * 255
         return int(np.sum(np.all(np.abs(frame.astype(float) - rgb) < 12, axis=-1)))
 
     first, last = frames[0], frames[-1]
@@ -100,6 +106,51 @@ def test_colour_by_field(tiny_run, tmp_path, capsys, color):
                      "--dpi", "40"], capsys)
     assert rc == 0, err
     assert len(_frames(out)) == 3            # snapshots 0, 10, 20
+
+
+def test_field_colour_scale_is_centred_on_the_circle(tiny_run):
+    # the circle's curvature is 1 (radius a = 1): the diverging map's centre is the undeformed ring
+    from ringbuckle.plotting.animation import field_norm
+
+    norm = field_norm(animation.open_run_lazy(tiny_run), "kappa")
+    # the first frame is the noisy circle (eps = 5e-3 of a): its mean curvature is 1 to O(eps^2)
+    assert norm.vcenter == pytest.approx(1.0, abs=1e-3)
+    assert norm.vmin < norm.vcenter < norm.vmax
+
+
+def test_status_line_in_words():
+    from ringbuckle.plotting.animation import _status_line
+
+    assert _status_line({"status": "completed", "params": {"t_end": 0.2}}) == \
+        "run completed: reached t_end = 0.2, no self-contact"
+    assert _status_line({"status": "contact", "contact_time": 0.93}, t_ms=10.0) == \
+        "stopped at self-contact, t = 0.93 (9.3 ms)"
+    assert _status_line({"status": "failed", "message": "Newton diverged"}) == "run FAILED: Newton diverged"
+
+
+def test_skip_static_drops_the_still_start(tmp_path, capsys):
+    # a run whose first frames are the same circle: x, y equal in frames 0-9, moving after
+    path = tmp_path / "still.npz"
+    ringbuckle.simulate(pressure=12.0, nodes=32, dt=0.01, t_end=0.2, init="mode", mode=3, alpha0=0.05, out=path)
+    data = dict(np.load(path))
+    for key in ("x", "y"):
+        data[key][:10] = data[key][0]
+    np.savez(path, **data)
+    from ringbuckle.plotting.animation import static_frames
+
+    lazy = animation.open_run_lazy(path)
+    idx = np.arange(lazy.t.size)
+    # reference: frames 0..9 did not move (exactly equal), frame 10 did (by more than 1e-6 of a):
+    # drop 0..8, keep frame 9, the last still one
+    moved = np.max(np.hypot(data["x"][10] - data["x"][0], data["y"][10] - data["y"][0]))
+    assert moved > 1e-6
+    assert static_frames(lazy, idx, 1e-6) == 9
+    out = tmp_path / "s.gif"
+    rc, err = _main(["animate", str(path), "-o", str(out), "--skip-static", "--dpi", "40"], capsys)
+    assert rc == 0, err
+    # one pixel at 40 dpi is far more than frame 10's motion may be: at most 21 - 9 frames remain,
+    # and the first frame is never the t = 0 one
+    assert 2 <= len(_frames(out)) <= lazy.t.size - 9
 
 
 def test_streaming_gif_round_trip(tmp_path, rng):

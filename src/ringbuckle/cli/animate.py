@@ -24,6 +24,8 @@ def register(sub):
     p.add_argument("--max-frames", type=int, default=1000,
                    help="at most M frames: raise the stride to fit (default 1000)")
     p.add_argument("--dpi", type=int, default=100, help="pixels per inch; frames are 4 x 4 in (default 100)")
+    p.add_argument("--skip-static", action="store_true",
+                   help="drop the leading frames in which the ring has not moved a pixel (but the last of them)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=handle)
 
@@ -34,7 +36,8 @@ def handle(args) -> int:
 
     try:
         info = animate(args.run, args.out, fps=args.fps, color=args.color, units=args.units,
-                       every=args.every, max_frames=args.max_frames, dpi=args.dpi, progress=not args.quiet)
+                       every=args.every, max_frames=args.max_frames, dpi=args.dpi, progress=not args.quiet,
+                       skip_static=args.skip_static)
     except (RunFileError, ValueError) as exc:
         raise UsageError(str(exc)) from None
     print(f"ringbuckle animate: {info['frames']} frames (every {info['every']}), "

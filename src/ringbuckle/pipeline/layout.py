@@ -150,7 +150,7 @@ class AnimationRule:
 ANIMATION_RULES = (
     # the Fig. 2 counterpart: the paper's soap-film ring in mm and ms
     AnimationRule("animate_experiment", "anim_experiment", "experiment",
-                  options=("--units", "physical", "--fps", "12")),
+                  options=("--units", "physical", "--fps", "12", "--skip-static")),
     # the highest-pressure panel of Fig. 3 (P = 256 at paper resolution), coloured by curvature
     AnimationRule("animate_zoology", "anim_zoology", "zoology", pick="max_pressure",
                   options=("--color", "curvature", "--fps", "20")),

@@ -33,6 +33,7 @@ import numpy as np
 
 from ..io import check_output
 from .gifwriter import StreamingGifWriter
+from .style import dark_viridis
 from .runreader import LazyRun, RowReader, open_run_lazy  # noqa: F401 (the module's API, re-exported)
 
 __all__ = ["open_run_lazy", "LazyRun", "RowReader", "frame_indices", "animate", "StreamingGifWriter",
@@ -41,6 +42,9 @@ __all__ = ["open_run_lazy", "LazyRun", "RowReader", "frame_indices", "animate", 
 COLORS = ("time", "curvature", "tension")
 UNITS = ("dimensionless", "physical")
 SUFFIXES = (".gif", ".mp4")
+#: blue (below) - black (the first frame's value) - red (above): a diverging map whose centre,
+#: the undeformed ring, stays visible on white (coolwarm's centre is near-white)
+FIELD_CMAP = "ringbuckle_diverging"
 
 
 def frame_indices(n_snapshots, every=1, max_frames=None):
@@ -135,7 +139,7 @@ def time_label(t, t_ms):
 
 
 def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, max_frames=1000,
-            dpi=100, size=4.0, progress=True):
+            dpi=100, size=4.0, progress=True, skip_static=False):
     """Animate the run file ``path`` into ``out`` (``.gif`` or ``.mp4``).
 
     Parameters
@@ -149,6 +153,9 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
     units : ``dimensionless`` (lengths in a, times in t*) or ``physical`` (mm, ms)
     every, max_frames : see :func:`frame_indices`
     dpi, size : the frame is ``size * dpi`` pixels square (``size`` in inches)
+    skip_static : drop the leading frames in which no node has moved a pixel from its
+        place in the first frame but the last of them (:func:`static_frames`), so a run whose
+        first part is a still circle does not spend most of the loop on it
 
     Returns
     -------
@@ -186,11 +193,19 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
+    from matplotlib.colors import LinearSegmentedColormap
+
+    if FIELD_CMAP not in matplotlib.colormaps:
+        matplotlib.colormaps.register(LinearSegmentedColormap.from_list(
+            FIELD_CMAP, ["#3b4cc0", "#8fb1fe", "0.1", "#f49a7b", "#b40426"]))
 
     # fixed axes over the whole run, so the ring does not jump
     (xlo, xhi), (ylo, yhi) = run.field_range("x"), run.field_range("y")
     half = 0.55 * max(xhi - xlo, yhi - ylo, 1e-12) * L
     cx, cy = 0.5 * (xlo + xhi) * L, 0.5 * (ylo + yhi) * L
+    if skip_static:
+        # one pixel in data units: the axes span 2 half over 0.8 of the frame's px
+        idx = idx[static_frames(run, idx, 2 * half / L / (0.8 * px)):]
 
     fig = plt.figure(figsize=(size, size), dpi=dpi)
     ax = fig.add_axes([0.15, 0.10, 0.62 if field else 0.80, 0.80])
@@ -201,19 +216,19 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
     ax.set_ylabel(f"y ({length_unit})")
     ax.tick_params(labelsize=7)
     title = ax.set_title("", fontsize=9)
+    pressure = run.meta.get("params", {}).get("pressure")
+    head = "" if pressure is None else f"P = {float(pressure):.4g},  "
     t_span = float(run.t[-1] - run.t[0]) or 1.0
-    cmap = plt.get_cmap("viridis")
+    cmap = dark_viridis()     # no near-white yellow end: the late frames stay readable on white
     if field:
-        lo, hi = run.field_percentiles(field)
-        if hi <= lo:
-            hi = lo + 1e-12
-        artist = LineCollection([], cmap="coolwarm", linewidths=1.6)
-        artist.set_clim(lo, hi)
+        artist = LineCollection([], cmap=FIELD_CMAP, linewidths=1.6)
+        centre = field_norm(run, field)
+        artist.set_norm(centre)
         ax.add_collection(artist)
         cax = fig.add_axes([0.79, 0.10, 0.03, 0.80])
         cb = fig.colorbar(artist, cax=cax, extend="both")
-        cb.set_label({"kappa": r"curvature $\kappa$ (1/a)", "lam": r"tension $\lambda$ (B/a$^2$)"}[field],
-                     fontsize=8)
+        name = {"kappa": r"curvature $\kappa$ (1/a)", "lam": r"tension $\lambda$ (B/a$^2$)"}[field]
+        cb.set_label(f"{name}; black: {centre.vcenter:.3g}, the first frame's mean", fontsize=7)
         cb.ax.tick_params(labelsize=7)
     else:
         (artist,) = ax.plot([], [], lw=1.6)
@@ -234,7 +249,7 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
         else:
             artist.set_data(xc, yc)
             artist.set_color(cmap((run.t[k] - run.t[0]) / t_span))
-        title.set_text(time_label(float(run.t[k]), t_ms))
+        title.set_text(head + time_label(float(run.t[k]), t_ms))
         if last:
             status_text.set_text(_status_line(run.meta, t_ms))
             if run.status == "contact":          # the last snapshot is the contact instant
@@ -285,10 +300,39 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
 
 
 def _status_line(meta, t_ms=None):
-    """``contact at t = 0.93 (12 ms)``, ``completed``, ``failed: ...``."""
+    """The run's end in words: ``stopped at self-contact, t = 0.93 (12 ms)``, ``run completed: reached
+    t_end = 0.1, no self-contact``, ``run FAILED: ...``."""
     status = meta.get("status", "unknown")
     ct = meta.get("contact_time")
     when = "" if ct is None else f"t = {ct:.4g}" + (f" ({ct * t_ms:.4g} ms)" if t_ms is not None else "")
     if status == "contact":
-        return f"contact at {when}"
-    return status + (f"; contact at {when}" if when else "")
+        return f"stopped at self-contact, {when}"
+    t_end = meta.get("params", {}).get("t_end")
+    if status == "completed":
+        return "run completed: reached " + (f"t_end = {t_end:.4g}" if t_end is not None else "its end") + (
+            f"; contact at {when}" if when else ", no self-contact")
+    message = meta.get("message") or ""
+    return {"failed": "run FAILED", "interrupted": "run interrupted"}.get(status, status) + (
+        f": {message}" if message else "") + (f"; contact at {when}" if when else "")
+
+
+def static_frames(run, idx, pixel):
+    """How many leading frames of ``idx`` to drop: those in which no node has moved ``pixel``
+    (in units of a) from the first frame, but the last of them (the still circle is shown once)."""
+    x0, y0 = np.asarray(run.x[idx[0]], dtype=float), np.asarray(run.y[idx[0]], dtype=float)
+    for n, k in enumerate(idx[1:], start=1):
+        moved = np.max(np.hypot(np.asarray(run.x[k], dtype=float) - x0, np.asarray(run.y[k], dtype=float) - y0))
+        if moved >= pixel:
+            return max(0, n - 1)
+    return max(0, len(idx) - 2)      # never moved: the first and the last frame
+
+
+def field_norm(run, field):
+    """A diverging colour scale centred on the first frame's mean of the field (κ = 1 for the
+    circle: black is the undeformed ring), spanning the 1-99 % percentiles over the run."""
+    from matplotlib.colors import TwoSlopeNorm
+
+    lo, hi = run.field_percentiles(field)
+    centre = float(np.mean(np.asarray(run.fields[field][0], dtype=float)))
+    spread = max(hi - centre, centre - lo, 1e-12)
+    return TwoSlopeNorm(vcenter=centre, vmin=min(lo, centre - 1e-3 * spread), vmax=max(hi, centre + 1e-3 * spread))
