@@ -167,6 +167,33 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
         One-line messages for bad input (nothing is written).
     """
     out = Path(out)
+    suffix, px = _check(out, color, units, fps, size, dpi)
+    field = {"time": None, "curvature": "kappa", "tension": "lam"}[color]
+    run = open_run_lazy(path, fields=("x", "y") + ((field,) if field else ()))
+    idx, every = frame_indices(run.t.size, every, max_frames)
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, draw, moving, pixel = _frame_figure(run, field, units, size, dpi)
+    if skip_static:
+        idx = idx[static_frames(run, idx, pixel):]
+    bar = _Bar(idx.size, progress)
+    try:
+        if suffix == ".gif":
+            _write_gif(fig, draw, moving, idx, out, px, fps, bar)
+        else:
+            _write_mp4(fig, draw, idx, out, fps, dpi, bar)
+    finally:
+        bar.close()
+        plt.close(fig)
+    return {"frames": int(idx.size), "every": every, "size": (px, px), "out": str(out)}
+
+
+def _check(out, color, units, fps, size, dpi):
+    """One-line errors for bad arguments; returns the suffix and the frame size in px."""
     suffix = out.suffix.lower()
     if suffix not in SUFFIXES:
         raise ValueError(f"-o {out}: output must end in .gif or .mp4")
@@ -182,32 +209,15 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
     px = int(round(size * dpi))
     if px < 16 or px % 2:
         raise ValueError(f"frame size {px} px must be even and >= 16 (size * dpi)")
+    return suffix, px
 
-    field = {"time": None, "curvature": "kappa", "tension": "lam"}[color]
-    run = open_run_lazy(path, fields=("x", "y") + ((field,) if field else ()))
-    L, length_unit, t_ms = scales(run, units)
-    idx, every = frame_indices(run.t.size, every, max_frames)
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.collections import LineCollection
-    from matplotlib.colors import LinearSegmentedColormap
-
-    if FIELD_CMAP not in matplotlib.colormaps:
-        matplotlib.colormaps.register(LinearSegmentedColormap.from_list(
-            FIELD_CMAP, ["#3b4cc0", "#8fb1fe", "0.1", "#f49a7b", "#b40426"]))
-
-    # fixed axes over the whole run, so the ring does not jump
+def _ring_axes(fig, run, L, length_unit, field):
+    """Fixed axes over the whole run (so the ring does not jump) with the first frame in grey;
+    returns the axes and the half width in display units."""
     (xlo, xhi), (ylo, yhi) = run.field_range("x"), run.field_range("y")
     half = 0.55 * max(xhi - xlo, yhi - ylo, 1e-12) * L
     cx, cy = 0.5 * (xlo + xhi) * L, 0.5 * (ylo + yhi) * L
-    if skip_static:
-        # one pixel in data units: the axes span 2 half over 0.8 of the frame's px
-        idx = idx[static_frames(run, idx, 2 * half / L / (0.8 * px)):]
-
-    fig = plt.figure(figsize=(size, size), dpi=dpi)
     ax = fig.add_axes([0.15, 0.10, 0.62 if field else 0.80, 0.80])
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlim(cx - half, cx + half)
@@ -215,25 +225,44 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
     ax.set_xlabel(f"x ({length_unit})")
     ax.set_ylabel(f"y ({length_unit})")
     ax.tick_params(labelsize=7)
+    ring0 = (np.asarray(run.x[0]) * L, np.asarray(run.y[0]) * L)
+    ax.plot(np.append(ring0[0], ring0[0][0]), np.append(ring0[1], ring0[1][0]), color="0.8", lw=0.8, zorder=0)
+    return ax, half
+
+
+def _field_artist(fig, ax, run, field):
+    """The ring as a line coloured by ``field`` on a diverging scale, with its colour bar."""
+    import matplotlib
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import LinearSegmentedColormap
+
+    if FIELD_CMAP not in matplotlib.colormaps:
+        matplotlib.colormaps.register(LinearSegmentedColormap.from_list(
+            FIELD_CMAP, ["#3b4cc0", "#8fb1fe", "0.1", "#f49a7b", "#b40426"]))
+    artist = LineCollection([], cmap=FIELD_CMAP, linewidths=1.6)
+    centre = field_norm(run, field)
+    artist.set_norm(centre)
+    ax.add_collection(artist)
+    cb = fig.colorbar(artist, cax=fig.add_axes([0.79, 0.10, 0.03, 0.80]), extend="both")
+    name = {"kappa": r"curvature $\kappa$ (1/a)", "lam": r"tension $\lambda$ (B/a$^2$)"}[field]
+    cb.set_label(f"{name}; black: {centre.vcenter:.3g}, the first frame's mean", fontsize=7)
+    cb.ax.tick_params(labelsize=7)
+    return artist
+
+
+def _frame_figure(run, field, units, size, dpi):
+    """The figure of one frame: returns ``(fig, draw(k, last), moving artists, one pixel in a)``."""
+    import matplotlib.pyplot as plt
+
+    L, length_unit, t_ms = scales(run, units)
+    fig = plt.figure(figsize=(size, size), dpi=dpi)
+    ax, half = _ring_axes(fig, run, L, length_unit, field)
     title = ax.set_title("", fontsize=9)
     pressure = run.meta.get("params", {}).get("pressure")
     head = "" if pressure is None else f"P = {float(pressure):.4g},  "
     t_span = float(run.t[-1] - run.t[0]) or 1.0
     cmap = dark_viridis()     # no near-white yellow end: the late frames stay readable on white
-    if field:
-        artist = LineCollection([], cmap=FIELD_CMAP, linewidths=1.6)
-        centre = field_norm(run, field)
-        artist.set_norm(centre)
-        ax.add_collection(artist)
-        cax = fig.add_axes([0.79, 0.10, 0.03, 0.80])
-        cb = fig.colorbar(artist, cax=cax, extend="both")
-        name = {"kappa": r"curvature $\kappa$ (1/a)", "lam": r"tension $\lambda$ (B/a$^2$)"}[field]
-        cb.set_label(f"{name}; black: {centre.vcenter:.3g}, the first frame's mean", fontsize=7)
-        cb.ax.tick_params(labelsize=7)
-    else:
-        (artist,) = ax.plot([], [], lw=1.6)
-    ring0 = (np.asarray(run.x[0]) * L, np.asarray(run.y[0]) * L)
-    ax.plot(np.append(ring0[0], ring0[0][0]), np.append(ring0[1], ring0[1][0]), color="0.8", lw=0.8, zorder=0)
+    artist = _field_artist(fig, ax, run, field) if field else ax.plot([], [], lw=1.6)[0]
     status_text = ax.text(0.02, 0.02, "", transform=ax.transAxes, fontsize=8, color="crimson")
     (marker,) = ax.plot([], [], "o", ms=6, mfc="none", mec="crimson", mew=1.5)
 
@@ -260,43 +289,42 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
                 if i >= 0:
                     marker.set_data([x[i], x[j]], [y[i], y[j]])
 
-    bar = _Bar(idx.size, progress)
-    try:
-        if suffix == ".gif":
-            from ..io import atomic_write
+    # one pixel in units of a: the axes span 2 half (display units) over 0.8 of the frame
+    return fig, draw, (artist, title, status_text, marker), 2 * half / L / (0.8 * size * dpi)
 
-            # blitting: axes, ticks and colour bar are drawn once; per frame only the moving
-            # artists are redrawn over a copy of that background (ticks cost ~3/4 of a full draw)
-            moving = (artist, title, status_text, marker)
+
+def _write_gif(fig, draw, moving, idx, out, px, fps, bar):
+    from ..io import atomic_write
+
+    # blitting: axes, ticks and colour bar are drawn once; per frame only the moving
+    # artists are redrawn over a copy of that background (ticks cost ~3/4 of a full draw)
+    for a in moving:
+        a.set_animated(True)
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    with atomic_write(out) as fh:
+        gif = StreamingGifWriter(fh, (px, px), fps)
+        for n, k in enumerate(idx):
+            draw(int(k), n == idx.size - 1)
+            canvas.restore_region(background)
             for a in moving:
-                a.set_animated(True)
-            canvas = fig.canvas
-            canvas.draw()
-            background = canvas.copy_from_bbox(fig.bbox)
-            with atomic_write(out) as fh:
-                gif = StreamingGifWriter(fh, (px, px), fps)
-                for n, k in enumerate(idx):
-                    draw(int(k), n == idx.size - 1)
-                    canvas.restore_region(background)
-                    for a in moving:
-                        fig.draw_artist(a)
-                    gif.add(np.asarray(canvas.buffer_rgba())[..., :3])
-                    bar.update(n + 1)
-                gif.close()
-        else:
-            from matplotlib.animation import FFMpegWriter
+                fig.draw_artist(a)
+            gif.add(np.asarray(canvas.buffer_rgba())[..., :3])
+            bar.update(n + 1)
+        gif.close()
 
-            with _atomic_path(out) as tmp:
-                writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
-                with writer.saving(fig, tmp, dpi):
-                    for n, k in enumerate(idx):
-                        draw(int(k), n == idx.size - 1)
-                        writer.grab_frame()
-                        bar.update(n + 1)
-    finally:
-        bar.close()
-        plt.close(fig)
-    return {"frames": int(idx.size), "every": every, "size": (px, px), "out": str(out)}
+
+def _write_mp4(fig, draw, idx, out, fps, dpi, bar):
+    from matplotlib.animation import FFMpegWriter
+
+    with _atomic_path(out) as tmp:
+        writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
+        with writer.saving(fig, tmp, dpi):
+            for n, k in enumerate(idx):
+                draw(int(k), n == idx.size - 1)
+                writer.grab_frame()
+                bar.update(n + 1)
 
 
 def _status_line(meta, t_ms=None):
