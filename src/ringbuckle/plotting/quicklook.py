@@ -143,32 +143,10 @@ def quicklook_figure(path, units="dimensionless"):
         ax_a.set_title("(a) profiles")
 
         # (b) mode amplitudes on a log axis, the selected mode highlighted
-        for n in range(2, n_max + 1):
-            if n != selected:
-                ax_b.semilogy(tt, np.where(spec[:, n] > 0, spec[:, n], np.nan), color="0.75", lw=0.6)
-        ax_b.semilogy(tt, np.where(spec[:, selected] > 0, spec[:, selected], np.nan), color="crimson", lw=1.6,
-                      label=f"selected n = {selected}")
-        if n_star and n_star != selected and n_star <= n_max:
-            ax_b.semilogy(tt, np.where(spec[:, n_star] > 0, spec[:, n_star], np.nan), color="#2c5fa8",
-                          lw=1.0, ls="--", label=f"linear n* = {n_star}")
-        ax_b.plot([], [], color="0.75", lw=0.6, label=f"n = 2..{n_max}")
-        if np.isfinite(t_vis):
-            ax_b.axvline(t_vis * T, color="0.4", lw=0.6, ls=":")
-        ax_b.set_xlabel(f"t ({tu})")
-        ax_b.set_ylabel(f"$|\\hat d_n|$ ({lu})")
-        ax_b.legend(loc="lower right")
-        ax_b.set_title(f"(b) Fourier amplitudes of the radial deviation (n* = {n_star})")
+        _modes_panel(ax_b, tt, spec, selected, n_star, n_max, t_vis * T, tu, lu)
 
         # (c) length error
-        err = diagnostics.length_error(run.x, run.y)
-        floor = 1e-18         # exact zeros (the constraint can hold to the last bit) drawn at a floor
-        ax_c.semilogy(tt, np.maximum(err, floor), color="k", lw=0.9)
-        if np.any(err <= 0):
-            ax_c.text(0.02, 0.95, f"exact zeros drawn at {floor:g}", transform=ax_c.transAxes, fontsize=7,
-                      va="top")
-        ax_c.set_xlabel(f"t ({tu})")
-        ax_c.set_ylabel(r"$|\ell - 2\pi|/2\pi$")
-        ax_c.set_title("(c) length error")
+        _length_panel(ax_c, tt, diagnostics.length_error(run.x, run.y), tu)
 
         # (d) energies, if stored; else the visibility measure
         if extra:
@@ -188,6 +166,35 @@ def quicklook_figure(path, units="dimensionless"):
                 ax.axvline(ct * T, color="crimson", lw=0.6, ls="--")
         fig.suptitle(_title(run, phys, units), fontsize=8)
     return fig, {"selected_mode": int(selected), "n_star": n_star}
+
+
+def _modes_panel(ax_b, tt, spec, selected, n_star, n_max, t_vis, tu, lu):
+    """|d_n|(t) of modes 2..n_max in grey, the selected mode and n* highlighted."""
+    for n in range(2, n_max + 1):
+        if n != selected:
+            ax_b.semilogy(tt, np.where(spec[:, n] > 0, spec[:, n], np.nan), color="0.75", lw=0.6)
+    ax_b.semilogy(tt, np.where(spec[:, selected] > 0, spec[:, selected], np.nan), color="crimson", lw=1.6,
+                  label=f"selected n = {selected}")
+    if n_star and n_star != selected and n_star <= n_max:
+        ax_b.semilogy(tt, np.where(spec[:, n_star] > 0, spec[:, n_star], np.nan), color="#2c5fa8",
+                      lw=1.0, ls="--", label=f"linear n* = {n_star}")
+    ax_b.plot([], [], color="0.75", lw=0.6, label=f"n = 2..{n_max}")
+    if np.isfinite(t_vis):
+        ax_b.axvline(t_vis, color="0.4", lw=0.6, ls=":")
+    ax_b.set_xlabel(f"t ({tu})")
+    ax_b.set_ylabel(f"$|\\hat d_n|$ ({lu})")
+    ax_b.legend(loc="lower right")
+    ax_b.set_title(f"(b) Fourier amplitudes of the radial deviation (n* = {n_star})")
+
+
+def _length_panel(ax_c, tt, err, tu):
+    floor = 1e-18         # exact zeros (the constraint can hold to the last bit) drawn at a floor
+    ax_c.semilogy(tt, np.maximum(err, floor), color="k", lw=0.9)
+    if np.any(err <= 0):
+        ax_c.text(0.02, 0.95, f"exact zeros drawn at {floor:g}", transform=ax_c.transAxes, fontsize=7, va="top")
+    ax_c.set_xlabel(f"t ({tu})")
+    ax_c.set_ylabel(r"$|\ell - 2\pi|/2\pi$")
+    ax_c.set_title("(c) length error")
 
 
 def _energy_panel(ax, tt, extra):
