@@ -113,7 +113,7 @@ def fig06(tables, config):
         times = sorted(g["t"].unique())
         cmap = plt.get_cmap("plasma")
         for k, t in enumerate(times):
-            c = cmap(0.1 + 0.75 * k / max(1, len(times) - 1))
+            c = cmap(0.05 + 0.7 * k / max(1, len(times) - 1))   # plasma short of its pale yellow end
             for source, ls, lw in (("numerics", "-", 1.0), ("wna", ":", 1.2)):
                 h = g[(g["t"] == t) & (g["source"] == source)].sort_values("s")
                 ax.plot(np.append(h["x"], h["x"].iloc[0]), np.append(h["y"], h["y"].iloc[0]),
@@ -124,10 +124,10 @@ def fig06(tables, config):
         if note:
             ax.text(0.5, -0.02, note, transform=ax.transAxes, ha="center", va="top", fontsize=6.5)
         ring_axes(ax)
-        ax.legend(loc="center", fontsize=6.5, handlelength=1.2)
+        # below the ring: inside, the key crossed the late shapes
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.04), fontsize=6.5, handlelength=1.2, ncol=3,
+                  title="solid: numerics; dotted: weakly nonlinear\nshape to second order (§III.C)", title_fontsize=6.5)
     fig.tight_layout(pad=0.2, w_pad=0.3)
-    fig.text(0.5, 0.0, "solid: numerics     dotted: weakly nonlinear shape to second order (§III.C)",
-             ha="center", va="top", fontsize=6.5)
     return fig
 
 
