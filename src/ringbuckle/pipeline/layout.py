@@ -111,7 +111,8 @@ TABLE_RULES = (
 
 FIGURE_RULES = (
     FigureRule("plot_fig01", "fig01_schematic"),
-    FigureRule("plot_fig02", "fig02_experiment", (("experiment", "experiment.csv"), ("shapes", "shapes_experiment.csv"))),
+    FigureRule("plot_fig02", "fig02_experiment", (("experiment", "experiment.csv"), ("shapes", "shapes_experiment.csv"),
+                                                  ("distribution", "mode_statistics_distribution.csv"))),
     FigureRule("plot_fig03", "fig03_zoology", (("shapes", "shapes_zoology.csv"),)),
     FigureRule("plot_fig04", "fig04_mode_selection", (("modes", "mode_selection.csv"),)),
     FigureRule("plot_fig05", "fig05_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),)),
@@ -149,7 +150,7 @@ class AnimationRule:
 ANIMATION_RULES = (
     # the Fig. 2 counterpart: the paper's soap-film ring in mm and ms
     AnimationRule("animate_experiment", "anim_experiment", "experiment",
-                  options=("--units", "physical", "--fps", "12")),
+                  options=("--units", "physical", "--fps", "12", "--skip-static")),
     # the highest-pressure panel of Fig. 3 (P = 256 at paper resolution), coloured by curvature
     AnimationRule("animate_zoology", "anim_zoology", "zoology", pick="max_pressure",
                   options=("--color", "curvature", "--fps", "20")),
