@@ -56,6 +56,10 @@ def fig11(tables, config):
     c = config["long_time"]
     df = tables["series"]
     df = df[df["nodes"] == c["nodes"]]
+    if "perturb_amplitude" in df and c.get("perturb_amplitudes"):
+        # the long_time group's runs (both schemes, the first seed amplitude of the modes unstable
+        # besides n); the other amplitudes are BDF2-only runs for the contact-time claim
+        df = df[df["perturb_amplitude"].isin([0.0, float(c["perturb_amplitudes"][0])])]
     cases = sorted({(int(n), float(dp)) for n, dp in zip(df["n"], df["delta_pressure"])})
     ncol = max(1, len(cases))
     fig, axes = plt.subplots(2, ncol, figsize=(PAGE, PAGE * 0.55), squeeze=False)
