@@ -37,11 +37,13 @@ from .bdf2 import BDF2Stepper
 from .control import ErrorControl
 from .newton import NEWTON_MAXITER, ConvergenceError
 from .trapezoidal import TrapezoidalStepper
+from .rattle import RattleStepper
 
 #: ``--scheme`` name -> stepper class; the default is the paper's BDF2
 SCHEMES = {"bdf2": BDF2Stepper, "nondissipative": TrapezoidalStepper}
 START_UP = {"bdf2": "first step backward Euler from rest, BDF2 after",
             "nondissipative": "first step Taylor (x1 = x0 + dt^2/2 a1) from rest, trapezoidal after"}
+SCHEMES["rattle"] = RattleStepper; START_UP["rattle"] = RattleStepper.start_up   # integrate/rattle.py
 
 MIN_NODES = 8   # below this the interleaved band has fewer than two blocks per side
 MAX_STEPS = 10**9            # t_end / dt beyond this is a typo, not a run (and overflows near 1e308)
