@@ -37,14 +37,30 @@ its local error is O(Δt³), so the scheme stays second order.
 The tension (index 3). The force :math:`\mathbf F` (hence :math:`\lambda`, `eq:Force`) is
 the multiplier of the constraints: the new positions' component normal to the
 constraint manifold is fixed by `eq:a`–`eq:c`, so that component of
-:math:`\bm a^{n+1}` is :math:`-\bm a^n` plus a smooth part. An error there is
-neither damped nor amplified: it alternates as :math:`(-1)^n`, in
-:math:`\bm a`, :math:`\mathbf F` and :math:`\lambda`, while it cancels in
-:math:`\bm a^n + \bm a^{n+1}`, so positions and velocities do not see it. The
-saved λ of this scheme may therefore carry a step-to-step oscillation (measured
-in ``benchmarks/long_time.py``); :func:`lam_midpoint` reports λ averaged over
-adjacent levels, :math:`\lambda^{n+1/2} = (\lambda^n + \lambda^{n+1})/2`, which
-removes it exactly and is second order at :math:`t_{n+1/2}`. No damping is added.
+:math:`\bm a^{n+1}` is :math:`-\bm a^n` plus a smooth part. The rule's
+amplification factor at infinity is :math:`R(\infty) = -1`, so nothing damps an
+error there: it alternates as :math:`(-1)^n` in :math:`\bm a`, :math:`\mathbf F`
+and :math:`\lambda`, and on this index-3 system it is **not** merely carried
+along but amplified. This is the known weak instability of the trapezoidal /
+Newmark (:math:`\beta = 1/4`, :math:`\gamma = 1/2`) rule on constrained
+mechanical systems (Cardona & Géradin 1989, "Time integration of the equations
+of motion in mechanism analysis", *Comput. Struct.* 33, 801–820; Hairer &
+Wanner, *Solving ODEs II*, ch. VII: for index-3 systems the multiplier's
+errors are damped only by a method with :math:`|R(\infty)| < 1`). On this
+problem the undamped error does not stay put but grows (the mechanism was
+not analysed here); it is not physical, since RATTLE on the same problem
+(:mod:`ringbuckle.integrate.rattle`, ``tests/test_geometric.py``) keeps its
+alternating part flat over 1000 periods. Measured (mode-3 free vibration, P = 0,
+N = 64, α₀ = 0.01; max over the nodes of :math:`|\lambda^{n+1} - 2\lambda^n +
+\lambda^{n-1}|/4`): 1.2e-4 at t = 1, 1.4e-3 at t = 20, 0.26 at t = 40, 22 at
+t = 57 for Δt = 5e-3, a growth rate of 0.238 per unit time (0.241 at
+Δt = 2.5e-3: the rate does not shrink with Δt), e^{0.24 t}; the energy shows
+it last, and Newton fails near t ≈ 61 (Δt = 5e-3) to 69 (2.5e-3).
+:func:`lam_midpoint` reports λ averaged over adjacent levels,
+:math:`\lambda^{n+1/2} = (\lambda^n + \lambda^{n+1})/2`, which hides the
+oscillation while it is small but cannot stop its growth. No damping is added.
+A scheme without this defect is :mod:`ringbuckle.integrate.rattle` (RATTLE:
+constraints and hidden constraints imposed at every level, symplectic).
 
 Limitation (measured, not hidden): nothing damps the unresolved or rough part of
 the solution either. From the paper's noisy circle at P = 128 (N = 128,
@@ -52,12 +68,11 @@ the solution either. From the paper's noisy circle at P = 128 (N = 128,
 k = 32 with O(1) velocities; BDF2 damps them, this scheme keeps them and Newton
 fails within the first 0.01–0.03 time units, at Δt = 1e-3 as at 2.5e-4; with
 ε = 1e-4 it runs to self-contact. Mode-3 free vibration at P = 0 (α₀ = 0.01)
-is not stable over 100 periods either: high modes (k ≈ 16–19) grow from round-off,
-E leaves ±1e-6 at t ≈ 46–58 and Newton fails at t ≈ 61–69 (N = 64, 128;
-Δt = 5e-3 … 1.25e-3; ``benchmarks/long_time.py``), while mode 2 runs 100 periods
-within 5e-11. Whether that growth is physical (BDF2 would hide it) or an instability
-of the undamped index-3 rule is open. The scheme is meant for smooth starts
-(``--init mode``) and long times, where BDF2's damping is the error.
+is not stable over 100 periods (the instability above): high modes (k ≈ 16–19)
+grow from round-off, E leaves ±1e-6 at t ≈ 46–58 and Newton fails at t ≈ 61–69
+(N = 64, 128; Δt = 5e-3 … 1.25e-3; ``benchmarks/long_time.py``), while mode 2
+runs 100 periods within 5e-11. The scheme is kept as the documented negative
+result; for smooth starts and long times use ``--scheme rattle``.
 """
 
 from __future__ import annotations
