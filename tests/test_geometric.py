@@ -282,7 +282,7 @@ def test_noisy_start_lobes_as_bdf2(pressure):
     # same seed, same N: the lobe count at first visibility is BDF2's (measured equal for
     # seeds 0, 1 at P = 8 ... 300, N = 64); first visibility within 10 %: the two spatial
     # discretisations' growth rates differ by O(n^2 ds^2), about 4 % for n = 6-8 at N = 64
-    # (measured 6.4 % at P = 128, 1.7 % at P = 32)
+    # (measured 6.4 % at P = 128, 1.9 % at P = 32, seed 0)
     res = {}
     for scheme, dt in (("rattle", 2e-3), ("bdf2", 1e-3)):
         r = simulate(RunParams(pressure=pressure, nodes=64, dt=dt, t_end=20 / linear.sigma_max(pressure),
@@ -319,3 +319,16 @@ def test_cli_rtol_with_rattle_is_one_line_exit_2(tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
     assert "Traceback" not in p.stderr
+
+
+def test_energies_hook_is_the_conserved_energy():
+    # RattleStepper.energies (for run control) is rattle.energy, the quantity the tests hold
+    # bounded; the box scheme's quadrature (model.energy.energies) differs by O(ds^2)
+    from ringbuckle.model import energy as energy_mod
+    st = stepper(2, 3.1, 32, 0.01, every=2, alpha0=0.1)
+    for _ in range(30):
+        st.step()
+    work = 3.1 * float(energy_mod.polygon_area(st.z[0], st.z[1]))
+    e = st.energies(work)
+    assert e["energy"] == pytest.approx(rattle.energy(st._q, st.v, 3.1, st.ring.ds), rel=1e-14)
+    assert e["area"] * 3.1 == pytest.approx(work, rel=1e-14)

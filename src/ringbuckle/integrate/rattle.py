@@ -93,10 +93,13 @@ The nodal fields of the run file: θ the bisector of the two chords at a node,
 :meth:`~ringbuckle.model.physics.DiscreteRing.tension` returns λ.
 
 Energy. The scheme's own energy is :func:`energy`
-(:math:`\tfrac12\Delta s\sum|v_i|^2 + B_h + P A_h`, nodal quadrature); the run
-file's ``energy`` column uses the box scheme's midpoint quadratures
-(:mod:`ringbuckle.model.energy`), which differ from it by an O(Δs²)
-exchange between K and B.
+(:math:`\tfrac12\Delta s\sum|v_i|^2 + B_h + P A_h`, nodal quadrature), the one
+it conserves; :meth:`RattleStepper.energies` gives the four recorded values from
+it. Run control records :func:`ringbuckle.model.energy.energies` (the box
+scheme's midpoint quadratures), which differ from it by an O(Δs²) exchange
+between K and B, 2.7e-5 at the n = 2 seed and up to 1e-2 on the n = 2 orbit
+(N = 64): the run file's energy column is only the scheme's once run control
+calls ``stepper.energies``.
 
 Start-up. None needed: the scheme is one-step and the ring starts at rest
 with :math:`v = 0` on the hidden constraint; an initial shape that violates
@@ -330,6 +333,23 @@ class RattleStepper(TimeStepper):
 
     def _restore(self, saved):
         (self._q, self.v, self.z, self._lam, self.kick_tension), self.t = saved
+
+    def energies(self, work: float) -> dict:
+        """The four recorded values of the current level from the scheme's own energy (:func:`energy`).
+
+        ``kinetic`` = ½Δs Σ|v_i|², ``bending`` = B_h, ``area`` = A_h, ``energy`` = K + B_h + ``work``
+        (``work`` = P A_h for a constant load, :class:`~ringbuckle.model.energy.LoadWork`). Run
+        control should record these instead of :func:`ringbuckle.model.energy.energies`, whose box
+        scheme quadratures differ from the chain's by an O(Δs²) exchange (1e-2 at the n = 2
+        orbit's large amplitudes, N = 64).
+        """
+        ds = self.ring.ds
+        phi = turning_angles(self._q)
+        x, y = self._q
+        k = 0.5 * ds * float(np.sum(self.v * self.v))
+        b = 0.5 * float(np.sum(phi * phi)) / ds
+        a = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+        return {"kinetic": k, "bending": b, "area": a, "energy": k + b + float(work)}
 
     # -- one RATTLE step -------------------------------------------------------------
     def _shake(self, q, vh, h, lam0):
