@@ -332,3 +332,16 @@ def test_energies_hook_is_the_conserved_energy():
     e = st.energies(work)
     assert e["energy"] == pytest.approx(rattle.energy(st._q, st.v, 3.1, st.ring.ds), rel=1e-14)
     assert e["area"] * 3.1 == pytest.approx(work, rel=1e-14)
+
+
+def test_paper_start_is_projected_onto_the_chords():
+    # the printed eq:Init_Conditions violates the chords by O(eps/ds) (here 4 %): the stepper
+    # starts from the nearest chain, chords exact to 1e-13, moved by O(eps) only
+    ring = DiscreteRing(128, 32.0)
+    z0 = initial_state(ring, "noise", eps=5e-3, seed=2, start="paper", pressure=32.0)
+    assert np.abs(np.hypot(*rattle.chords(z0[:2])) / ring.ds - 1.0).max() > 1e-2
+    st = rattle.RattleStepper(ring, z0, 1e-3)
+    assert np.abs(np.hypot(*rattle.chords(st.z[:2])) / ring.ds - 1.0).max() < 1e-13
+    assert np.abs(st.z[:2] - z0[:2]).max() < 2 * 5e-3
+    st.step()
+    assert np.abs(np.hypot(*rattle.chords(st.z[:2])) / ring.ds - 1.0).max() < 1e-12

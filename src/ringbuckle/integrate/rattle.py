@@ -8,23 +8,22 @@ weighed:
 
 * an energy--momentum / discrete-gradient method (Gonzalez 1996; Betsch &
   Steinmann 2002): energy exact and no stiff step limit, but implicit in the
-  forces *and* the constraints (a 3N-dimensional Newton per step), not
-  symplectic, and exact energy is no protection against the undamped
-  multiplier errors that sank the trapezoidal rule
-  (:mod:`ringbuckle.integrate.trapezoidal`);
-* a variational integrator (Marsden & West 2001) on a discrete Lagrangian: the
-  general frame; with the midpoint-trapezoidal discrete Lagrangian and holonomic
-  constraints it *is* the scheme below;
+  forces *and* the constraints (a Newton solve on all 3N unknowns per step,
+  as costly as BDF2's), and not symplectic;
+* a variational integrator (Marsden & West 2001, Acta Numerica) on a discrete
+  Lagrangian: the general frame; with the trapezoidal discrete Lagrangian and
+  holonomic constraints it *is* the scheme below (HLW §VI.6, §VII.1);
 * **RATTLE** (SHAKE with the velocities projected onto the hidden constraint;
-  Andersen 1983; Hairer, Lubich & Wanner, *Geometric Numerical Integration*,
-  2nd ed., §VII.1.4, Thm VII.1.3/1.4; Leimkuhler & Skeel 1994), chosen here.
+  Andersen 1983; Leimkuhler & Skeel 1994; Hairer, Lubich & Wanner,
+  *Geometric Numerical Integration*, 2nd ed., §VII.1), chosen here.
   It is the variational integrator of the constrained Störmer--Verlet
   Lagrangian: symplectic on the constraint manifold, time-reversible, second
   order, the constraints :math:`g(q_{n+1}) = 0` and the hidden constraints
   :math:`G(q_{n+1})\dot q_{n+1} = 0` hold exactly (to the solve's
-  tolerance) at every level, and by backward error analysis
-  (HLW IX.5, Thm IX.8.1) the energy error stays :math:`O(h^2)` without drift over
-  exponentially long times. The forces are explicit, so a step is two force
+  tolerance) at every level, and by backward error analysis (HLW ch. IX,
+  long-time energy conservation of symplectic methods) the energy error stays
+  :math:`O(h^2)` without drift over exponentially long times. The forces are
+  explicit, so a step is two force
   evaluations and a few solves of a cyclic tridiagonal system (the chord
   constraints couple neighbours only). The price is a stability limit: the
   bending modes' frequency reaches :math:`\omega_{\max} = 4/\Delta s^2` (the
@@ -121,8 +120,10 @@ from ..model.physics import FX, FY, KAPPA, THETA, X, Y
 from . import _rattle_kernels as _k
 from .base import TimeStepper
 
-#: inner step h <= COURANT * ds^2; the linear limit of the zigzag bending mode is ds^2/2
-COURANT = 0.35
+#: inner step h <= COURANT * ds^2. The linear limit of the zigzag bending mode is ds^2/2 (0.5); the
+#: rough noisy start raises omega_max through its tension: measured (eps = 5e-3, N = 64-256,
+#: P = 0-300) every run is stable at 0.4, one blew up at 0.45 (N = 128, P = 0); 0.3 keeps a 1.5x margin
+COURANT = 0.3
 SHAKE_MAXITER = 12           # Newton iterations for the position multipliers
 SHAKE_TOL = 1e-14            # on |e_j|^2 / ds^2 - 1 (so |e_j| = ds to ~5e-15 relative)
 PROJECT_MAXITER = 30         # projection of a start shape that violates the chords
@@ -243,7 +244,7 @@ def project(q, ds, maxiter=PROJECT_MAXITER):
         # q_new = q0 + G(q0)^T d: new chords e0' = e0 + chords(G^T d)
         sub, diag, sup = _ggt(e, e0)
         d = solve_cyclic(sub, diag, sup, g)
-        q = q + _gt(e0, d)
+        q = q - _gt(e0, d)
     raise ValueError("the initial shape cannot be projected onto the chord constraints")
 
 
