@@ -345,3 +345,17 @@ def test_paper_start_is_projected_onto_the_chords():
     assert np.abs(st.z[:2] - z0[:2]).max() < 2 * 5e-3
     st.step()
     assert np.abs(np.hypot(*rattle.chords(st.z[:2])) / ring.ds - 1.0).max() < 1e-12
+
+
+@pytest.mark.slow
+def test_trapezoidal_fails_the_alternating_check():
+    # the check above can fail: the trapezoidal rule (integrate/trapezoidal.py) on the same case
+    # (mode 3, P = 0, N = 64, dt = 5e-3), same measure |Delta^4 lambda|/16 on consecutive levels,
+    # grows like e^{0.24 t}: x ~1e3 from t ~ 5 to t ~ 40 (measured 1.2e-4 at t = 1, 0.26 at t = 40)
+    r = simulate(RunParams(pressure=0.0, nodes=64, dt=5e-3, t_end=40.0, init="mode", mode=3, alpha0=0.01,
+                           scheme="nondissipative"), progress=False)
+    lam = r.lam
+    d4 = np.abs(lam[4:] - 4 * lam[3:-1] + 6 * lam[2:-2] - 4 * lam[1:-3] + lam[:-4]).max(axis=1) / 16
+    t = r.t[2:-2]
+    early, late = d4[(t > 4) & (t < 6)].max(), d4[(t > 38) & (t < 40)].max()
+    assert late > 100 * early, (early, late)
