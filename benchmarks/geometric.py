@@ -23,7 +23,6 @@ or benchmarks/).
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import time

@@ -75,7 +75,10 @@ def solve_cyclic(a, b, c, d, x):
 
 @njit(cache=True)
 def _gt_chords(ex, ey, lam, ox, oy):
-    """chords(G^T lam) for G of the chords (ex, ey): chord j gets 2 lam_j e_j - lam_{j+1} e_{j+1} - lam_{j-1} e_{j-1}."""
+    """chords(G^T lam) for G of the chords (ex, ey).
+
+    Chord j gets 2 lam_j e_j - lam_{j+1} e_{j+1} - lam_{j-1} e_{j-1}.
+    """
     n = ex.size
     for j in range(n):
         k = j - 1 if j > 0 else n - 1
