@@ -305,13 +305,16 @@ class RattleStepper(TimeStepper):
         z0 = self.z
         self._theta_ref = z0[THETA].copy()
         q = np.array(z0[X:Y + 1], dtype=float)
-        e = chords(q)
-        if np.max(np.abs(np.sum(e * e, axis=0) / ds ** 2 - 1.0)) > 1e-13:
-            q = project(q, ds)
-        self._q = q
         self.v = np.zeros_like(q)
         self._lam = None           # last kick multiplier (lambda_n of the next step's first kick)
         self.kick_tension = np.full(q.shape[1], np.nan)
+        self._q = q
+        e = chords(q)
+        if not np.any(e):          # a placeholder (run control's resume sets the state next)
+            self.z = np.array(z0, dtype=float)
+            return
+        if np.max(np.abs(np.sum(e * e, axis=0) / ds ** 2 - 1.0)) > 1e-13:
+            self._q = q = project(q, ds)
         self.z = chain_fields(q, self.v, float(self.load(self.t)), ds, self._theta_ref)
 
     def _history_state(self) -> dict:
