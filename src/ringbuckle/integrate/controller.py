@@ -177,7 +177,7 @@ class Controller:
         if status == "interrupted":
             extra = self.rec.t[-1] != st.t       # show the last state; dropped again on resume
             if extra:
-                self.rec.add(st.t, st.z, st.v, self.work.value(st.t, st.z[0], st.z[1]))
+                self.rec.add(st.t, st.z, st.v, self.work.value(st.t, st.z[0], st.z[1]), st)
             result = self.partial(status, message)
             result.state["extra_snapshot"] = np.array(extra)
             return result

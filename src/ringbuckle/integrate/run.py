@@ -120,7 +120,7 @@ def _start(params, ring, load, Stepper, rec):
     guess[4:] = equilibrium_force(z0[2], load(params.dt), ring.nodes)
     stepper = Stepper(ring, guess, params.dt, max_iter=params.max_newton_iter, load=load)
     work = energy_mod.LoadWork(stepper.load, 0.0, energy_mod.polygon_area(z0[0], z0[1]))
-    rec.add(0.0, z0, np.zeros((2, ring.nodes)), work.work)          # at rest
+    rec.add(0.0, z0, np.zeros((2, ring.nodes)), work.work, stepper)          # at rest
     contact_time = None
     if contact_mod.in_contact(z0[0], z0[1], params.contact_distance):
         contact_time = 0.0           # a self-intersecting (or too close) initial shape

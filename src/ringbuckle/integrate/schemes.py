@@ -8,11 +8,13 @@ plus one line here. The default is the paper's BDF2.
 from __future__ import annotations
 
 from .bdf2 import BDF2Stepper
+from .rattle import RattleStepper
 from .trapezoidal import NondissipativeStepper
 
 SCHEMES = {cls.name: cls for cls in (
     BDF2Stepper,
     NondissipativeStepper,
+    RattleStepper,
 )}
 #: other spellings accepted on input, and the scheme they mean
 ALIASES = {"trapezoidal": "nondissipative"}

@@ -73,7 +73,7 @@ class RecorderTracker(Tracker):
         # after the contact check: a redone contact step must not count its load work twice
         ctl.work.advance(st.t, st.z[0], st.z[1])
         if ctl.snap or ctl.hit:
-            ctl.rec.add(st.t, st.z, st.v, ctl.work.value(st.t, st.z[0], st.z[1]))
+            ctl.rec.add(st.t, st.z, st.v, ctl.work.value(st.t, st.z[0], st.z[1]), st)
         return st.t
 
 
@@ -188,9 +188,14 @@ class _Recorder:
         self.t, self.z = [], []
         self.e = {k: [] for k in energy_mod.ENERGY_FIELDS}
 
-    def add(self, t, z, v, work):
-        """A saved level: its state, and its energy from the scheme's own velocity ``v``."""
-        self.add_saved(t, z, energy_mod.energies(z, v, work))
+    def add(self, t, z, v, work, stepper=None):
+        """A saved level: its state, and its energy from the scheme's own velocity ``v``.
+
+        A scheme whose discretisation has an energy of its own (``stepper.energies(work)``, e.g.
+        RATTLE's chain) records that one; the others the box scheme's (:mod:`ringbuckle.model.energy`).
+        """
+        own = getattr(stepper, "energies", None)
+        self.add_saved(t, z, own(work) if own is not None else energy_mod.energies(z, v, work))
 
     def add_saved(self, t, z, energies):
         self.t.append(float(t))
