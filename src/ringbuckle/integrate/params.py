@@ -104,8 +104,9 @@ class RunParams:
                               optional=True, omit=None)
     ramp_time: float = _p(0.0, "number", "ramp the pressure linearly from 0 to P over TAU (0: sudden load)",
                           low=0, note=" (0 = sudden load)", omit=0.0, run_id="ramp{}", metavar="TAU")
-    scheme: str = _p("bdf2", "choice", "time scheme: bdf2 (the paper's; damps oscillations) or "
-                     "nondissipative (the trapezoidal rule, integrate/trapezoidal.py)", omit="bdf2",
+    scheme: str = _p("bdf2", "choice", "time scheme: bdf2 (the paper's; damps oscillations), "
+                     "nondissipative (the trapezoidal rule; unstable on long runs, kept as a negative result) or "
+                     "rattle (symplectic RATTLE on the chain of chords: energy without drift; fixed steps)", omit="bdf2",
                      run_id="{}")
     noise_nodes: int | None = _p(None, "integer", "draw the noise on M nodes and carry it to --nodes by "
                                  "Fourier resampling (one seed, one noise on every grid)", low=MIN_NODES,
