@@ -134,7 +134,7 @@ long_time:                # Fig. 11, long_time.csv: the WNA orbit over many peri
   nodes: 128              # N = 128 (the check case is repeated at check_nodes)
   dt: 5.0e-3              # Delta t; the orbit is slow (sigma < 1), BDF2's loss per step ~ (omega dt)^4 / 4
   save_every: 10          # saved frames every 0.05
-  schemes: [bdf2, nondissipative]  # the paper's BDF2 and the trapezoidal rule (integrate/trapezoidal.py)
+  schemes: [bdf2, nondissipative, rattle]  # the paper's BDF2, the trapezoidal rule (a negative result: unstable on long runs) and RATTLE (integrate/rattle.py: symplectic)
   cases:                  # (n, P - p_n), seeded as Figs 6-9
     - {n: 2, delta_pressure: 0.1}   # P = 3.1, alpha_max = 0.28, T = 19.3
     - {n: 2, delta_pressure: 0.25}  # P = 3.25, alpha_max = 0.44, T = 13.4

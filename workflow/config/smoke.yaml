@@ -134,7 +134,7 @@ long_time:                # Fig. 11, long_time.csv, reduced
   nodes: 32               # N = 32
   dt: 1.0e-2              # Delta t = 1e-2
   save_every: 5           # saved frames every 0.05
-  schemes: [bdf2, nondissipative]  # both schemes, as in the paper build
+  schemes: [bdf2, nondissipative, rattle]  # every scheme, as in the paper build
   cases:                  # one n = 2 and the n = 3 case
     - {n: 2, delta_pressure: 0.25}  # P = 3.25, T = 13.4
     - {n: 3, delta_pressure: 0.1}   # P = 8.1, T = 8.7

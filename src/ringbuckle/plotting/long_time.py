@@ -1,12 +1,12 @@
-"""Fig. 11: the weakly nonlinear orbit over many periods with both time schemes.
+"""Fig. 11: the weakly nonlinear orbit over many periods with each time scheme.
 
-Top row: α_num(t) (`eqn:AlphaNum`) of the BDF2 and the nondissipative runs, and the
+Top row: α_num(t) (`eqn:AlphaNum`) of the BDF2, the trapezoidal and the RATTLE runs, and the
 amplitude equation `eq:ampEq` (closed form, :func:`ringbuckle.theory.wna.amplitude`),
 one column per case (n, ΔP). Bottom row: E(t) − E(0) of both runs, with
 E = K + B + P·A (:mod:`ringbuckle.model.energy`). Only the runs at the study's own N are drawn.
 
 For a case with n > 2, mode 2 is unstable as well whenever P > p_2 = 3 (`eq:Sigma`): it grows
-from round-off at σ₂ and ends the orbit. When ``long_time_series.csv`` has a
+from its explicit seed (``long_time.perturb_amplitudes``) at σ₂ and ends the orbit. When ``long_time_series.csv`` has a
 ``mode2_amplitude`` column, that amplitude is drawn on a log axis at the right of the α panel,
 with the linear growth e^{σ₂ t} beside it.
 """
@@ -23,8 +23,10 @@ from ..theory import linear
 from .style import BLUE, GOLD, PAGE, STATUS_MARK, label, power_of_ten
 
 SCHEME_STYLE = {"bdf2": dict(color=GOLD, lw=1.0, ls="-"),
-                "nondissipative": dict(color=BLUE, lw=0.8, ls="--")}
-SCHEME_NAME = {"bdf2": "BDF2 (the paper's scheme)", "nondissipative": "trapezoidal rule (nondissipative)"}
+                "nondissipative": dict(color=BLUE, lw=0.8, ls="--"),
+                "rattle": dict(color="#3a8f4a", lw=0.9, ls="-.")}
+SCHEME_NAME = {"bdf2": "BDF2 (the paper's scheme)", "nondissipative": "trapezoidal rule (unstable on long runs)",
+               "rattle": "RATTLE (symplectic, chain of chords)"}
 MODE2 = "mode2_amplitude"
 LINEAR_LIMIT = 1e-3   # the mode-2 amplitude is anchored to e^{σ₂ t} where it is still this small
 
