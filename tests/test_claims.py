@@ -11,11 +11,15 @@ import pytest
 import yaml
 
 from ringbuckle.analysis import claims, long_time, tables
+from ringbuckle.analysis.claims import long_time as long_time_claims
 from ringbuckle.theory import linear, wna
 
 ROOT = Path(__file__).resolve().parents[1]
 CFG = yaml.safe_load((ROOT / "workflow/config/smoke.yaml").read_text())
-CLAIM_MODULES = ("claims.py", "claims_statistics.py", "long_time.py", "loading_rate.py")
+ANALYSIS = ROOT / "src/ringbuckle/analysis"
+#: every module with claim code: the claims package, and the study modules beside it
+CLAIM_MODULES = tuple(sorted(str(p.relative_to(ANALYSIS)) for p in (ANALYSIS / "claims").glob("*.py"))) + (
+    "claims_statistics.py", "long_time.py", "loading_rate.py")
 
 
 # ------------------------------------------------------------------ a verdict is never a literal
@@ -72,16 +76,16 @@ def _calls_with_literal_verdict(path):
 
 def test_no_claim_builder_passes_a_literal_verdict():
     # claim_row refuses a bool at run time; this also catches a literal in a branch no test reaches.
-    # The constructors of claims.py (at_most ... measurement, above def _claim) are the only
+    # The constructors of claims/rows.py (at_most ... measurement, above def _claim) are the only
     # places a Verdict is built
-    src = ROOT / "src/ringbuckle/analysis"
-    text = (src / "claims.py").read_text().splitlines()
+    src = ANALYSIS
+    text = (src / "claims/rows.py").read_text().splitlines()
     last = next(i for i, line in enumerate(text, 1) if line.startswith("def _claim("))
     bad = []
     for m in CLAIM_MODULES:
         for b in _calls_with_literal_verdict(src / m):
             name, line, what = b.split(":", 2)
-            if not (name == "claims.py" and "Verdict(...)" in what and int(line) < last):
+            if not (m == "claims/rows.py" and "Verdict(...)" in what and int(line) < last):
                 bad.append(b)
     assert not bad, bad
 
@@ -226,11 +230,11 @@ def _growth_rates(n, P, N, shift):
 
 def test_grid_shift_recovers_the_threshold_shift():
     gr = _growth_rates(3, 8.7, 128, 0.0275)
-    assert long_time.grid_shift(gr, 3, 128) == pytest.approx(0.0275, rel=1e-12)
-    assert math.isnan(long_time.grid_shift(gr, 3, 256))
+    assert long_time_claims.grid_shift(gr, 3, 128) == pytest.approx(0.0275, rel=1e-12)
+    assert math.isnan(long_time_claims.grid_shift(gr, 3, 256))
     # no shift, no grid share; a shift lowers the orbit's peak (eq:ampEq: alpha_max falls with dP)
-    assert long_time.grid_orbit_error(_growth_rates(3, 8.7, 128, 0.0), 3, 8.1, 0.01, 128)[:2] == (0.0, 0.0)
-    e_peak, e_period, _ = long_time.grid_orbit_error(gr, 3, 8.1, 0.01, 128)
+    assert long_time_claims.grid_orbit_error(_growth_rates(3, 8.7, 128, 0.0), 3, 8.1, 0.01, 128)[:2] == (0.0, 0.0)
+    e_peak, e_period, _ = long_time_claims.grid_orbit_error(gr, 3, 8.1, 0.01, 128)
     a, T = long_time.orbit_theory(3, 8.1 - 0.0275, 0.01)
     a_ref, T_ref = long_time.orbit_theory(3, 8.1, 0.01)
     assert e_peak == pytest.approx(a / a_ref - 1, rel=1e-12) and e_peak < 0
@@ -250,12 +254,12 @@ def test_contact_shift_row_against_ln10_over_sigma2():
     c = {"nodes": 128, "dt": 0.005, "schemes": ["bdf2", "nondissipative"], "alpha0": 0.01}
     expected = math.log(10) / float(linear.growth_rate(2, 8.1))
     gr = _growth_rates(2, 3.5, 128, 0.0)
-    (row,) = long_time._claims_seed_shift(_seed_table(expected), c, gr)
+    (row,) = long_time_claims._claims_seed_shift(_seed_table(expected), c, gr)
     assert row["holds"], row
     # 5 % off (0.033 per decade, above the tolerance dt/2 + alpha_max^2 ln10/sigma_2 ~ 0.009) fails
-    (row,) = long_time._claims_seed_shift(_seed_table(1.05 * expected), c, gr)
+    (row,) = long_time_claims._claims_seed_shift(_seed_table(1.05 * expected), c, gr)
     assert not row["holds"], row
-    assert long_time.contact_shift([1e-8, 1e-9, 1e-10], [1.0, 1.5, 2.0]) == pytest.approx(0.5, rel=1e-12)
+    assert long_time_claims.contact_shift([1e-8, 1e-9, 1e-10], [1.0, 1.5, 2.0]) == pytest.approx(0.5, rel=1e-12)
 
 
 def _bdf2_table(deficits):
@@ -272,13 +276,13 @@ def _bdf2_table(deficits):
 def test_bdf2_secular_row_can_fail():
     c = {"nodes": 128, "dt": 0.005, "alpha0": 0.01, "cases": [{"n": 2, "delta_pressure": 0.1}], "check_case": 0,
          "check_nodes": 256, "schemes": ["bdf2", "nondissipative"]}
-    grows = long_time.claims_long_time({"long_time": _bdf2_table([1.0e-6, 1.1e-6, 1.2e-6, 1.3e-6, 1.4e-6])},
-                                       {"long_time": c})
+    grows = long_time_claims.claims_long_time({"long_time": _bdf2_table([1.0e-6, 1.1e-6, 1.2e-6, 1.3e-6, 1.4e-6])},
+                                              {"long_time": c})
     (row,) = [r for r in grows if "falls behind" in r["claim"]]
     assert row["holds"]
     # a deficit that does not grow (start-up only, with scatter) is no secular dissipation
-    flat = long_time.claims_long_time({"long_time": _bdf2_table([1.0e-6, 1.1e-6, 0.9e-6, 1.05e-6, 0.95e-6])},
-                                      {"long_time": c})
+    flat = long_time_claims.claims_long_time({"long_time": _bdf2_table([1.0e-6, 1.1e-6, 0.9e-6, 1.05e-6, 0.95e-6])},
+                                             {"long_time": c})
     (row,) = [r for r in flat if "falls behind" in r["claim"]]
     assert not row["holds"]
 

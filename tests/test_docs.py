@@ -27,12 +27,17 @@ LAYOUT = ROOT / "docs" / "layout.md"
 
 
 def _modules(layer: str) -> set[str]:
-    return {p.stem for p in (PACKAGE / layer).glob("*.py") if p.stem not in ("__init__", "__main__")}
+    """The layer's modules; a subpackage's as ``sub/module`` (the layout page lists them so)."""
+    mods = {p.stem for p in (PACKAGE / layer).glob("*.py") if p.stem not in ("__init__", "__main__")}
+    for sub in (PACKAGE / layer).iterdir():
+        if sub.is_dir() and (sub / "__init__.py").is_file():
+            mods |= {f"{sub.name}/{p.stem}" for p in sub.glob("*.py") if p.stem != "__init__"}
+    return mods
 
 
 def test_layout_page_lists_every_module_of_every_layer():
     rows = re.findall(r"^\| `(\w+)/` \| ([^|]+) \|", LAYOUT.read_text(), flags=re.MULTILINE)
-    listed = {layer: set(re.findall(r"`(\w+)`", mods)) for layer, mods in rows}
+    listed = {layer: set(re.findall(r"`(\w+(?:/\w+)?)`", mods)) for layer, mods in rows}
     layers = {p.name for p in PACKAGE.iterdir() if p.is_dir() and (p / "__init__.py").is_file()}
     assert set(listed) == layers, f"layers in docs/layout.md {sorted(listed)} vs the tree {sorted(layers)}"
     for layer in sorted(layers):

@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from ringbuckle.analysis import loading_rate as lr
+from ringbuckle.analysis.claims import loading_rate as loading_rate_claims
 from ringbuckle.integrate.run import RunParams, simulate
 from ringbuckle.theory import linear
 
@@ -67,7 +68,7 @@ def test_claims_read_the_table():
     obs = [[4, 4, 5], [4, 4, 4], [5, 5, 4], [3, 3, 4], [2, 2, 3]]
     pred = [[4, 4, 4], [4, 4, 3], [5, 5, 5], [4, 3, 3], [2, 3, 2]]
     cfg = {"loading_rate": {**CFG, "tau_sigma_count": 5}}
-    rows = {r["claim"]: r for r in lr._claims_loading_rate({"loading_rate": _table(obs, pred)}, cfg)}
+    rows = {r["claim"]: r for r in loading_rate_claims._claims_loading_rate({"loading_rate": _table(obs, pred)}, cfg)}
     assert len(rows) == 5                                   # sudden, lower, first, last, rise
     sudden = next(r for c, r in rows.items() if "sudden-load mode" in c and "fastest" in c)
     assert sudden["holds"] and "median 4" in sudden["measured"]
