@@ -56,7 +56,7 @@ WHY = ("the measured quantity's 95 % interval (Wilson for fractions, Student-t f
 
 
 def _row(claim, source, expected, measured, tolerance, verdict, note=""):
-    from .claims import claim_row
+    from .claims.rows import claim_row
 
     return claim_row(claim, source, expected, measured, tolerance, verdict, WHY, note)
 
@@ -82,7 +82,7 @@ def _fmt_p(k, n):
 
 def claims_mode_statistics(tables, config):
     """Fraction within ±1 (P > 32), exact (P <= 32), per-seed agreement, bias."""
-    from .claims import above, all_of, at_least, overlaps
+    from .claims.rows import above, all_of, at_least, overlaps
 
     if "mode_statistics" not in tables or not len(tables["mode_statistics"]):
         return []
@@ -154,7 +154,7 @@ def claims_mode_statistics(tables, config):
 
 def claims_nodes_check(tables, config):
     """Per seed, the N-sensitivity run gives the lobe count of the main run of the same seed."""
-    from .claims import above, all_of, at_least, claim_row
+    from .claims.rows import above, all_of, at_least, claim_row
 
     df = tables.get("mode_statistics")
     if df is None or not len(df) or "noise_nodes" not in df:
@@ -191,7 +191,7 @@ def claims_nodes_check(tables, config):
 
 def claims_coarsening(tables, config):
     """Mergers at P = 256, the coarsening time scale in growth times, lobes at contact vs n*."""
-    from .claims import at_least, below, measurement
+    from .claims.rows import at_least, below, measurement
 
     if "coarsening" not in tables or not len(tables["coarsening"]):
         return []
