@@ -31,15 +31,25 @@ _ALWAYS = object()           # "never left out of params_hash"
 class Param:
     """The declaration of one run parameter.
 
-    kind : ``"number"``, ``"integer"``, ``"choice"``, ``"bool"`` or ``"modes"`` ((n, a) pairs)
-    low, high : bounds; ``open_low`` makes ``low`` exclusive; ``note`` explains the bound
-    optional : ``None`` means unset
-    init : the ``init`` it belongs to (given with the other one it is refused)
-    omit : the value at which it is left out of ``params_hash`` and the run id (so that
-        runs from before it existed keep their hashes and ids)
-    run_id : the run id's text for it (``"P{}"``), or None (not in the id)
-    flag : a ``ringbuckle simulate`` flag; ``metavar`` for its help
-    result : False for parameters that change when a run is written, not what it computes
+    Attributes
+    ----------
+    kind : str
+        ``"number"``, ``"integer"``, ``"choice"``, ``"bool"`` or ``"modes"`` ((n, a) pairs).
+    low, high : float
+        Bounds; ``open_low`` makes ``low`` exclusive; ``note`` explains the bound.
+    optional : bool
+        ``None`` means unset.
+    init : str
+        The ``init`` it belongs to (given with the other one it is refused).
+    omit : object
+        The value at which it is left out of ``params_hash`` and the run id (so that runs
+        from before it existed keep their hashes and ids).
+    run_id : str or None
+        The run id's text for it (``"P{}"``), or None (not in the id).
+    flag : bool
+        A ``ringbuckle simulate`` flag; ``metavar`` for its help.
+    result : bool
+        False for parameters that change when a run is written, not what it computes.
     """
 
     kind: str

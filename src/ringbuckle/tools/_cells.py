@@ -1,4 +1,4 @@
-"""Reading and matching the cells of two tables (the mechanics of :mod:`.compare`)."""
+"""Reading and matching the cells of two tables (the mechanics of :mod:`ringbuckle.tools.compare`)."""
 
 from __future__ import annotations
 
