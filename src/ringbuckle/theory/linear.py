@@ -106,6 +106,38 @@ def unstable_modes(pressure):
     return range(2, _top_unstable(P) + 1)
 
 
+#: Above this P the neighbours of n* differ in sigma^2 by less than ~1e-4 of an ulp-level
+#: rounding margin (relative gap ~ 1/n*^2 ~ 2/P), so the float argmax of eq:Sigma can pick a
+#: wrong neighbour (at P = 1e18 it returned 780 for n* = 781): n* comes from exact arithmetic.
+EXACT_SELECTION_ABOVE = 1e12
+
+
+def _most_unstable_exact(P):
+    r"""n* for the float P taken as the exact number it is, in rational arithmetic (any P).
+
+    With :math:`x_0 = n^2`, :math:`x_1=(n+1)^2`, :math:`q=(x_0+1)(x_1+1)`, the switch pressure
+    of :func:`switch_pressure` is :math:`P_n = (x_0+x_1-3+4/q)/(1-2/q)`, increasing in n, and
+    :math:`n^* = \min\{n\ge2 : P\le P_n\}` (ties to the lower mode, as the float path), i.e.
+    :math:`P(q-2) \le (x_0+x_1-3)\,q + 4`: integers and one rational, exact; a few steps
+    from :math:`n \approx (P/2)^{1/2}`.
+    """
+    from fractions import Fraction
+
+    p = Fraction(P)
+
+    def at_or_below(n):           # P <= P_n
+        x0, x1 = n * n, (n + 1) * (n + 1)
+        q = (x0 + 1) * (x1 + 1)
+        return p * (q - 2) <= (x0 + x1 - 3) * q + 4
+
+    n = max(2, math.isqrt(int(p) // 2))
+    while n > 2 and at_or_below(n - 1):
+        n -= 1
+    while not at_or_below(n):
+        n += 1
+    return n
+
+
 def _most_unstable_scalar(P):
     r"""O(1) in ``P``: only :math:`\lfloor n_c\rfloor` and :math:`\lfloor n_c\rfloor+1` can win.
 
@@ -127,6 +159,9 @@ def _most_unstable_scalar(P):
     """
     if P <= 3.0:
         return 0, 0.0
+    if P > EXACT_SELECTION_ABOVE:
+        n = _most_unstable_exact(P)
+        return n, float(np.sqrt(sigma2(float(n), P)))
     top = _top_unstable(P)
     k = int(math.floor(_continuous_scalar(P)))
     modes = np.arange(max(2, k - 1), min(top, k + 2) + 1)
@@ -237,12 +272,21 @@ def switch_pressure(n):
     :math:`a_n = n^2(n^2-1)/(n^2+1)`,
 
     .. math:: P = \frac{a_{n+1}p_{n+1} - a_n p_n}{a_{n+1}-a_n}.
+
+    Evaluated without cancellation: with :math:`x_0 = n^2`, :math:`x_1 = (n+1)^2`,
+    :math:`a(x) = x - 2 + 2/(x+1)` and :math:`a(x)(x-1) = x^2 - 3x + 4 - 4/(x+1)`, so both
+    differences carry the factor :math:`x_1 - x_0` and
+
+    .. math:: P = \frac{x_0 + x_1 - 3 + 4/q}{1 - 2/q},\qquad q = (x_0+1)(x_1+1),
+
+    correct to an ulp for every n (the quotient of differences lost 1e-13 at n ~ 1e3 and
+    every digit beyond n ~ 1e15, i.e. for P beyond ~1e30).
     """
     n = np.asarray(n, dtype=float)
-    a0 = n**2 * (n**2 - 1) / (n**2 + 1)
-    n1 = n + 1.0
-    a1 = n1**2 * (n1**2 - 1) / (n1**2 + 1)
-    return (a1 * (n1**2 - 1) - a0 * (n**2 - 1)) / (a1 - a0)
+    x0 = n * n
+    x1 = (n + 1.0) * (n + 1.0)
+    q = (x0 + 1.0) * (x1 + 1.0)
+    return (x0 + x1 - 3.0 + 4.0 / q) / (1.0 - 2.0 / q)
 
 
 def switch_pressures(n_max):
