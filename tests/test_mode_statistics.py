@@ -63,11 +63,22 @@ def test_bias_interval_on_synthetic_counts():
     assert lo0 <= 0 <= hi0 or abs(err0.mean()) < 0.1
 
 
-def _linear_run(P, N, eps, seed, spec, tmp_path):
-    """A synthetic run file whose frames ARE the linear evolution of the seed's initial state."""
+def _linear_run(P, N, eps, seed, spec, tmp_path, grid=False):
+    """A synthetic run file whose frames ARE the linear evolution of the seed's initial state.
+
+    ``grid``: evolved at the box scheme's rates sigma_h(n, P; N) (theory.discrete), as a run on
+    N nodes grows in its linear phase (tests/test_discrete.py), instead of eq:Sigma's.
+    """
     t = ms.spec_frames(spec)
     c = predict.initial_modes(P, N, eps, seed, spec.get("noise_nodes"))
-    x, y = predict.shapes_from_deviation(predict.evolve(c, t, P))
+    if grid:
+        from ringbuckle.theory import discrete
+
+        ct = c[None, :] * discrete.growth_from_rest_grid(np.arange(c.size), t, P, N)
+        ct[:, :2] = 0.0
+        x, y = predict.shapes_from_deviation(predict._synthesis(ct, N))
+    else:
+        x, y = predict.shapes_from_deviation(predict.evolve(c, t, P))
     z = np.zeros_like(x)
     res = SimpleNamespace(t=t, s=2 * np.pi * np.arange(N) / N, x=x, y=y, theta=z, kappa=z, Fx=z, Fy=z, lam=z,
                           meta={"status": "completed", "contact_time": None}, status="completed")
@@ -178,3 +189,30 @@ def test_n_rows_compare_seed_by_seed_with_the_main_rows(tmp_path):
     old = df.assign(noise_nodes=np.where(df["variant"] == "N=32", 32, N))    # own-grid noise
     (row_old,) = claims_statistics.claims_nodes_check({"mode_statistics": old}, {})
     assert not row_old["holds"] and "not a discretisation check" in row_old["note"]
+
+
+def test_grid_prediction_explains_runs_that_grow_at_the_grid_rates(tmp_path):
+    # runs evolved at sigma_h on N = 64 (where mode 14 is stable and 11-13 are 1-11 % slow at
+    # P = 256): the sigma_h prediction reproduces every count (the same frames and definitions),
+    # so every mismatch of the continuum prediction is the grid's and none is broken by it
+    N, eps = 64, 5e-3
+    runs = []
+    for P in (105.0, 256.0):
+        sig = linear.sigma_max(P)
+        for seed in range(6):
+            spec = {"pressure": P, "seed": seed, "nodes": N, "eps": eps, "dt": 1e-3,
+                    "t_end": 8 / sig, "save_every": 2}
+            runs.append(_linear_run(P, N, eps, seed, spec, tmp_path, grid=True))
+    out = ms.tabulate_mode_statistics(runs, _config(6, thresholds=(0.02,)))
+    df = out["mode_statistics"]
+    seen = df[df["n_observed"] > 0]
+    assert len(seen) == len(df) and (seen["n_observed"] == seen["n_predicted_grid"]).all()
+    assert np.allclose(seen["t_visible"], seen["t_predicted_grid"], rtol=1e-9)
+    summ = out["mode_statistics_summary"]
+    assert (summ["agreement_grid"] == 1.0).all()
+    assert (summ["mismatches_fixed_by_grid"] == summ["mismatches"]).all()
+    assert (summ["matches_broken_by_grid"] == 0).all()
+    # the 40-seed grid prediction is a distribution too
+    dist = out["mode_statistics_distribution"]
+    for _, g in dist.groupby("P"):
+        assert g["predicted_grid_fraction"].sum() == pytest.approx(1.0)

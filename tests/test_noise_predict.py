@@ -160,3 +160,20 @@ def test_never_visible_gives_nan_and_zero():
     n, tv = npd.first_visible(single_mode(64, 3, 1e-4)[None, :],
                               lambda tt: linear.growth_from_rest(np.arange(33), tt, 10.0), t)
     assert n[0] == 0 and np.isnan(tv[0])
+
+
+@pytest.mark.parametrize("P,threshold,frames", [(105.0, 0.02, 155), (12.0, 0.02, 214), (256.0, 0.05, 64),
+                                                (32.0, 1e-4, 50), (32.0, 0.02, 72)])
+def test_vectorised_search_is_bit_identical_to_the_per_seed_reading(P, threshold, frames):
+    # the batched search (bound, windows, two-frame reading) against diagnostics.visible_time on
+    # each seed's whole history, exactly: at 1e-4
+    # all 40 are visible at t = 0 (the noise itself); with 72 frames of P = 32 about half never are
+    # (n = 0, NaN: the visible ones cross at frames 61-97)
+    N = 64
+    t = npd.snapshot_times(P)[:frames]
+    c = np.array([npd.initial_modes(P, N, 5e-3, s) for s in range(40)])
+    n, tv = npd.first_visible(c, lambda tt: linear.growth_from_rest(np.arange(c.shape[1]), tt, P), t,
+                              threshold=threshold)
+    for j in range(40):
+        ref = npd.predict_from_modes(npd.evolve_coeffs(c[j], t, P), t, threshold=threshold)
+        assert (n[j], tv[j]) == ref or (n[j] == ref[0] == 0 and np.isnan(tv[j]) and np.isnan(ref[1]))

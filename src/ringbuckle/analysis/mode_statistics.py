@@ -58,7 +58,7 @@ __all__ = ["wilson", "t_interval", "bootstrap_interval", "spec_frames", "observe
 #: scipy.stats costs 0.3 s in every analysis job; tests/test_mode_statistics.py checks the value)
 Z95 = 1.959963984540054
 #: seeds evolved at once by the no-solver prediction (memory: BATCH x 128 frames x N doubles)
-BATCH = 100
+BATCH = 250
 
 
 def wilson(k, n, z=Z95):
@@ -120,19 +120,28 @@ def observe(run, thresholds):
     return {thr: diagnostics.visible_time(r.t, r.x, r.y, threshold=thr) for thr in thresholds}
 
 
-def predict_seeds(pressure, nodes, eps, seeds, times, threshold, coeffs=None):
-    """(n, t_visible) arrays of the linear prediction of many seeds (batched).
+def predict_seeds(pressure, nodes, eps, seeds, times, threshold, coeffs=None, grid=False):
+    r"""(n, t_visible) arrays of the linear prediction of many seeds (batched).
 
     ``coeffs`` (S, N//2+1) may be given (:func:`predict.initial_modes` does not
-    depend on P, so one set serves every pressure).
+    depend on P, so one set serves every pressure). ``grid``: grow the modes at the box
+    scheme's rates :math:`\sigma_h(n, P; N)` (:mod:`ringbuckle.theory.discrete`) instead of
+    `eq:Sigma`'s, the rates the simulation on N nodes actually has.
     """
     if coeffs is None:
         coeffs = np.array([predict.initial_modes(pressure, nodes, eps, s) for s in seeds])
     k = np.arange(coeffs.shape[1])
+    if grid:
+        from ..theory import discrete
+
+        def growth(tt):
+            return discrete.growth_from_rest_grid(k, tt, pressure, nodes)
+    else:
+        def growth(tt):
+            return linear.growth_from_rest(k, tt, pressure)
     n, tv = [], []
     for b in range(0, coeffs.shape[0], BATCH):
-        nb, tb = predict.first_visible(coeffs[b:b + BATCH], lambda tt: linear.growth_from_rest(k, tt, pressure),
-                                       times, threshold=threshold, nodes=nodes)
+        nb, tb = predict.first_visible(coeffs[b:b + BATCH], growth, times, threshold=threshold, nodes=nodes)
         n.append(nb)
         tv.append(tb)
     return np.concatenate(n), np.concatenate(tv)
@@ -156,6 +165,13 @@ def summarize_variant(df):
         f1 = _prop(np.abs(n_obs - n_star) <= 1)
         both = seen[seen["n_predicted"] > 0]
         fa = _prop(both["n_observed"].to_numpy(int) == both["n_predicted"].to_numpy(int))
+        both_g = seen[seen["n_predicted_grid"] > 0]
+        fg = _prop(both_g["n_observed"].to_numpy(int) == both_g["n_predicted_grid"].to_numpy(int))
+        # the grid's share of the mismatches: runs the continuum prediction misses and sigma_h predicts
+        miss = both[(both["n_observed"] != both["n_predicted"]) & (both["n_predicted_grid"] > 0)]
+        grid_fixes = int((miss["n_observed"] == miss["n_predicted_grid"]).sum())
+        grid_breaks = int(((both_g["n_observed"] != both_g["n_predicted_grid"])
+                           & (both_g["n_observed"] == both_g["n_predicted"])).sum())
         modes, counts = np.unique(n_obs, return_counts=True)
         paired = seen[seen["n_observed_main"] > 0]          # visible in both runs of the seed
         fm = _prop(paired["n_observed"].to_numpy(int) == paired["n_observed_main"].to_numpy(int))
@@ -164,7 +180,15 @@ def summarize_variant(df):
                      "frac_n_star": f0[0], "frac_n_star_lo": f0[1], "frac_n_star_hi": f0[2],
                      "frac_within_1": f1[0], "frac_within_1_lo": f1[1], "frac_within_1_hi": f1[2],
                      "agreement": fa[0], "agreement_lo": fa[1], "agreement_hi": fa[2], "agree": fa[3],
-                     "compared": fa[4], "mean_n_minus_n_star": float(np.mean(n_obs - n_star)) if len(n_obs) else np.nan,
+                     "compared": fa[4],
+                     "agreement_grid": fg[0], "agreement_grid_lo": fg[1], "agreement_grid_hi": fg[2],
+                     "agree_grid": fg[3], "compared_grid": fg[4],
+                     "mismatches": int(fa[4] - fa[3]), "mismatches_fixed_by_grid": grid_fixes,
+                     "matches_broken_by_grid": grid_breaks,
+                     "mean_n_minus_n_star": float(np.mean(n_obs - n_star)) if len(n_obs) else np.nan,
+                     "mean_predicted_minus_n_star": float(np.mean(both["n_predicted"] - n_star)) if len(both) else np.nan,
+                     "mean_predicted_grid_minus_n_star":
+                         float(np.mean(both_g["n_predicted_grid"] - n_star)) if len(both_g) else np.nan,
                      "same_as_main": fm[0], "same_as_main_lo": fm[1], "same_as_main_hi": fm[2],
                      "same": fm[3], "compared_main": fm[4],
                      "observed": ";".join(f"{m}:{c}" for m, c in zip(modes, counts)),
@@ -194,8 +218,9 @@ def tabulate_mode_statistics(runs, config):
         coeffs = np.array([predict.initial_modes(P, N, eps, int(r.spec["seed"]), noise_nodes) for r in group])
         for thr in (thresholds if N == main_nodes else [main_thr]):
             n_p, t_p = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs)
-            for r, a, b in zip(group, n_p, t_p):
-                pred[(r.rid, thr)] = (int(a), float(b))
+            n_g, t_g = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs, grid=True)
+            for r, a, b, ag, bg in zip(group, n_p, t_p, n_g, t_g):
+                pred[(r.rid, thr)] = (int(a), float(b), int(ag), float(bg))
     rows = []
     by_key = {}
     for run in runs:
@@ -203,13 +228,14 @@ def tabulate_mode_statistics(runs, config):
         obs = observe(run, thresholds if N == main_nodes else [main_thr])
         n_star = int(linear.most_unstable_mode(P)[0])
         for thr, (tv, nv) in obs.items():
-            npred, tpred = pred[(run.rid, thr)]
+            npred, tpred, npred_g, tpred_g = pred[(run.rid, thr)]
             if N != main_nodes:
                 variant = f"N={N}"
             else:
                 variant = "main" if thr == main_thr else f"threshold={thr:g}"
             rows.append({"variant": variant, "P": P, "seed": seed, "n_observed": int(nv), "t_visible": tv,
-                         "n_predicted": npred, "t_predicted": tpred, "n_star": n_star,
+                         "n_predicted": npred, "t_predicted": tpred,
+                         "n_predicted_grid": npred_g, "t_predicted_grid": tpred_g, "n_star": n_star,
                          "threshold": thr, "N": N, "noise_nodes": int(run.spec.get("noise_nodes") or N),
                          "dt": run.spec["dt"], "t_end": run.spec["t_end"],
                          "save_every": run.spec["save_every"], **run.base()})
@@ -231,19 +257,28 @@ def tabulate_mode_statistics(runs, config):
     for P, g in main.groupby("P", sort=True):
         run = next(r for r in runs if r.rid == g.sort_values("seed")["run"].iloc[-1])
         n_pred, _ = predict_seeds(P, main_nodes, eps, range(S), spec_frames(run.spec), main_thr, coeffs=coeffs)
+        n_grid, _ = predict_seeds(P, main_nodes, eps, range(S), spec_frames(run.spec), main_thr, coeffs=coeffs,
+                                  grid=True)
         n_star = int(g["n_star"].iloc[0])
         obs = g[g["n_observed"] > 0]["n_observed"].to_numpy(int)
-        for n in sorted(set(n_pred[n_pred > 0]) | set(obs)):
+        for n in sorted(set(n_pred[n_pred > 0]) | set(n_grid[n_grid > 0]) | set(obs)):
             k_obs = int((obs == n).sum())
             lo, hi = wilson(k_obs, obs.size)
             dist.append({"P": float(P), "n": int(n), "n_star": n_star, "observed_count": k_obs,
                          "observed_fraction": k_obs / obs.size if obs.size else np.nan,
                          "observed_lo": lo, "observed_hi": hi,
                          "predicted_count": int((n_pred == n).sum()), "predicted_fraction": float(np.mean(n_pred == n)),
+                         "predicted_grid_count": int((n_grid == n).sum()),
+                         "predicted_grid_fraction": float(np.mean(n_grid == n)),
                          "prediction_seeds": S})
         pred_cols.append({"variant": "main", "P": float(P), "predicted_frac_n_star": float(np.mean(n_pred == n_star)),
                           "predicted_frac_within_1": float(np.mean(np.abs(n_pred - n_star) <= 1)),
-                          "predicted_never_visible": int((n_pred == 0).sum()), "prediction_seeds": S})
+                          "predicted_never_visible": int((n_pred == 0).sum()),
+                          "predicted_mean_n_minus_n_star": float(np.mean(n_pred[n_pred > 0] - n_star)),
+                          "predicted_grid_frac_n_star": float(np.mean(n_grid == n_star)),
+                          "predicted_grid_frac_within_1": float(np.mean(np.abs(n_grid - n_star) <= 1)),
+                          "predicted_grid_mean_n_minus_n_star": float(np.mean(n_grid[n_grid > 0] - n_star)),
+                          "prediction_seeds": S})
     summary = summary.merge(pd.DataFrame(pred_cols), on=["variant", "P"], how="left")
     return {"mode_statistics": df, "mode_statistics_summary": summary,
             "mode_statistics_distribution": pd.DataFrame(dist)}

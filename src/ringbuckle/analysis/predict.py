@@ -66,6 +66,9 @@ SNAPSHOTS = 200
 DT = 1e-3
 #: Frames evaluated at once by :func:`first_visible` (memory S x CHUNK x N doubles).
 CHUNK = 128
+#: Frames synthesised per seed and pass inside a chunk, from where the bound sum_k |d_k(t)| first
+#: reaches the threshold (the crossing follows within a few windows in the pipeline's runs)
+WINDOW = 16
 
 
 def _check_int(name, value, minimum):
@@ -201,6 +204,50 @@ def predict_from_modes(coeffs_t, t, threshold=diagnostics.VISIBLE_THRESHOLD, nod
     return int(n), float(t_vis)
 
 
+def _first_crossing(D, threshold):
+    """Index of the first column of D (S, T) at or above threshold, -1 where none."""
+    above = D >= threshold
+    j = np.argmax(above, axis=-1)
+    return np.where(above[np.arange(D.shape[0]), j], j, -1)
+
+
+def _visible_batch(sub, d, j_lin, threshold, nodes):
+    r""":func:`diagnostics.visible_time` of many seeds at once, on the frames it needs.
+
+    ``sub`` (S, W) the frame times of each seed, ``d`` (S, W, N) its linear deviations on
+    them, ``j_lin`` the first frame of each seed with max|d| at the threshold (to 1e-12).
+    ``visible_time`` reads the radial deviation of the rebuilt shapes, equal to d up to
+    rounding (~1e-17 against the 2e-14 margin), so its first crossing is at ``j_lin`` or
+    later: the shapes are rebuilt on frames j_lin - 1, j_lin only, with the same elementwise
+    and last-axis operations as ``visible_time`` (bit for bit), and a seed whose shape frame
+    j_lin is still below the threshold goes back to the per-seed call. Returns
+    (n, t_visible, done) arrays.
+    """
+    S = d.shape[0]
+    rows = np.arange(S)
+    jm = np.maximum(j_lin - 1, 0)
+    x, y = shapes_from_deviation(d[rows[:, None], np.stack([jm, j_lin], axis=1)])      # (S, 2, N)
+    D = np.max(np.abs(diagnostics.radial_deviation(x.reshape(-1, nodes), y.reshape(-1, nodes))),
+               axis=-1).reshape(S, 2)
+    n_out = np.zeros(S, dtype=int)
+    t_out = np.full(S, np.nan)
+    ok = D[:, 1] >= threshold
+    first = ok & (j_lin == 0)
+    inner = ok & (j_lin > 0) & (D[:, 0] < threshold)
+    t_out[first] = sub[first, 0]
+    j, r = j_lin[inner], rows[inner]
+    t_out[inner] = sub[r, j - 1] + (threshold - D[inner, 0]) * (sub[r, j] - sub[r, j - 1]) / (D[inner, 1] - D[inner, 0])
+    take = first | inner
+    if take.any():
+        n_out[take] = diagnostics.lobe_count(x[take, 1], y[take, 1])
+    for i in np.nonzero(~take)[0]:          # rare: rounding put the crossing elsewhere
+        xs, ys = shapes_from_deviation(d[i])
+        tv, n = diagnostics.visible_time(sub[i], xs, ys, threshold=threshold)
+        if np.isfinite(tv):
+            n_out[i], t_out[i], take[i] = n, tv, True
+    return n_out, t_out, take
+
+
 def first_visible(coeffs, growth, times, threshold=diagnostics.VISIBLE_THRESHOLD, nodes=None,
                   chunk=CHUNK):
     r"""(n, t_visible) of many seeds whose modes evolve as ``coeffs * growth(t)``.
@@ -209,8 +256,13 @@ def first_visible(coeffs, growth, times, threshold=diagnostics.VISIBLE_THRESHOLD
     its deviation is visible, so a long time grid (slow ramps) costs only up
     to the visible time and growth factors past it are never formed. The
     numbers are those of :func:`ringbuckle.analysis.diagnostics.visible_time` on the
-    whole grid: it is called on the frame before the chunk plus the chunk that
-    holds the first crossing (the interpolation needs only those two frames).
+    whole grid (the interpolation needs only the frames before and at the first crossing).
+
+    Vectorised over seeds: within a chunk, a seed whose bound
+    :math:`\max|d| \le \sum_k|\hat d_k(t)|` stays below the threshold is not synthesised,
+    and the seeds that become visible are read at once (:func:`_visible_batch`).
+    Every number is the one the per-seed evaluation gives, bit for bit (each synthesised
+    frame and each shape's radial deviation is the same row operation).
 
     Parameters
     ----------
@@ -235,21 +287,43 @@ def first_visible(coeffs, growth, times, threshold=diagnostics.VISIBLE_THRESHOLD
     t_out = np.full(S, np.nan)
     active = np.arange(S)
     start = 0
+    cabs = np.abs(c)
+    # the synthesis halves the k = 0 and Nyquist terms' weight (irfft of N/2 c_k): the bound
+    # sum_k |c_k| |g_k| over-counts them, which only loosens it
+    margin = threshold * (1 - 1e-12)
     while start < t.size and active.size:
         lo = max(start - 1, 0)
         sub = t[lo:start + chunk]
+        T_c = sub.size
         with np.errstate(over="ignore", invalid="ignore"):
             g = np.asarray(growth(sub), dtype=float)
-            d = _synthesis(c[active, None, :] * g[None, :, :], nodes)       # (S_active, T_c, N)
-            hit = np.max(np.abs(d), axis=-1).max(axis=-1) >= threshold * (1 - 1e-12)
-        done = []
-        for j in np.nonzero(hit)[0]:
-            x, y = shapes_from_deviation(d[j])
-            tv, n = diagnostics.visible_time(sub, x, y, threshold=threshold)
-            if np.isfinite(tv):
-                n_out[active[j]], t_out[active[j]] = n, tv
-                done.append(j)
-        active = np.delete(active, done)
+            bound = cabs[active] @ np.abs(g).T                                      # (S_active, T_c)
+            reach = ~(bound < margin)                                             # nan/inf count as reaching
+            seeds = np.nonzero(reach.any(axis=-1))[0]                             # positions in active
+            # a seed's frames before its bound first reaches the threshold cannot be visible: its
+            # window of WINDOW frames starts one frame earlier (the interpolation's lower frame)
+            w0 = np.maximum(np.argmax(reach[seeds], axis=-1) - 1, 0)
+            done = np.zeros(active.size, bool)
+            while seeds.size:
+                idx = w0[:, None] + np.arange(WINDOW)[None, :]                    # (S_w, W)
+                inside = idx < T_c
+                idx = np.minimum(idx, T_c - 1)
+                d = _synthesis(c[active[seeds], None, :] * g[idx], nodes)         # (S_w, W, N)
+                Dl = np.where(inside, np.max(np.abs(d), axis=-1), -np.inf)
+                hit = np.nonzero(Dl.max(axis=-1) >= margin)[0]
+                ok = np.zeros(seeds.size, bool)
+                if hit.size:
+                    j_lin = _first_crossing(Dl[hit], margin)
+                    nb, tb, got = _visible_batch(sub[idx[hit]], d[hit], j_lin, threshold, nodes)
+                    pos = active[seeds[hit]]
+                    n_out[pos[got]], t_out[pos[got]] = nb[got], tb[got]
+                    done[seeds[hit[got]]] = True
+                    ok[hit[got]] = True
+                # the others move on, the next window starting at this one's last frame
+                w0 = w0 + WINDOW - 1
+                keep = ~ok & (w0 < T_c - 1)
+                seeds, w0 = seeds[keep], w0[keep]
+        active = active[~done]
         start += chunk
     return n_out, t_out
 
