@@ -132,7 +132,7 @@ def test_table_builder_on_linear_runs(tmp_path):
         assert g["observed_count"].sum() == 4
     # claims on these tables: agreement row holds (all agree), rows are well formed
     rows = claims_statistics.claims_mode_statistics({"mode_statistics": df}, {})
-    assert len(rows) == 5                  # fractions (2), agreement, mean error, its bias
+    assert len(rows) == 6                  # fractions (2), agreement, mean error, its bias, the grid share
     agree = next(r for r in rows if "linear evolution" in r["claim"])
     # 8 of 8 agree: compatible with >= 0.75, but the Wilson lower end for 8/8 is 0.676 < 0.75,
     # so not established with 8 runs
