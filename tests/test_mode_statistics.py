@@ -216,3 +216,73 @@ def test_grid_prediction_explains_runs_that_grow_at_the_grid_rates(tmp_path):
     dist = out["mode_statistics_distribution"]
     for _, g in dist.groupby("P"):
         assert g["predicted_grid_fraction"].sum() == pytest.approx(1.0)
+
+
+def test_sensitivity_table_and_figure_on_linear_runs(tmp_path):
+    # eps, N and threshold variants of linear runs: the table's numbers are recomputed here from
+    # the rows (Wilson, t interval), 'depends' is the set of verdicts that differ from the main
+    # runs of the same seeds, and fig15 draws from the table
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ringbuckle.plotting import sensitivity
+
+    N, eps = 64, 5e-3
+    runs = []
+    for P in (64.0, 128.0):
+        sig = linear.sigma_max(P)
+        for seed in range(5):
+            for nodes, e in ((N, eps), (128, eps), (N, 2e-2)):
+                spec = {"pressure": P, "seed": seed, "nodes": nodes, "eps": e, "dt": 1e-3,
+                        "t_end": 10 / sig, "save_every": 2, **({"noise_nodes": N} if nodes != N else {})}
+                runs.append(_linear_run(P, nodes, e, seed, spec, tmp_path))
+    out = ms.tabulate_mode_statistics(runs, _config(5))
+    df, sens = out["mode_statistics"], out["mode_statistics_sensitivity"]
+    assert set(sens["variant"]) == {"N=128", "eps=0.02", "threshold=0.01", "threshold=0.05"}
+    row = sens[(sens["variant"] == "eps=0.02") & (sens["P"] == "pooled")].iloc[0]
+    v = df[(df["variant"] == "eps=0.02") & (df["n_observed"] > 0)]
+    err = (v["n_observed"] - v["n_star"]).to_numpy(int)
+    k = int((np.abs(err) <= 1).sum())
+    assert row["runs"] == len(v) and row["frac_within_1"] == pytest.approx(k / len(v))
+    assert (row["frac_within_1_lo"], row["frac_within_1_hi"]) == pytest.approx(ms.wilson(k, len(v)))
+    assert (row["mean_n_minus_n_star"], row["mean_lo"], row["mean_hi"]) == pytest.approx(ms.t_interval(err))
+    m = df[(df["variant"] == "main") & (df["n_observed"] > 0)]
+    em = (m["n_observed"] - m["n_star"]).to_numpy(int)
+    assert row["main_mean_n_minus_n_star"] == pytest.approx(em.mean())
+    flips = [c for c, mine, ref in (("fewer_lobes", ms.t_interval(err)[2] < 0, ms.t_interval(em)[2] < 0),
+                                    ("within_1", ms.wilson(k, len(v))[1] >= 0.95,
+                                     ms.wilson(int((np.abs(em) <= 1).sum()), len(em))[1] >= 0.95),
+                                    ("majority_n_star", ms.wilson(int((err == 0).sum()), len(v))[1] > 0.5,
+                                     ms.wilson(int((em == 0).sum()), len(em))[1] > 0.5)) if mine != ref]
+    assert set(row["depends"].split(";")) - {"none"} == set(flips)
+    # linear runs: the prediction of each variant is its observation
+    assert row["predicted_mean_n_minus_n_star"] == pytest.approx(row["mean_n_minus_n_star"])
+    fig = sensitivity.fig15({"sensitivity": sens}, {})
+    assert len(fig.axes) == 6
+
+
+def test_paper_config_converged_nodes_are_those_sigma_h_justifies():
+    # the N of the converged blocks: for every pressure the coarsest N whose sigma_h error on
+    # n*-1..n*+1 is below spread_fraction of their rate spread (theory.discrete.coarsest_nodes) is run
+    import yaml
+
+    from ringbuckle.theory import discrete
+
+    cfg = yaml.safe_load(open("workflow/config/paper.yaml"))
+    m = cfg["mode_statistics"]
+    frac = m["spread_fraction"]
+    run_at = {}
+    for blk in m["converged"]:
+        for P in blk["pressures"]:
+            run_at.setdefault(float(P), set()).add(blk["nodes"])
+    main_nodes = cfg["resolution"]["nodes"]
+    for P in [p for p in m.get("pressures") or cfg["mode_selection"]["pressures"] if p >= 105]:
+        n = linear.most_unstable_mode(P)[0]
+        N, err, spread = discrete.coarsest_nodes(P, [n - 1, n, n + 1], spread_fraction=frac,
+                                                 candidates=(128, 256, 512, 1024, 2048))
+        assert N == main_nodes or N in run_at.get(float(P), set()), (P, N)
+    # the loading-rate sweep: sigma_h(n*) of every P_f within 0.5 % of eq:Sigma (issue 24 item 2)
+    lr = cfg["loading_rate"]
+    for P in lr["pressures"]:
+        n = linear.most_unstable_mode(P)[0]
+        assert abs(float(discrete.relative_error(n, P, lr["nodes"]))) < 5e-3

@@ -99,6 +99,14 @@ mode_statistics:          #
     nodes: 32             # against N = 64
     pressures: [32]       # one pressure
     seeds: 2              # seeds 0..1
+  spread_fraction: 0.05   # converged N from sigma_h (theory.discrete.coarsest_nodes)
+  converged:              # finer-grid ensembles, the same resampled noise
+    - {nodes: 128, pressures: [128], seeds: 2}  # the large-P end, seed by seed against N = 64
+  eps_variants:           # the noise amplitude
+    eps: [2.0e-2]         # beside noise.eps
+    pressures: [32]       # one pressure
+    seeds: 2              # seeds 0..1
+    sigma_t_end: 10       # run length in growth times
 
 coarsening:               #
   pressures: [128, 256]   # two pressures

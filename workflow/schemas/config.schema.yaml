@@ -464,6 +464,55 @@ properties:
             default: []
             description: pressures of the subset
           seeds: {type: integer, minimum: 0, maximum: 10000, default: 4, description: "seeds 0..seeds-1"}
+      spread_fraction:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.05
+        description: >-
+          the converged N of a pressure is the coarsest whose sigma_h error (theory.discrete) on n*-1, n*, n*+1
+          stays below this fraction of their growth-rate spread (the N of the converged blocks are checked against it)
+      converged:
+        type: array
+        default: []
+        description: converged ensembles, the ensemble's runs with only N changed (the same resampled noise)
+        items:
+          type: object
+          additionalProperties: false
+          required: [nodes, pressures, seeds]
+          properties:
+            nodes: {type: integer, minimum: 8, maximum: 65536, description: N of the block}
+            pressures:
+              type: array
+              items: {$ref: "#/$defs/pressure"}
+              uniqueItems: true
+              description: pressures of the block
+            seeds: {type: integer, minimum: 0, maximum: 10000, description: "seeds 0..seeds-1"}
+      eps_variants:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "the ensemble's seeds at other noise amplitudes eps (eq:Init_Conditions), the linear prediction beside each"
+        properties:
+          eps:
+            type: array
+            items: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+            uniqueItems: true
+            default: []
+            description: noise amplitudes beside noise.eps
+          pressures:
+            type: array
+            items: {$ref: "#/$defs/pressure"}
+            uniqueItems: true
+            default: []
+            description: pressures of the variants
+          seeds: {type: integer, minimum: 0, maximum: 10000, default: 0, description: "seeds 0..seeds-1"}
+          sigma_t_end:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 10
+            description: "run length in growth times (longer than the ensemble's: a smaller eps is visible later)"
 
   coarsening:
     type: object

@@ -212,11 +212,16 @@ def tabulate_mode_statistics(runs, config):
         key = (sp["pressure"], int(sp["nodes"]), sp["eps"], sp.get("noise_nodes"), sp["dt"], sp["t_end"],
                sp["save_every"])
         batches.setdefault(key, []).append(run)
+    main_eps = float(config["noise"]["eps"])
+
+    def reread(N, eps):         # the threshold rows reread the main runs only
+        return N == main_nodes and float(eps) == main_eps
+
     for (P, N, eps, noise_nodes, *_), group in batches.items():
         frames = spec_frames(group[0].spec)
         # the initial state of the run itself: an N-sensitivity run's noise is resampled from noise_nodes
         coeffs = np.array([predict.initial_modes(P, N, eps, int(r.spec["seed"]), noise_nodes) for r in group])
-        for thr in (thresholds if N == main_nodes else [main_thr]):
+        for thr in (thresholds if reread(N, eps) else [main_thr]):
             n_p, t_p = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs)
             n_g, t_g = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs, grid=True)
             for r, a, b, ag, bg in zip(group, n_p, t_p, n_g, t_g):
@@ -225,18 +230,21 @@ def tabulate_mode_statistics(runs, config):
     by_key = {}
     for run in runs:
         P, seed, N = run.spec["pressure"], int(run.spec["seed"]), int(run.spec["nodes"])
-        obs = observe(run, thresholds if N == main_nodes else [main_thr])
+        eps = float(run.spec["eps"])
+        obs = observe(run, thresholds if reread(N, eps) else [main_thr])
         n_star = int(linear.most_unstable_mode(P)[0])
         for thr, (tv, nv) in obs.items():
             npred, tpred, npred_g, tpred_g = pred[(run.rid, thr)]
             if N != main_nodes:
                 variant = f"N={N}"
+            elif eps != main_eps:
+                variant = f"eps={eps:g}"
             else:
                 variant = "main" if thr == main_thr else f"threshold={thr:g}"
             rows.append({"variant": variant, "P": P, "seed": seed, "n_observed": int(nv), "t_visible": tv,
                          "n_predicted": npred, "t_predicted": tpred,
                          "n_predicted_grid": npred_g, "t_predicted_grid": tpred_g, "n_star": n_star,
-                         "threshold": thr, "N": N, "noise_nodes": int(run.spec.get("noise_nodes") or N),
+                         "threshold": thr, "N": N, "eps": eps, "noise_nodes": int(run.spec.get("noise_nodes") or N),
                          "dt": run.spec["dt"], "t_end": run.spec["t_end"],
                          "save_every": run.spec["save_every"], **run.base()})
             if variant == "main":
@@ -281,7 +289,64 @@ def tabulate_mode_statistics(runs, config):
                           "prediction_seeds": S})
     summary = summary.merge(pd.DataFrame(pred_cols), on=["variant", "P"], how="left")
     return {"mode_statistics": df, "mode_statistics_summary": summary,
-            "mode_statistics_distribution": pd.DataFrame(dist)}
+            "mode_statistics_distribution": pd.DataFrame(dist),
+            "mode_statistics_sensitivity": sensitivity_table(df)}
+
+
+#: the conclusions the sensitivity table tests at every variant, each read as in claims_statistics:
+#: within one lobe in >= 95 % (Wilson upper end reaches it), n* in a majority (upper end above 1/2),
+#: a bias towards fewer lobes (Student-t upper end below 0)
+CONCLUSIONS = ("within_1", "majority_n_star", "fewer_lobes")
+
+
+def _conclusions(g):
+    """(numbers, verdicts) of the three conclusions on one set of visible rows."""
+    obs = g["n_observed"].to_numpy(int)
+    err = obs - g["n_star"].to_numpy(int)
+    f1, f0 = _prop(np.abs(err) <= 1), _prop(err == 0)
+    m, lo, hi = t_interval(err)
+    num = {"frac_within_1": f1[0], "frac_within_1_lo": f1[1], "frac_within_1_hi": f1[2],
+           "frac_n_star": f0[0], "frac_n_star_lo": f0[1], "frac_n_star_hi": f0[2],
+           "mean_n_minus_n_star": m, "mean_lo": lo, "mean_hi": hi}
+    verdict = {"within_1": bool(f1[2] >= 0.95), "majority_n_star": bool(f0[2] > 0.5),
+               "fewer_lobes": bool(np.isfinite(hi) and hi < 0)}
+    return num, verdict
+
+
+def sensitivity_table(df):
+    r"""mode_statistics_sensitivity.csv: which conclusions depend on N, eps and the threshold.
+
+    One row per variant (``N=M``, ``eps=X``, ``threshold=X``) and pressure group (each P, and
+    ``pooled`` over the variant's pressures above LARGE_P): the three :data:`CONCLUSIONS` on the
+    variant's visible runs and on the main runs of the same (P, seed), the per-seed linear
+    predictions (eq:Sigma, and the grid's sigma_h) of the variant's bias, and ``depends``: the
+    conclusions whose verdict differs from the main runs' on the same seeds.
+    """
+    rows = []
+    main = df[(df["variant"] == "main") & (df["n_observed"] > 0)].set_index(["P", "seed"])
+    for variant, g in df[df["variant"] != "main"].groupby("variant", sort=True):
+        kind, value = variant.split("=")
+        seen = g[g["n_observed"] > 0]
+        groups = [(f"{P:g}", h) for P, h in seen.groupby("P", sort=True)]
+        big = seen[seen["P"] > linear.LARGE_P]
+        if big["P"].nunique() > 1:
+            groups.append(("pooled", big))
+        for label, h in groups:
+            ref = main.reindex(pd.MultiIndex.from_arrays([h["P"], h["seed"]])).dropna(subset=["n_observed"])
+            num, ver = _conclusions(h)
+            rnum, rver = _conclusions(ref.reset_index()) if len(ref) else ({}, {})
+            pred = h[h["n_predicted"] > 0]
+            pred_g = h[h["n_predicted_grid"] > 0]
+            rows.append({"parameter": kind, "value": float(value), "variant": variant, "P": label,
+                         "pressures": ";".join(f"{p:g}" for p in sorted(set(h["P"]))), "runs": len(h),
+                         **num,
+                         "predicted_mean_n_minus_n_star": float((pred["n_predicted"] - pred["n_star"]).mean()),
+                         "predicted_grid_mean_n_minus_n_star":
+                             float((pred_g["n_predicted_grid"] - pred_g["n_star"]).mean()),
+                         **{f"main_{k}": v for k, v in rnum.items()},
+                         **{f"holds_{k}": v for k, v in ver.items()},
+                         "depends": ";".join(k for k in CONCLUSIONS if rver and ver[k] != rver[k]) or "none"})
+    return pd.DataFrame(rows)
 
 
 TABLE_BUILDERS = {"tabulate_mode_statistics": tabulate_mode_statistics}

@@ -97,7 +97,8 @@ TABLE_RULES = (
     # -- mode selection as statistics, and the coarsening --
     TableRule("tabulate_mode_statistics", (("mode_statistics", "mode_statistics.csv"),
                                            ("mode_statistics_summary", "mode_statistics_summary.csv"),
-                                           ("mode_statistics_distribution", "mode_statistics_distribution.csv")),
+                                           ("mode_statistics_distribution", "mode_statistics_distribution.csv"),
+                                           ("mode_statistics_sensitivity", "mode_statistics_sensitivity.csv")),
               groups=("mode_statistics",), config=("mode_statistics", "mode_selection", "resolution", "noise"),
               captions=("mode_statistics_summary",)),
     TableRule("tabulate_coarsening", (("coarsening", "coarsening.csv"), ("coarsening_events", "coarsening_events.csv"),
@@ -130,6 +131,8 @@ FIGURE_RULES = (
     # -- mode selection as statistics, and the coarsening --
     FigureRule("plot_fig12", "fig12_mode_statistics", (("summary", "mode_statistics_summary.csv"),
                                                        ("distribution", "mode_statistics_distribution.csv"))),
+    FigureRule("plot_fig15", "fig15_sensitivity", (("sensitivity", "mode_statistics_sensitivity.csv"),),
+               config=("resolution", "noise", "mode_selection")),
     FigureRule("plot_fig13", "fig13_coarsening", (("coarsening", "coarsening.csv"), ("events", "coarsening_events.csv"),
                                                   ("counts", "coarsening_counts.csv"), ("crests", "coarsening_crests.csv"),
                                                   ("shapes", "coarsening_shapes.csv")), config=("coarsening",)),

@@ -90,7 +90,7 @@ def adaptive(cfg) -> bool:
 
 
 def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=None,
-               t_end=None, save_every=None, fixed_dt=False, noise_nodes=None):
+               t_end=None, save_every=None, fixed_dt=False, noise_nodes=None, eps=None):
     """A run from the noisy circle `eq:Init_Conditions`.
 
     Unless ``t_end`` is given, it runs to ``sigma_t_end / sigma_max(P)`` (a fixed
@@ -106,7 +106,8 @@ def noise_spec(cfg, pressure, seed, *, sigma_t_end, snapshots, nodes=None, dt=No
     steps = max(1, int(round(t_end / dt)))
     return _spec(cfg, init="noise", pressure=pressure, nodes=nodes, dt=dt, t_end=t_end,
                  save_every=steps // snapshots if save_every is None else save_every,
-                 eps=cfg["noise"]["eps"], seed=seed, fixed_dt=fixed_dt, noise_nodes=noise_nodes)
+                 eps=cfg["noise"]["eps"] if eps is None else float(eps), seed=seed, fixed_dt=fixed_dt,
+                 noise_nodes=noise_nodes)
 
 
 def mode_spec(cfg, pressure, n, alpha0, t_end, save_every, nodes=None, dt=None, scheme="bdf2",
@@ -294,6 +295,14 @@ def statistics_groups(cfg) -> dict:
     ens = [ensemble_spec(cfg, p, s) for p in statistics_pressures(cfg) for s in range(m["seeds"])]
     chk = m["nodes_check"]
     ens += [ensemble_spec(cfg, p, s, nodes=chk["nodes"]) for p in chk["pressures"] for s in range(chk["seeds"])]
+    # converged ensembles: the same runs on finer grids, from the same resampled noise
+    for blk in m.get("converged") or ():
+        ens += [ensemble_spec(cfg, p, s, nodes=blk["nodes"]) for p in blk["pressures"] for s in range(blk["seeds"])]
+    # the noise amplitude: the same seeds (the same uniform numbers, scaled) at other eps
+    ev = m.get("eps_variants") or {}
+    ens += [noise_spec(cfg, p, s, sigma_t_end=ev.get("sigma_t_end", m["sigma_t_end"]), snapshots=m["snapshots"],
+                       dt=ensemble_dt(cfg, p), eps=e)
+            for e in ev.get("eps", ()) for p in ev.get("pressures", ()) for s in range(ev.get("seeds", 0))]
     coarse = [coarsening_spec(cfg, p, s) for p in co["pressures"] for s in range(co["seeds"])]
     z = cfg["zoology"]
     coarse += [coarsening_spec(cfg, p, z["seed"]) for p in z.get("to_contact", ())

@@ -4,6 +4,7 @@
 * :mod:`~ringbuckle.plotting.paper`: the ten figures of the paper;
 * :mod:`~ringbuckle.plotting.long_time`: Fig. 11, the WNA orbit with both time schemes.
 * :mod:`~ringbuckle.plotting.statistics`: fig12 (mode statistics), fig13 (coarsening).
+* :mod:`~ringbuckle.plotting.sensitivity`: fig15 (the statistics' conclusions against N, eps, threshold).
 
 :func:`run_rule` is what ``workflow/scripts/plot_figure.py`` calls.
 """
@@ -13,10 +14,11 @@ from __future__ import annotations
 
 def figure_builders() -> dict:
     """rule name -> draw function, over every figure module."""
-    from . import loading_rate, long_time, paper, statistics
+    from . import loading_rate, long_time, paper, sensitivity, statistics
 
     return {**paper.FIGURES,
             **statistics.FIGURES,
+            **sensitivity.FIGURES,
             **loading_rate.FIGURES,
             **long_time.FIGURES}
 
