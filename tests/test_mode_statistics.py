@@ -261,14 +261,18 @@ def test_sensitivity_table_and_figure_on_linear_runs(tmp_path):
     assert len(fig.axes) == 6
 
 
-def test_paper_config_converged_nodes_are_those_sigma_h_justifies():
-    # the N of the converged blocks: for every pressure the coarsest N whose sigma_h error on
-    # n*-1..n*+1 is below spread_fraction of their rate spread (theory.discrete.coarsest_nodes) is run
+def test_converged_study_runs_the_nodes_sigma_h_justifies():
+    # the N of the converged blocks (the study overlay on paper.yaml): for every pressure the
+    # coarsest N whose sigma_h error on n*-1..n*+1 is below spread_fraction of their rate spread
+    # (theory.discrete.coarsest_nodes) is run, and the merged config is valid and plans those runs
     import yaml
 
     from ringbuckle.theory import discrete
 
+    from snakemake.utils import update_config
+
     cfg = yaml.safe_load(open("workflow/config/paper.yaml"))
+    update_config(cfg, yaml.safe_load(open("workflow/config/converged.yaml")))   # as --configfile merges it
     m = cfg["mode_statistics"]
     frac = m["spread_fraction"]
     run_at = {}
@@ -281,6 +285,13 @@ def test_paper_config_converged_nodes_are_those_sigma_h_justifies():
         N, err, spread = discrete.coarsest_nodes(P, [n - 1, n, n + 1], spread_fraction=frac,
                                                  candidates=(128, 256, 512, 1024, 2048))
         assert N == main_nodes or N in run_at.get(float(P), set()), (P, N)
+    from ringbuckle import pipeline
+    from snakemake.utils import validate
+
+    validate(cfg, schema="workflow/schemas/config.schema.yaml")
+    ens = [s for _, s in pipeline.plan(cfg)["mode_statistics"]]
+    assert sum(s["nodes"] == 512 for s in ens) == 6 * 16 and sum(s["nodes"] == 1024 for s in ens) == 16
+    assert {s["eps"] for s in ens} == {5e-3, 1e-3, 2e-2}
     # the loading-rate sweep: sigma_h(n*) of every P_f within 0.5 % of eq:Sigma (issue 24 item 2)
     lr = cfg["loading_rate"]
     for P in lr["pressures"]:

@@ -100,13 +100,12 @@ mode_statistics:          #
     pressures: [32]       # one pressure
     seeds: 2              # seeds 0..1
   spread_fraction: 0.05   # converged N from sigma_h (theory.discrete.coarsest_nodes)
-  converged:              # finer-grid ensembles, the same resampled noise
-    - {nodes: 128, pressures: [128], seeds: 2}  # the large-P end, seed by seed against N = 64
-  eps_variants:           # the noise amplitude
-    eps: [2.0e-2]         # beside noise.eps
-    pressures: [32]       # one pressure
-    seeds: 2              # seeds 0..1
-    sigma_t_end: 10       # run length in growth times
+  converged: []           # finer-grid ensembles (same resampled noise): the study overlay workflow/config/converged.yaml
+  eps_variants:           # other noise amplitudes: in the study overlay workflow/config/converged.yaml
+    eps: []               # none in the default build
+    pressures: []         # none
+    seeds: 0              # none
+    sigma_t_end: 10       # run length in growth times of the variants
 
 coarsening:               #
   pressures: [128, 256]   # two pressures
