@@ -12,11 +12,15 @@ lobe count).
 Tables (:func:`tabulate_mode_statistics`):
 
 * ``mode_statistics.csv``: one row per (variant, P, seed): ``n_observed``,
-  ``t_visible``, ``n_predicted``, ``t_predicted``, ``n_star``, ``status``.
+  ``t_visible``, ``n_predicted``, ``t_predicted`` (`eq:Sigma`), ``n_predicted_grid``,
+  ``t_predicted_grid`` (the same with the box scheme's rates on the run's N,
+  :mod:`ringbuckle.theory.discrete`), ``n_star``, ``eps``, ``status``.
   Variants: ``main`` (N and threshold of the paper, 0.02), ``threshold=X``
   (the same runs reread at another visibility threshold, with the
   prediction at that threshold) and ``N=M`` (the N-sensitivity subset: the
-  same run spec with only N changed). `eq:Init_Conditions` draws one uniform
+  same run spec with only N changed: the N-check subset and the converged
+  ensembles, ``mode_statistics.converged``), ``eps=X`` (the same seeds at another
+  noise amplitude, ``mode_statistics.eps_variants``). `eq:Init_Conditions` draws one uniform
   number per node, so the same seed on another grid would be *another* noise
   realisation (with mode amplitudes scaling as N^-1/2); the N-sensitivity
   runs therefore draw the main run's noise on the main grid and resample it
@@ -34,7 +38,10 @@ Tables (:func:`tabulate_mode_statistics`):
   with a 95 % Wilson interval (:func:`wilson`), the mean of n − n*, and the
   predicted fractions over ``prediction_seeds`` seeds;
 * ``mode_statistics_distribution.csv``: per (P, n) the observed and the
-  predicted frequency (P(n | P) from ``prediction_seeds`` seeds, no solver).
+  predicted frequency (P(n | P) from ``prediction_seeds`` seeds, no solver; with
+  `eq:Sigma` and with the grid's rates);
+* ``mode_statistics_sensitivity.csv`` (:func:`sensitivity_table`): which conclusions
+  change with N, eps and the threshold, against the main runs of the same seeds.
 
 Statistics: the Wilson score interval for a binomial proportion, and for a
 mean a Student-t interval (:func:`t_interval`) with a percentile bootstrap
