@@ -297,3 +297,58 @@ def test_converged_study_runs_the_nodes_sigma_h_justifies():
     for P in lr["pressures"]:
         n = linear.most_unstable_mode(P)[0]
         assert abs(float(discrete.relative_error(n, P, lr["nodes"]))) < 5e-3
+
+
+def _claims_table(errors_by_p, pred_shift=0):
+    """A main-variant table with the given n - n* per run at each P (and a prediction shifted by pred_shift)."""
+    rows = []
+    for P, errs in errors_by_p.items():
+        n_star = int(linear.most_unstable_mode(P)[0])
+        for seed, e in enumerate(errs):
+            n = n_star + int(e)
+            rows.append({"variant": "main", "P": P, "seed": seed, "n_observed": n, "n_predicted": n + pred_shift,
+                         "n_predicted_grid": n, "n_star": n_star, "N": 256, "n_observed_main": n})
+    import pandas as pd
+
+    return pd.DataFrame(rows)
+
+
+def test_bias_rows_are_judged_on_their_intervals():
+    # issue 22: 'below one lobe on average' must fail when the interval reaches -0.5 even though the
+    # point estimate (-0.37) is inside; 'biased towards fewer lobes' holds when the interval is below 0
+    errs = np.repeat([-2, -1, 0, 1], [4, 20, 32, 4])          # mean -0.4, t interval [-0.58, -0.22]
+    df = _claims_table({128.0: errs[::2], 256.0: errs[1::2]})
+    m, lo, hi = ms.t_interval(errs)
+    assert -0.5 < m < 0 and lo < -0.5 < hi < 0          # the case of the issue
+    rows = {r["claim"][:40]: r for r in claims_statistics.claims_mode_statistics({"mode_statistics": df}, {})}
+    below = next(r for k, r in rows.items() if "below one lobe" in r["claim"])
+    fewer = next(r for k, r in rows.items() if "fewer lobes" in r["claim"])
+    assert below["holds"] is False or below["holds"] == False       # noqa: E712  (a bool or numpy bool)
+    assert bool(fewer["holds"]) is True
+    # a bias whose interval contains 0 is not established
+    df0 = _claims_table({128.0: [-1, 0, 1, 0, 1, -1, 0, 0], 256.0: [0, 1, -1, 0, 0, 1, -1, 0]})
+    fewer0 = next(r for r in claims_statistics.claims_mode_statistics({"mode_statistics": df0}, {})
+                  if "fewer lobes" in r["claim"])
+    assert not bool(fewer0["holds"])
+    # the grid-share row is a measurement: no verdict, left out of "N of M hold"
+    share = next(r for r in claims_statistics.claims_mode_statistics({"mode_statistics": df}, {})
+                 if "grid's share" in r["claim"])
+    assert share["holds"] is pd_na()
+
+
+def pd_na():
+    import pandas as pd
+
+    return pd.NA
+
+
+def test_large_p_rows_read_the_finest_grid_per_seed():
+    # converged_rows: an N=512 row replaces the main row of its (P, seed); an N=128 row never does
+    import pandas as pd
+
+    main = _claims_table({256.0: [-1, 0, -2]})
+    fine = main.iloc[:2].assign(variant="N=512", N=512, n_observed=main["n_star"].iloc[0])
+    coarse = main.iloc[2:].assign(variant="N=128", N=128, n_observed=main["n_star"].iloc[0] + 3)
+    conv = claims_statistics.converged_rows(pd.concat([main, fine, coarse]))
+    got = dict(zip(conv["seed"], zip(conv["N"], conv["n_observed"] - conv["n_star"])))
+    assert got == {0: (512, 0), 1: (512, 0), 2: (256, -2)}
