@@ -718,9 +718,11 @@ def claims_markdown(df) -> str:
              "|---|---|---|---|---|---|---|---|"]
     for r in df.itertuples():
         cells = [r.claim, r.source, r.expected, r.measured, r.tolerance, r.why_tolerance,
-                 "yes" if r.holds else "**no**", r.note]
+                 "n/a (measurement)" if pd.isna(r.holds) else "yes" if r.holds else "**no**", r.note]
         lines.append("| " + " | ".join(str(c).replace("|", "/") for c in cells) + " |")
-    held = int(df["holds"].sum())
+    judged = df[df["holds"].notna()]
+    held = int((judged["holds"] == True).sum())  # noqa: E712  (object column: True, False, NA)
     lines.append("")
-    lines.append(f"{held} of {len(df)} claims hold.")
+    lines.append(f"{held} of {len(judged)} claims hold" + (f" ({len(df) - len(judged)} measurements without a "
+                 "verdict not counted)." if len(judged) < len(df) else "."))
     return "\n".join(lines) + "\n"
