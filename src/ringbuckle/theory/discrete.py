@@ -40,7 +40,8 @@ continuum). Modes 0 and 1 are the rigid motions and the uniform breathing
 As :math:`N \to \infty`, :math:`\sigma_h^2 \to \sigma^2` of `eq:Sigma` with an error
 :math:`O((n\Delta s)^2)` (second-order box scheme); at P = 0 the limit is Hoppe's
 frequencies :math:`\omega^2 = n^2(n^2-1)^2/(n^2+1)`. Measured: the grid lowers the
-growth rate of high modes (mode 14 at P = 256: −2.3 % at N = 256, −0.57 % at N = 512).
+growth rate of high modes (mode 14 at P = 256: −2.30 % at N = 256, −0.55 % at N = 512, −11 % at N = 128) and
+slightly raises the low ones (+0.1 to +0.8 % for n = 3-10 at N = 128).
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ import numpy as np
 from . import linear
 
 __all__ = ["discrete_circle", "mode_pencil", "sigma2_grid", "growth_rate_grid", "relative_error",
-           "coarsest_nodes", "growth_from_rest_grid"]
+           "coarsest_nodes", "growth_from_rest_grid", "bdf2_rate"]
 
 
 def _check_nodes(nodes):
@@ -82,7 +83,10 @@ def discrete_circle(nodes, pressure):
 
 @functools.lru_cache(maxsize=64)
 def _operators(nodes, pressure):
-    """Sparse K and M (var-major ordering, rows e*N + i, columns k*N + j) at the discrete circle."""
+    """Sparse K and M at the discrete circle, the whole operator that :func:`mode_pencil` projects.
+
+    Var-major ordering: rows e*N + i, columns k*N + j (that of ``DiscreteRing.jacobian_dense``).
+    """
     from scipy import sparse
 
     from ..model.physics import _PATTERN, DiscreteRing
@@ -239,7 +243,7 @@ def sigma2_grid(n, pressure, nodes):
     r"""Squared growth rate :math:`\sigma_h^2(n, P; N)` of the box scheme (module docstring).
 
     ``n`` an integer or integer array with :math:`2 \le n < N/2`; cached per (P, N), so a
-    table over all modes costs one set of N/2 6 × 6 eigenproblems (~0.1 s at N = 512).
+    table over all modes costs N/2 stacked 6 × 6 determinants (all modes of N = 4096 in ~0.05 s).
     """
     nodes = _check_nodes(nodes)
     P = _check_pressure(pressure)
