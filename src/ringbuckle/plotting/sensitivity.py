@@ -65,7 +65,8 @@ def fig15(tables, config):
         bot.set_xlabel(xlabel)
         label(top, "abc"[j])
         if not len(g):
-            top.text(0.5, 0.5, "no variant", ha="center", va="center", transform=top.transAxes)
+            top.text(0.5, 0.5, "no variant above LARGE_P in this build\n(see workflow/config/converged.yaml)",
+                     ha="center", va="center", transform=top.transAxes, fontsize="small")
             continue
         x = g["value"].to_numpy(float)
         x0 = float(ref[kind]) if ref.get(kind) is not None else None
