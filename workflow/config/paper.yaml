@@ -99,6 +99,13 @@ mode_statistics:          # mode selection as statistics (fig12, mode_statistics
     nodes: 128            # against resolution.nodes
     pressures: [12, 32, 105, 256]  # a few pressures across the range
     seeds: 4              # seeds 0..3
+  spread_fraction: 0.05   # converged N: sigma_h error on n*-1..n*+1 below 5 % of their rate spread (theory.discrete.coarsest_nodes): 256 at P = 105, 512 at 128-300 (in converged.yaml; 0.2 keeps 256 everywhere)
+  converged: []           # finer-grid ensembles (same resampled noise): the study overlay workflow/config/converged.yaml
+  eps_variants:           # other noise amplitudes: in the study overlay workflow/config/converged.yaml
+    eps: []               # none in the default build
+    pressures: []         # none
+    seeds: 0              # none
+    sigma_t_end: 10       # run length in growth times of the variants
 
 coarsening:               # crest mergers up to the first self-contact (fig13, coarsening*.csv)
   pressures: [64, 105, 128, 160, 200, 256, 300]  # the high-mode end of Fig. 4

@@ -99,6 +99,13 @@ mode_statistics:          #
     nodes: 32             # against N = 64
     pressures: [32]       # one pressure
     seeds: 2              # seeds 0..1
+  spread_fraction: 0.05   # converged N from sigma_h (theory.discrete.coarsest_nodes)
+  converged: []           # finer-grid ensembles (same resampled noise): the study overlay workflow/config/converged.yaml
+  eps_variants:           # other noise amplitudes: in the study overlay workflow/config/converged.yaml
+    eps: []               # none in the default build
+    pressures: []         # none
+    seeds: 0              # none
+    sigma_t_end: 10       # run length in growth times of the variants
 
 coarsening:               #
   pressures: [128, 256]   # two pressures

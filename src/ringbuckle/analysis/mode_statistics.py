@@ -12,11 +12,15 @@ lobe count).
 Tables (:func:`tabulate_mode_statistics`):
 
 * ``mode_statistics.csv``: one row per (variant, P, seed): ``n_observed``,
-  ``t_visible``, ``n_predicted``, ``t_predicted``, ``n_star``, ``status``.
+  ``t_visible``, ``n_predicted``, ``t_predicted`` (`eq:Sigma`), ``n_predicted_grid``,
+  ``t_predicted_grid`` (the same with the box scheme's rates on the run's N,
+  :mod:`ringbuckle.theory.discrete`), ``n_star``, ``eps``, ``status``.
   Variants: ``main`` (N and threshold of the paper, 0.02), ``threshold=X``
   (the same runs reread at another visibility threshold, with the
   prediction at that threshold) and ``N=M`` (the N-sensitivity subset: the
-  same run spec with only N changed). `eq:Init_Conditions` draws one uniform
+  same run spec with only N changed: the N-check subset and the converged
+  ensembles, ``mode_statistics.converged``), ``eps=X`` (the same seeds at another
+  noise amplitude, ``mode_statistics.eps_variants``). `eq:Init_Conditions` draws one uniform
   number per node, so the same seed on another grid would be *another* noise
   realisation (with mode amplitudes scaling as N^-1/2); the N-sensitivity
   runs therefore draw the main run's noise on the main grid and resample it
@@ -34,7 +38,10 @@ Tables (:func:`tabulate_mode_statistics`):
   with a 95 % Wilson interval (:func:`wilson`), the mean of n − n*, and the
   predicted fractions over ``prediction_seeds`` seeds;
 * ``mode_statistics_distribution.csv``: per (P, n) the observed and the
-  predicted frequency (P(n | P) from ``prediction_seeds`` seeds, no solver).
+  predicted frequency (P(n | P) from ``prediction_seeds`` seeds, no solver; with
+  `eq:Sigma` and with the grid's rates);
+* ``mode_statistics_sensitivity.csv`` (:func:`sensitivity_table`): which conclusions
+  change with N, eps and the threshold, against the main runs of the same seeds.
 
 Statistics: the Wilson score interval for a binomial proportion, and for a
 mean a Student-t interval (:func:`t_interval`) with a percentile bootstrap
@@ -58,7 +65,7 @@ __all__ = ["wilson", "t_interval", "bootstrap_interval", "spec_frames", "observe
 #: scipy.stats costs 0.3 s in every analysis job; tests/test_mode_statistics.py checks the value)
 Z95 = 1.959963984540054
 #: seeds evolved at once by the no-solver prediction (memory: BATCH x 128 frames x N doubles)
-BATCH = 100
+BATCH = 250
 
 
 def wilson(k, n, z=Z95):
@@ -120,19 +127,28 @@ def observe(run, thresholds):
     return {thr: diagnostics.visible_time(r.t, r.x, r.y, threshold=thr) for thr in thresholds}
 
 
-def predict_seeds(pressure, nodes, eps, seeds, times, threshold, coeffs=None):
-    """(n, t_visible) arrays of the linear prediction of many seeds (batched).
+def predict_seeds(pressure, nodes, eps, seeds, times, threshold, coeffs=None, grid=False):
+    r"""(n, t_visible) arrays of the linear prediction of many seeds (batched).
 
     ``coeffs`` (S, N//2+1) may be given (:func:`predict.initial_modes` does not
-    depend on P, so one set serves every pressure).
+    depend on P, so one set serves every pressure). ``grid``: grow the modes at the box
+    scheme's rates :math:`\sigma_h(n, P; N)` (:mod:`ringbuckle.theory.discrete`) instead of
+    `eq:Sigma`'s, the rates the simulation on N nodes actually has.
     """
     if coeffs is None:
         coeffs = np.array([predict.initial_modes(pressure, nodes, eps, s) for s in seeds])
     k = np.arange(coeffs.shape[1])
+    if grid:
+        from ..theory import discrete
+
+        def growth(tt):
+            return discrete.growth_from_rest_grid(k, tt, pressure, nodes)
+    else:
+        def growth(tt):
+            return linear.growth_from_rest(k, tt, pressure)
     n, tv = [], []
     for b in range(0, coeffs.shape[0], BATCH):
-        nb, tb = predict.first_visible(coeffs[b:b + BATCH], lambda tt: linear.growth_from_rest(k, tt, pressure),
-                                       times, threshold=threshold, nodes=nodes)
+        nb, tb = predict.first_visible(coeffs[b:b + BATCH], growth, times, threshold=threshold, nodes=nodes)
         n.append(nb)
         tv.append(tb)
     return np.concatenate(n), np.concatenate(tv)
@@ -156,6 +172,13 @@ def summarize_variant(df):
         f1 = _prop(np.abs(n_obs - n_star) <= 1)
         both = seen[seen["n_predicted"] > 0]
         fa = _prop(both["n_observed"].to_numpy(int) == both["n_predicted"].to_numpy(int))
+        both_g = seen[seen["n_predicted_grid"] > 0]
+        fg = _prop(both_g["n_observed"].to_numpy(int) == both_g["n_predicted_grid"].to_numpy(int))
+        # the grid's share of the mismatches: runs the continuum prediction misses and sigma_h predicts
+        miss = both[(both["n_observed"] != both["n_predicted"]) & (both["n_predicted_grid"] > 0)]
+        grid_fixes = int((miss["n_observed"] == miss["n_predicted_grid"]).sum())
+        grid_breaks = int(((both_g["n_observed"] != both_g["n_predicted_grid"])
+                           & (both_g["n_observed"] == both_g["n_predicted"])).sum())
         modes, counts = np.unique(n_obs, return_counts=True)
         paired = seen[seen["n_observed_main"] > 0]          # visible in both runs of the seed
         fm = _prop(paired["n_observed"].to_numpy(int) == paired["n_observed_main"].to_numpy(int))
@@ -164,7 +187,15 @@ def summarize_variant(df):
                      "frac_n_star": f0[0], "frac_n_star_lo": f0[1], "frac_n_star_hi": f0[2],
                      "frac_within_1": f1[0], "frac_within_1_lo": f1[1], "frac_within_1_hi": f1[2],
                      "agreement": fa[0], "agreement_lo": fa[1], "agreement_hi": fa[2], "agree": fa[3],
-                     "compared": fa[4], "mean_n_minus_n_star": float(np.mean(n_obs - n_star)) if len(n_obs) else np.nan,
+                     "compared": fa[4],
+                     "agreement_grid": fg[0], "agreement_grid_lo": fg[1], "agreement_grid_hi": fg[2],
+                     "agree_grid": fg[3], "compared_grid": fg[4],
+                     "mismatches": int(fa[4] - fa[3]), "mismatches_fixed_by_grid": grid_fixes,
+                     "matches_broken_by_grid": grid_breaks,
+                     "mean_n_minus_n_star": float(np.mean(n_obs - n_star)) if len(n_obs) else np.nan,
+                     "mean_predicted_minus_n_star": float(np.mean(both["n_predicted"] - n_star)) if len(both) else np.nan,
+                     "mean_predicted_grid_minus_n_star":
+                         float(np.mean(both_g["n_predicted_grid"] - n_star)) if len(both_g) else np.nan,
                      "same_as_main": fm[0], "same_as_main_lo": fm[1], "same_as_main_hi": fm[2],
                      "same": fm[3], "compared_main": fm[4],
                      "observed": ";".join(f"{m}:{c}" for m, c in zip(modes, counts)),
@@ -188,29 +219,39 @@ def tabulate_mode_statistics(runs, config):
         key = (sp["pressure"], int(sp["nodes"]), sp["eps"], sp.get("noise_nodes"), sp["dt"], sp["t_end"],
                sp["save_every"])
         batches.setdefault(key, []).append(run)
+    main_eps = float(config["noise"]["eps"])
+
+    def reread(N, eps):         # the threshold rows reread the main runs only
+        return N == main_nodes and float(eps) == main_eps
+
     for (P, N, eps, noise_nodes, *_), group in batches.items():
         frames = spec_frames(group[0].spec)
         # the initial state of the run itself: an N-sensitivity run's noise is resampled from noise_nodes
         coeffs = np.array([predict.initial_modes(P, N, eps, int(r.spec["seed"]), noise_nodes) for r in group])
-        for thr in (thresholds if N == main_nodes else [main_thr]):
+        for thr in (thresholds if reread(N, eps) else [main_thr]):
             n_p, t_p = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs)
-            for r, a, b in zip(group, n_p, t_p):
-                pred[(r.rid, thr)] = (int(a), float(b))
+            n_g, t_g = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs, grid=True)
+            for r, a, b, ag, bg in zip(group, n_p, t_p, n_g, t_g):
+                pred[(r.rid, thr)] = (int(a), float(b), int(ag), float(bg))
     rows = []
     by_key = {}
     for run in runs:
         P, seed, N = run.spec["pressure"], int(run.spec["seed"]), int(run.spec["nodes"])
-        obs = observe(run, thresholds if N == main_nodes else [main_thr])
+        eps = float(run.spec["eps"])
+        obs = observe(run, thresholds if reread(N, eps) else [main_thr])
         n_star = int(linear.most_unstable_mode(P)[0])
         for thr, (tv, nv) in obs.items():
-            npred, tpred = pred[(run.rid, thr)]
+            npred, tpred, npred_g, tpred_g = pred[(run.rid, thr)]
             if N != main_nodes:
                 variant = f"N={N}"
+            elif eps != main_eps:
+                variant = f"eps={eps:g}"
             else:
                 variant = "main" if thr == main_thr else f"threshold={thr:g}"
             rows.append({"variant": variant, "P": P, "seed": seed, "n_observed": int(nv), "t_visible": tv,
-                         "n_predicted": npred, "t_predicted": tpred, "n_star": n_star,
-                         "threshold": thr, "N": N, "noise_nodes": int(run.spec.get("noise_nodes") or N),
+                         "n_predicted": npred, "t_predicted": tpred,
+                         "n_predicted_grid": npred_g, "t_predicted_grid": tpred_g, "n_star": n_star,
+                         "threshold": thr, "N": N, "eps": eps, "noise_nodes": int(run.spec.get("noise_nodes") or N),
                          "dt": run.spec["dt"], "t_end": run.spec["t_end"],
                          "save_every": run.spec["save_every"], **run.base()})
             if variant == "main":
@@ -231,22 +272,88 @@ def tabulate_mode_statistics(runs, config):
     for P, g in main.groupby("P", sort=True):
         run = next(r for r in runs if r.rid == g.sort_values("seed")["run"].iloc[-1])
         n_pred, _ = predict_seeds(P, main_nodes, eps, range(S), spec_frames(run.spec), main_thr, coeffs=coeffs)
+        n_grid, _ = predict_seeds(P, main_nodes, eps, range(S), spec_frames(run.spec), main_thr, coeffs=coeffs,
+                                  grid=True)
         n_star = int(g["n_star"].iloc[0])
         obs = g[g["n_observed"] > 0]["n_observed"].to_numpy(int)
-        for n in sorted(set(n_pred[n_pred > 0]) | set(obs)):
+        for n in sorted(set(n_pred[n_pred > 0]) | set(n_grid[n_grid > 0]) | set(obs)):
             k_obs = int((obs == n).sum())
             lo, hi = wilson(k_obs, obs.size)
             dist.append({"P": float(P), "n": int(n), "n_star": n_star, "observed_count": k_obs,
                          "observed_fraction": k_obs / obs.size if obs.size else np.nan,
                          "observed_lo": lo, "observed_hi": hi,
                          "predicted_count": int((n_pred == n).sum()), "predicted_fraction": float(np.mean(n_pred == n)),
+                         "predicted_grid_count": int((n_grid == n).sum()),
+                         "predicted_grid_fraction": float(np.mean(n_grid == n)),
                          "prediction_seeds": S})
         pred_cols.append({"variant": "main", "P": float(P), "predicted_frac_n_star": float(np.mean(n_pred == n_star)),
                           "predicted_frac_within_1": float(np.mean(np.abs(n_pred - n_star) <= 1)),
-                          "predicted_never_visible": int((n_pred == 0).sum()), "prediction_seeds": S})
+                          "predicted_never_visible": int((n_pred == 0).sum()),
+                          "predicted_mean_n_minus_n_star": float(np.mean(n_pred[n_pred > 0] - n_star)),
+                          "predicted_grid_frac_n_star": float(np.mean(n_grid == n_star)),
+                          "predicted_grid_frac_within_1": float(np.mean(np.abs(n_grid - n_star) <= 1)),
+                          "predicted_grid_mean_n_minus_n_star": float(np.mean(n_grid[n_grid > 0] - n_star)),
+                          "prediction_seeds": S})
     summary = summary.merge(pd.DataFrame(pred_cols), on=["variant", "P"], how="left")
     return {"mode_statistics": df, "mode_statistics_summary": summary,
-            "mode_statistics_distribution": pd.DataFrame(dist)}
+            "mode_statistics_distribution": pd.DataFrame(dist),
+            "mode_statistics_sensitivity": sensitivity_table(df)}
+
+
+#: the conclusions the sensitivity table tests at every variant, each read as in claims_statistics:
+#: within one lobe in >= 95 % (Wilson upper end reaches it), n* in a majority (upper end above 1/2),
+#: a bias towards fewer lobes (Student-t upper end below 0)
+CONCLUSIONS = ("within_1", "majority_n_star", "fewer_lobes")
+
+
+def _conclusions(g):
+    """(numbers, verdicts) of the three conclusions on one set of visible rows."""
+    obs = g["n_observed"].to_numpy(int)
+    err = obs - g["n_star"].to_numpy(int)
+    f1, f0 = _prop(np.abs(err) <= 1), _prop(err == 0)
+    m, lo, hi = t_interval(err)
+    num = {"frac_within_1": f1[0], "frac_within_1_lo": f1[1], "frac_within_1_hi": f1[2],
+           "frac_n_star": f0[0], "frac_n_star_lo": f0[1], "frac_n_star_hi": f0[2],
+           "mean_n_minus_n_star": m, "mean_lo": lo, "mean_hi": hi}
+    verdict = {"within_1": bool(f1[2] >= 0.95), "majority_n_star": bool(f0[2] > 0.5),
+               "fewer_lobes": bool(np.isfinite(hi) and hi < 0)}
+    return num, verdict
+
+
+def sensitivity_table(df):
+    r"""mode_statistics_sensitivity.csv: which conclusions depend on N, eps and the threshold.
+
+    One row per variant (``N=M``, ``eps=X``, ``threshold=X``) and pressure group (each P, and
+    ``pooled`` over the variant's pressures above LARGE_P): the three :data:`CONCLUSIONS` on the
+    variant's visible runs and on the main runs of the same (P, seed), the per-seed linear
+    predictions (eq:Sigma, and the grid's sigma_h) of the variant's bias, and ``depends``: the
+    conclusions whose verdict differs from the main runs' on the same seeds.
+    """
+    rows = []
+    main = df[(df["variant"] == "main") & (df["n_observed"] > 0)].set_index(["P", "seed"])
+    for variant, g in df[df["variant"] != "main"].groupby("variant", sort=True):
+        kind, value = variant.split("=")
+        seen = g[g["n_observed"] > 0]
+        groups = [(f"{P:g}", h) for P, h in seen.groupby("P", sort=True)]
+        big = seen[seen["P"] > linear.LARGE_P]
+        if big["P"].nunique() > 1:
+            groups.append(("pooled", big))
+        for label, h in groups:
+            ref = main.reindex(pd.MultiIndex.from_arrays([h["P"], h["seed"]])).dropna(subset=["n_observed"])
+            num, ver = _conclusions(h)
+            rnum, rver = _conclusions(ref.reset_index()) if len(ref) else ({}, {})
+            pred = h[h["n_predicted"] > 0]
+            pred_g = h[h["n_predicted_grid"] > 0]
+            rows.append({"parameter": kind, "value": float(value), "variant": variant, "P": label,
+                         "pressures": ";".join(f"{p:g}" for p in sorted(set(h["P"]))), "runs": len(h),
+                         **num,
+                         "predicted_mean_n_minus_n_star": float((pred["n_predicted"] - pred["n_star"]).mean()),
+                         "predicted_grid_mean_n_minus_n_star":
+                             float((pred_g["n_predicted_grid"] - pred_g["n_star"]).mean()),
+                         **{f"main_{k}": v for k, v in rnum.items()},
+                         **{f"holds_{k}": v for k, v in ver.items()},
+                         "depends": ";".join(k for k in CONCLUSIONS if rver and ver[k] != rver[k]) or "none"})
+    return pd.DataFrame(rows)
 
 
 TABLE_BUILDERS = {"tabulate_mode_statistics": tabulate_mode_statistics}

@@ -6,6 +6,7 @@
 * :mod:`~ringbuckle.plotting.area`: Fig. 8 (area change); :mod:`~ringbuckle.plotting.length`: Fig. 10;
 * :mod:`~ringbuckle.plotting.long_time`: Fig. 11, the WNA orbit with both time schemes.
 * :mod:`~ringbuckle.plotting.statistics`: fig12 (mode statistics), fig13 (coarsening).
+* :mod:`~ringbuckle.plotting.sensitivity`: fig15 (the statistics' conclusions against N, eps, threshold).
 
 :func:`run_rule` is what ``workflow/scripts/plot_figure.py`` calls.
 """
@@ -15,10 +16,11 @@ from __future__ import annotations
 
 def figure_builders() -> dict:
     """rule name -> draw function, over every figure module."""
-    from . import area, length, loading_rate, long_time, modes, paper, statistics
+    from . import area, length, loading_rate, long_time, modes, paper, sensitivity, statistics
 
     return {**paper.FIGURES, **modes.FIGURES, **area.FIGURES, **length.FIGURES,
             **statistics.FIGURES,
+            **sensitivity.FIGURES,
             **loading_rate.FIGURES,
             **long_time.FIGURES}
 
