@@ -18,7 +18,7 @@ from .._numba import AVAILABLE, njit, uint64  # noqa: F401  (AVAILABLE is re-exp
 from ..model import _kernels as _model_kernels
 
 # outcomes of :func:`newton_solve`
-CONVERGED, STALLED, NONFINITE, DIVERGED, MAXITER, REFRESH = range(6)
+CONVERGED, STALLED, NONFINITE, DIVERGED, MAXITER, REFRESH, TOLERANCE = range(7)
 
 
 @njit(cache=True)
@@ -229,39 +229,80 @@ def row_scales(z, ds, out):
 
 
 @njit(cache=True)
+def newton_update_rms(ab, kl, ku, ipiv, r, row_index, col_index, z, b):
+    """:func:`newton_update` in place (``z -= J^{-1} r``), returning the RMS over the nodes of
+    the change of the positions (rows x, y): ``sqrt(mean(dx^2 + dy^2) / 2)``."""
+    ne, n = r.shape
+    for e in range(ne):
+        for i in range(n):
+            b[uint64(row_index[e, i])] = r[e, i]
+    band_solve(ab, kl, ku, ipiv, b)
+    acc = 0.0
+    for e in range(ne):
+        for i in range(n):
+            old = z[e, i]
+            z[e, i] = old - b[uint64(col_index[e, i])]
+            if e < 2:
+                d = z[e, i] - old
+                acc += d * d
+    return np.sqrt(0.5 * acc / n)
+
+
+@njit(cache=True)
 def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, col_index,
-                 r, b, scales, k0, err0, fresh, resume, max_iter, rate_max, rtol, stall_rtol):
+                 r, b, scales, k0, err0, fresh, resume, max_iter, rate_max, rtol, stall_rtol,
+                 pos_tol, dx0):
     """The iteration of ``BandedNewton.solve_step`` in one compiled call (same decisions, same
     operations; only the Python calls between the kernels are gone).
 
     ``z`` (6, N) is the iterate, updated in place; ``ab``/``ipiv`` hold the factorisation
-    (made at ``z`` if ``fresh``). Returns (outcome, iterations so far, last scaled residual).
-    On ``REFRESH`` the caller re-factorises at ``z`` and calls again with ``resume`` (the
-    residual of iteration ``k0`` = iterations - 1 still in ``r``, its norm ``err0``): the
-    Jacobian and LU stay out of this kernel, whose compile time grows with what it calls.
+    (made at ``z`` if ``fresh``). Returns (outcome, iterations so far, last scaled residual,
+    last position update). On ``REFRESH`` the caller re-factorises at ``z`` and calls again
+    with ``resume`` (the residual of iteration ``k0`` = iterations - 1 still in ``r``, its
+    norm ``err0``, the last update's RMS ``dx0``): the Jacobian and LU stay out of this kernel,
+    whose compile time grows with what it calls. ``pos_tol > 0``: the tolerance rule
+    (``TOLERANCE`` when ``eta |dx| <= pos_tol``); ``pos_tol <= 0``: the rounding floor only.
     """
     age = 0 if fresh else 1
     r_prev = np.inf
     err = err0
+    dx_prev = dx0
     for k in range(k0, max_iter):
         if not resume:
             _model_kernels.residual(z, a_coef, hx, hy, pressure, ds, r)
             err = scaled_max(r, scales)
             if not np.isfinite(err):
-                return NONFINITE, k + 1, err
+                return NONFINITE, k + 1, err, dx_prev
             if err <= rtol:
-                return CONVERGED, k + 1, err
+                return CONVERGED, k + 1, err, dx_prev
             rate = err / r_prev
-            slow = rate > rate_max or err * rate ** float(max_iter - k - 1) > rtol
+            if pos_tol > 0.0:
+                slow = rate > rate_max
+            else:
+                slow = rate > rate_max or err * rate ** float(max_iter - k - 1) > rtol
             if slow:
                 if err <= stall_rtol and rate >= 0.5:
-                    return STALLED, k + 1, err
+                    return STALLED, k + 1, err, dx_prev
                 if age > 0:
-                    return REFRESH, k + 1, err
+                    return REFRESH, k + 1, err, dx_prev
                 elif rate > 1.0:
-                    return DIVERGED, k + 1, err
+                    return DIVERGED, k + 1, err, dx_prev
         resume = False
         r_prev = err
-        newton_update(ab, kl, ku, ipiv, r, row_index, col_index, z, b, z)     # in place
-        age += 1
-    return MAXITER, max_iter, err
+        if pos_tol > 0.0:
+            dx = newton_update_rms(ab, kl, ku, ipiv, r, row_index, col_index, z, b)   # in place
+            age += 1
+            theta = dx / dx_prev
+            if k == 0:
+                eta = 1.0
+            elif theta < 1.0:
+                eta = theta / (1.0 - theta)
+            else:
+                eta = np.inf
+            if eta * dx <= pos_tol:
+                return TOLERANCE, k + 1, err, dx
+            dx_prev = dx
+        else:
+            newton_update(ab, kl, ku, ipiv, r, row_index, col_index, z, b, z)     # in place
+            age += 1
+    return MAXITER, max_iter, err, dx_prev

@@ -138,11 +138,15 @@ class ErrorNorm:
         c = np.fft.rfft(f, axis=-1)[..., : self.k_c + 1] / self.nodes
         return float(np.sum((c.real ** 2 + c.imag ** 2) * w))
 
+    def scale(self, xy: np.ndarray) -> float:
+        """The absolute position tolerance ``atol + rtol * A`` for the positions ``xy`` (2, N)."""
+        a = math.sqrt(0.5 * self._ms(xy, self._w_shape))
+        return self.atol + self.rtol * a
+
     def __call__(self, err_xy: np.ndarray, xy: np.ndarray) -> float:
         """Scaled error of the (2, N) position error ``err_xy`` for the new positions ``xy``."""
         e = math.sqrt(0.5 * self._ms(err_xy, self._w_err))
-        a = math.sqrt(0.5 * self._ms(xy, self._w_shape))
-        return e / (self.atol + self.rtol * a)
+        return e / self.scale(xy)
 
 
 class StepLog:

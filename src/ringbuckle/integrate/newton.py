@@ -87,6 +87,41 @@ NEWTON_MAXITER = 10      # iterations per attempt before the step is retried
 NEWTON_RATE = 0.2        # refresh the Jacobian when |R_k| > NEWTON_RATE |R_{k-1}|
 NEWTON_RTOL = 4e-15      # convergence: |R_e| <= NEWTON_RTOL * scale_e on every row
 NEWTON_STALL_RTOL = 1e-13  # accept a stalled iteration below this (rounding floor), counted
+EPS = float(np.finfo(float).eps)
+
+
+def newton_kappa(rtol: float) -> float:
+    """Newton's tolerance as a fraction of the local error tolerance (scipy's ``BDF``)."""
+    return max(10.0 * EPS / rtol, min(0.03, rtol ** 0.5))
+
+
+def update_rms(z, znew) -> float:
+    """RMS over the nodes of the position change ``znew - z`` (the error norm's RMS, all modes)."""
+    d = znew[X:Y + 1] - z[X:Y + 1]
+    return float(np.sqrt(0.5 * np.mean(d[0] * d[0] + d[1] * d[1])))
+
+
+def project_length(z, ds):
+    r"""Positions rebuilt from the angles, so that every segment has length Δs to rounding.
+
+    Each segment is set to :math:`\Delta s(\cos\theta_{i+1/2}, \sin\theta_{i+1/2}) - c`,
+    :math:`c` the mean of these vectors (so that the ring closes), and the nodes keep
+    their mean. Rows `eq:a`, `eq:b` then hold up to the constant :math:`c` (of the size of
+    their residual before), and the length :math:`\ell` differs from 2π by
+    :math:`2\pi |c|^2/\Delta s^2`: second order in the residual, i.e. rounding.
+    Returns a new array (θ, κ, F unchanged).
+    """
+    z = np.array(z)
+    th = z[THETA]
+    m = 0.5 * (th + np.roll(th, -1))
+    m[-1] += np.pi                                      # theta_N = theta_0 + 2 pi
+    for e, seg in ((X, ds * np.cos(m)), (Y, ds * np.sin(m))):
+        seg = seg - seg.mean()
+        p = np.empty_like(seg)
+        p[0] = 0.0
+        np.cumsum(seg[:-1], out=p[1:])
+        z[e] = p + (z[e].mean() - p.mean())
+    return z
 
 
 class ConvergenceError(RuntimeError):
@@ -103,9 +138,12 @@ class NewtonStats:
         self.retries = 0          # step halvings after a failed attempt
         self.max_iterations = 0   # worst iterations in one step
         self.stalled = 0          # steps accepted at the rounding floor (NEWTON_STALL_RTOL)
+        self.tolerance_stops = 0  # steps stopped at the run's tolerance (then projected)
 
     def as_dict(self) -> dict:
         d = dict(vars(self))
+        if not d["tolerance_stops"]:   # fixed-step runs: the meta of before, key for key
+            del d["tolerance_stops"]
         d["mean_iterations"] = self.iterations / self.steps if self.steps else 0.0
         return d
 
@@ -139,6 +177,9 @@ class BandedNewton:
         self.stats = stats if stats is not None else NewtonStats()
         self._lu = self._piv = self._lu_coef = self._lu_z = None
         self._lu_pressure = None
+        #: the run's :class:`~ringbuckle.integrate.control.ErrorNorm` (error-controlled runs):
+        #: Newton stops at its tolerance (module docstring); None: at the rounding floor
+        self.tolerance = None
         self._ab = np.zeros((ring.band_rows, ring.size), order="F")
         self._ab_flat = self._ab.reshape(-1, order="F")    # a view (Fortran order)
         self._ipiv = np.zeros(ring.size, dtype=np.int64)
@@ -227,6 +268,13 @@ class BandedNewton:
         return sc
 
     # -- the iteration ----------------------------------------------------------
+    def position_tolerance(self, z) -> float | None:
+        """κ (atol + rtol A) for the guess ``z``, or None (floor rule): module docstring."""
+        norm = self.tolerance
+        if norm is None:
+            return None
+        return newton_kappa(norm.rtol) * norm.scale(z[X:Y + 1])
+
     def solve_step(self, z, a_coef, hx, hy, pressure):
         """Solve R(z) = 0 from the guess z. Returns (converged, z, n_iter, message).
 
@@ -234,7 +282,11 @@ class BandedNewton:
         ``NEWTON_RATE`` per iteration; otherwise the Jacobian is re-evaluated at
         the current iterate (so a poor guess gets full Newton). With numba the
         loop below runs as one compiled call (:meth:`_solve_compiled`); any change
-        to it must be made in :func:`_kernels.newton_solve` too.
+        to it must be made in :func:`_kernels.newton_solve` too. With a
+        ``tolerance`` (error-controlled runs) the iteration also stops once the
+        position part of an update is small against the local error tolerance,
+        and the positions are then projected onto the length constraint
+        (:func:`project_length`; module docstring).
         """
         age = 1                      # solves since the factorisation was made
         # a changed pressure (a ramped load) keeps the factorisation: the Jacobian
@@ -243,9 +295,11 @@ class BandedNewton:
             self.factor(z, a_coef, pressure)
             age = 0
         scales = self.scales(z)
+        tol = self.position_tolerance(z)
         if self.compiled:
-            return self._solve_compiled(z, a_coef, hx, hy, pressure, scales, age == 0)
+            return self._solve_compiled(z, a_coef, hx, hy, pressure, scales, age == 0, tol)
         r_prev = np.inf
+        dx_prev = np.inf
         for k in range(self.max_iter):
             R = self.residual(z, a_coef, hx, hy, pressure)
             self.stats.iterations += 1
@@ -255,7 +309,10 @@ class BandedNewton:
             if err <= NEWTON_RTOL:
                 return True, z, k + 1, ""
             rate = err / r_prev
-            slow = rate > NEWTON_RATE or err * rate ** (self.max_iter - k - 1) > NEWTON_RTOL
+            if tol is None:
+                slow = rate > NEWTON_RATE or err * rate ** (self.max_iter - k - 1) > NEWTON_RTOL
+            else:
+                slow = rate > NEWTON_RATE
             if slow:
                 if err <= NEWTON_STALL_RTOL and rate >= 0.5:
                     self.stats.stalled += 1
@@ -266,22 +323,35 @@ class BandedNewton:
                 elif rate > 1.0:
                     return False, z, k + 1, "Newton diverged"
             r_prev = err
-            z = self.update(z, R)
+            znew = self.update(z, R)
             age += 1
+            if tol is not None:
+                dx = update_rms(z, znew)
+                theta = dx / dx_prev
+                # the iteration error left after this update, eta |dz| (Hairer & Wanner);
+                # before a rate is known, eta = 1 (a contraction of 1/2 assumed)
+                eta = 1.0 if k == 0 else (theta / (1.0 - theta) if theta < 1.0 else np.inf)
+                if eta * dx <= tol:
+                    self.stats.tolerance_stops += 1
+                    return True, project_length(znew, self.ring.ds), k + 1, ""
+                dx_prev = dx
+            z = znew
         return False, z, self.max_iter, f"no convergence in {self.max_iter} Newton iterations"
 
-    def _solve_compiled(self, z, a_coef, hx, hy, pressure, scales, fresh):
+    def _solve_compiled(self, z, a_coef, hx, hy, pressure, scales, fresh, tol=None):
         """The loop of :meth:`solve_step` as compiled calls (:func:`_kernels.newton_solve`),
         one per factorisation."""
         ring = self.ring
         z = np.array(z, dtype=float, order="C")          # the iterate, updated in place
-        k0, err, resume, nit = 0, 0.0, False, 0
+        k0, err, resume, nit, dx = 0, 0.0, False, 0, np.inf
+        pos_tol = -1.0 if tol is None else tol
         try:
             while True:
-                out, nit, err = _kernels.newton_solve(
+                out, nit, err, dx = _kernels.newton_solve(
                     z, a_coef, hx, hy, pressure, ring.ds, self._ab, ring.kl, ring.ku, self._ipiv,
                     self._row_index, self._col_index, self._r, self._b, scales.reshape(-1), k0, err,
-                    fresh, resume, self.max_iter, NEWTON_RATE, NEWTON_RTOL, NEWTON_STALL_RTOL)
+                    fresh, resume, self.max_iter, NEWTON_RATE, NEWTON_RTOL, NEWTON_STALL_RTOL,
+                    pos_tol, dx)
                 if out != _kernels.REFRESH:
                     break
                 self.factor(z, a_coef, pressure)          # at the iterate; then the same update
@@ -290,6 +360,9 @@ class BandedNewton:
             self.stats.iterations += nit
         if out == _kernels.STALLED:
             self.stats.stalled += 1
+        if out == _kernels.TOLERANCE:
+            self.stats.tolerance_stops += 1
+            return True, project_length(z, ring.ds), nit, ""
         if out in (_kernels.CONVERGED, _kernels.STALLED):
             return True, z, nit, ""
         msg = {_kernels.NONFINITE: "non-finite residual", _kernels.DIVERGED: "Newton diverged"}
