@@ -251,7 +251,7 @@ def newton_update_rms(ab, kl, ku, ipiv, r, row_index, col_index, z, b):
 @njit(cache=True)
 def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, col_index,
                  r, b, scales, k0, err0, fresh, resume, max_iter, rate_max, rtol, stall_rtol,
-                 pos_tol, dx0):
+                 pos_tol, dx0, first_ok):
     """The iteration of ``BandedNewton.solve_step`` in one compiled call (same decisions, same
     operations; only the Python calls between the kernels are gone).
 
@@ -261,7 +261,7 @@ def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, c
     with ``resume`` (the residual of iteration ``k0`` = iterations - 1 still in ``r``, its
     norm ``err0``, the last update's RMS ``dx0``): the Jacobian and LU stay out of this kernel,
     whose compile time grows with what it calls. ``pos_tol > 0``: the tolerance rule
-    (``TOLERANCE`` when ``eta |dx| <= pos_tol``); ``pos_tol <= 0``: the rounding floor only.
+    (``TOLERANCE`` when ``eta |dx| <= pos_tol``; after the first update only if ``first_ok``); ``pos_tol <= 0``: the rounding floor only.
     """
     age = 0 if fresh else 1
     r_prev = np.inf
@@ -294,13 +294,13 @@ def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, c
             age += 1
             theta = dx / dx_prev
             if k == 0:
-                eta = 1.0
+                eta = 1.0 if first_ok else np.inf
             elif theta < 1.0:
                 eta = theta / (1.0 - theta)
             else:
                 eta = np.inf
             if eta * dx <= pos_tol:
-                return TOLERANCE, k + 1, err, dx
+                return TOLERANCE, k + 1, err, theta if k > 0 else np.inf
             dx_prev = dx
         else:
             newton_update(ab, kl, ku, ipiv, r, row_index, col_index, z, b, z)     # in place

@@ -74,6 +74,7 @@ Why the iterations rise with Δt (N = 256, measured over whole runs)
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
@@ -88,6 +89,10 @@ NEWTON_RATE = 0.2        # refresh the Jacobian when |R_k| > NEWTON_RATE |R_{k-1
 NEWTON_RTOL = 4e-15      # convergence: |R_e| <= NEWTON_RTOL * scale_e on every row
 NEWTON_STALL_RTOL = 1e-13  # accept a stalled iteration below this (rounding floor), counted
 EPS = float(np.finfo(float).eps)
+PROJECT_MAXITER = 4         # closure iterations of project_length (quadratic: 2 suffice)
+PROJECT_CLOSURE = 4 * EPS   # |sum of the unit segment vectors| / N accepted as closed
+LU_KEEP_RATIO = 2.0       # ... and a_coef (the step size) changed by at most this factor
+LU_KEEP_THETA = 3e-3      # tolerance rule: keep the LU over a step-size change if the last contraction was below this
 
 
 def newton_kappa(rtol: float) -> float:
@@ -101,26 +106,38 @@ def update_rms(z, znew) -> float:
     return float(np.sqrt(0.5 * np.mean(d[0] * d[0] + d[1] * d[1])))
 
 
-def project_length(z, ds):
-    r"""Positions rebuilt from the angles, so that every segment has length Δs to rounding.
+def project_length(z, ds, max_iter: int = PROJECT_MAXITER):
+    r"""The positions moved onto the length constraint: every segment of length Δs, the ring closed.
 
-    Each segment is set to :math:`\Delta s(\cos\theta_{i+1/2}, \sin\theta_{i+1/2}) - c`,
-    :math:`c` the mean of these vectors (so that the ring closes), and the nodes keep
-    their mean. Rows `eq:a`, `eq:b` then hold up to the constant :math:`c` (of the size of
-    their residual before), and the length :math:`\ell` differs from 2π by
-    :math:`2\pi |c|^2/\Delta s^2`: second order in the residual, i.e. rounding.
-    Returns a new array (θ, κ, F unchanged).
+    The tolerance rule leaves a position error of order κ·tol in the positions, hence a
+    length defect of that order. Each segment keeps its direction :math:`\varphi_i` and gets
+    the length Δs; the directions are then turned by the least-norm rotation
+    :math:`\delta\varphi_i = q\cos\varphi_i - p\sin\varphi_i` that closes the ring,
+    :math:`\sum_i e^{i\varphi_i} = 0` (a 2×2 Newton iteration in (p, q), quadratic; the
+    defect it removes is first order in the length defects). The nodes keep their mean.
+    The length :math:`\ell = N\Delta s` holds to rounding; the nodes move by the length
+    defects (a fraction of the position tolerance). θ, κ, F are unchanged. Returns a new array.
     """
     z = np.array(z)
-    th = z[THETA]
-    m = 0.5 * (th + np.roll(th, -1))
-    m[-1] += np.pi                                      # theta_N = theta_0 + 2 pi
-    for e, seg in ((X, ds * np.cos(m)), (Y, ds * np.sin(m))):
-        seg = seg - seg.mean()
-        p = np.empty_like(seg)
-        p[0] = 0.0
-        np.cumsum(seg[:-1], out=p[1:])
-        z[e] = p + (z[e].mean() - p.mean())
+    x, y = z[X], z[Y]
+    phi = np.arctan2(np.roll(y, -1) - y, np.roll(x, -1) - x)
+    n = phi.size
+    for _ in range(max_iter):
+        c, s = np.cos(phi), np.sin(phi)
+        sx, sy = c.sum(), s.sum()
+        if math.hypot(sx, sy) <= PROJECT_CLOSURE * n:
+            break
+        a11, a12, a22 = np.dot(s, s), -np.dot(s, c), np.dot(c, c)
+        det = a11 * a22 - a12 * a12
+        p = (-sx * a22 + sy * a12) / det
+        q = (-sy * a11 + sx * a12) / det
+        phi = phi + (q * c - p * s)
+    seg_x, seg_y = ds * np.cos(phi), ds * np.sin(phi)
+    for e, seg in ((X, seg_x), (Y, seg_y)):
+        pos = np.empty(n)
+        pos[0] = 0.0
+        np.cumsum(seg[:-1], out=pos[1:])
+        z[e] = pos + (z[e].mean() - pos.mean())
     return z
 
 
@@ -180,6 +197,7 @@ class BandedNewton:
         #: the run's :class:`~ringbuckle.integrate.control.ErrorNorm` (error-controlled runs):
         #: Newton stops at its tolerance (module docstring); None: at the rounding floor
         self.tolerance = None
+        self._theta = np.inf           # the contraction rate of the last solve (tolerance rule)
         self._ab = np.zeros((ring.band_rows, ring.size), order="F")
         self._ab_flat = self._ab.reshape(-1, order="F")    # a view (Fortran order)
         self._ipiv = np.zeros(ring.size, dtype=np.int64)
@@ -268,6 +286,13 @@ class BandedNewton:
         return sc
 
     # -- the iteration ----------------------------------------------------------
+    def _keep(self, a_coef, tol) -> bool:
+        """Keep a factorisation made for another step size (``a_coef``)? Module docstring."""
+        if tol is None:
+            return False
+        q = a_coef / self._lu_coef
+        return self._theta <= LU_KEEP_THETA and 1.0 / LU_KEEP_RATIO <= q <= LU_KEEP_RATIO
+
     def position_tolerance(self, z) -> float | None:
         """κ (atol + rtol A) for the guess ``z``, or None (floor rule): module docstring."""
         norm = self.tolerance
@@ -291,11 +316,11 @@ class BandedNewton:
         age = 1                      # solves since the factorisation was made
         # a changed pressure (a ramped load) keeps the factorisation: the Jacobian
         # depends on P only through small terms, and a slow contraction refreshes it
-        if self._lu is None or self._lu_coef != a_coef:
+        tol = self.position_tolerance(z)
+        if self._lu is None or (self._lu_coef != a_coef and not self._keep(a_coef, tol)):
             self.factor(z, a_coef, pressure)
             age = 0
         scales = self.scales(z)
-        tol = self.position_tolerance(z)
         if self.compiled:
             return self._solve_compiled(z, a_coef, hx, hy, pressure, scales, age == 0, tol)
         r_prev = np.inf
@@ -330,9 +355,13 @@ class BandedNewton:
                 theta = dx / dx_prev
                 # the iteration error left after this update, eta |dz| (Hairer & Wanner);
                 # before a rate is known, eta = 1 (a contraction of 1/2 assumed)
-                eta = 1.0 if k == 0 else (theta / (1.0 - theta) if theta < 1.0 else np.inf)
+                if k == 0:
+                    eta = 1.0 if self._lu_coef == a_coef else np.inf
+                else:
+                    eta = theta / (1.0 - theta) if theta < 1.0 else np.inf
                 if eta * dx <= tol:
                     self.stats.tolerance_stops += 1
+                    self._theta = theta if k > 0 else np.inf
                     return True, project_length(znew, self.ring.ds), k + 1, ""
                 dx_prev = dx
             z = znew
@@ -351,7 +380,7 @@ class BandedNewton:
                     z, a_coef, hx, hy, pressure, ring.ds, self._ab, ring.kl, ring.ku, self._ipiv,
                     self._row_index, self._col_index, self._r, self._b, scales.reshape(-1), k0, err,
                     fresh, resume, self.max_iter, NEWTON_RATE, NEWTON_RTOL, NEWTON_STALL_RTOL,
-                    pos_tol, dx)
+                    pos_tol, dx, self._lu_coef == a_coef)
                 if out != _kernels.REFRESH:
                     break
                 self.factor(z, a_coef, pressure)          # at the iterate; then the same update
@@ -362,6 +391,7 @@ class BandedNewton:
             self.stats.stalled += 1
         if out == _kernels.TOLERANCE:
             self.stats.tolerance_stops += 1
+            self._theta = dx
             return True, project_length(z, ring.ds), nit, ""
         if out in (_kernels.CONVERGED, _kernels.STALLED):
             return True, z, nit, ""
