@@ -9,9 +9,10 @@ The Jacobian (analytic) is factorised in the interleaved band ordering, by the
 compiled band LU (:mod:`ringbuckle.integrate._kernels`) or LAPACK ``dgbtrf``,
 and the factorisation is reused across iterations and steps (simplified
 Newton); it is refreshed when the residual contracts by less than
-``NEWTON_RATE`` per iteration, or when ``a_coef`` changes.
+``NEWTON_RATE`` per iteration, or when ``a_coef`` changes (under error control
+only if the last contraction was slow, below).
 
-Convergence (``NEWTON_RTOL``): every row of the residual is below
+Convergence, fixed steps (``NEWTON_RTOL``): every row of the residual is below
 ``NEWTON_RTOL`` times its scale (:meth:`BandedNewton.scales`). The geometric
 rows (`eq:a`–`eq:c`) and the moment row are scaled by ``(1 + max|field|)/Δs``,
 so ``NEWTON_RTOL`` is a relative error of the positions, angles and curvature
@@ -23,6 +24,60 @@ by a fixed 10, so their tolerance, in units of force per length, is
 An iteration that stalls at the rounding floor (contraction rate ≥ 0.5 and the
 scaled residual below ``NEWTON_STALL_RTOL``) is accepted and counted in
 :attr:`NewtonStats.stalled`, so that a run file says how often this happened.
+Fixed-step runs use only this rule (their run files are those of before).
+
+Convergence, error-controlled runs (the tolerance rule)
+--------------------------------------------------------
+The iteration only has to be exact against the local error the controller
+accepts (Hairer & Wanner, *Solving ODEs II*, §IV.8, the stopping criterion of
+simplified Newton; scipy's ``BDF`` and RADAU5 do the same). The state of the
+scheme is the positions: θ, κ and F are fixed by them through `eq:a`–`eq:z`,
+and the history of BDF2 (`eq:vxdef`, `eq:vydef`) keeps positions and their
+velocities only. So after each update :math:`\Delta_k` the iteration stops when
+
+.. math::
+
+    \eta_k\,\|\Delta x_k\| \le \kappa\,(\mathrm{atol} + \mathrm{rtol}\,A),\qquad
+    \eta_k = \frac{\theta_k}{1-\theta_k},\quad \theta_k = \frac{\|\Delta x_k\|}{\|\Delta x_{k-1}\|},
+
+:math:`\eta_k\|\Delta x_k\|` being the estimate of the error left in the
+positions by a linearly convergent iteration of rate θ_k, and
+``atol + rtol A`` the controller's own position scale
+(:meth:`~ringbuckle.integrate.control.ErrorNorm.scale`, A the shape amplitude of
+the guess). ‖·‖ is the RMS over the nodes of the position part of the update,
+all Fourier modes: never smaller than the controller's low-pass RMS, so the
+iteration error is at most κ of the tolerance in the controller's norm, and
+the local error estimate (the converged positions minus the guess) moves by
+at most κ. κ is scipy's ``newton_tol = max(10 EPS / rtol, min(0.03, √rtol))``
+(:func:`newton_kappa`: 0.03 at rtol = 1e-2, 3e-3 at 1e-5). Before a rate is known
+(the first update) η = 1, a contraction of 1/2 assumed, and only with a
+factorisation made for this step size. The floor rule above still ends the
+iteration when it is met first, and the refresh of the factorisation keeps
+``NEWTON_RATE`` (without the prediction to the floor, which no longer decides).
+
+The constraint stays exact: the positions left within κ·tol of the solution
+would have a length defect of that size (first order), so after a stop by the
+tolerance rule they are projected onto the constraint
+(:func:`project_length`: every segment of length Δs, the ring closed by a
+least-norm rotation of the segment directions). The length
+:math:`\ell` (`eq:elltj`) is then 2π to rounding (measured ≤ 6e-16, as with the
+floor rule), and the nodes move by the length defects, a fraction of the
+position tolerance. The residual of `eq:a`, `eq:b` is then of the order of the
+iteration error over Δs, as for any iterate within the tolerance.
+
+The factorisation under the tolerance rule: a step-size change (a new
+``a_coef``) refactorises only if the last solve contracted by more than
+``LU_KEEP_THETA`` per update or ``a_coef`` changed by more than
+``LU_KEEP_RATIO``; a slow contraction refactorises as always. The Jacobian's
+dependence on ``a_coef`` (the ``1/a_coef`` of the force columns of the
+momentum rows) is no row or column scaling, so the kept LU is a simplified
+Newton matrix, used while it contracts well. Measured (``benchmarks/newton.py``,
+N = 256): the growth case (mode-3 seed, P = 8.7, rtol = 1e-5) 3.03 → 2.00
+iterations and 0.72 → 0.06 factorisations per step; the noise run (P = 32,
+seed 1, rtol = 1e-2) 6.55 → 2.41 iterations and 1.97 → 1.15 factorisations
+per step (its step size changes at almost every step early on, and the
+factorisation is then refreshed when the last contraction was slow: keeping it
+regardless saves 0.2 factorisations per step and costs 0.7 iterations).
 
 Why the iterations rise with Δt (N = 256, measured over whole runs)
 ---------------------------------------------------------------------------
@@ -58,9 +113,9 @@ Why the iterations rise with Δt (N = 256, measured over whole runs)
   decisions as the Python loop of :meth:`BandedNewton.solve_step` (kept for
   the numpy + LAPACK path; the runs are bit-identical to that loop with the
   compiled kernels); the refresh returns to Python (with the Jacobian and LU
-  inside, the same speed but twice the first compile time). Not done: a Newton tolerance tied to ``rtol`` (≈ 2
-  iterations instead of 5 in the noise runs, but it loosens the 1e-12
-  inextensibility and changes every fixed-step bit).
+  inside, the same speed but twice the first compile time). Done later: the
+  tolerance rule above, for error-controlled runs only (fixed-step runs keep
+  every bit).
 * Tried, does not pay: factorising at the guess whenever the previous step
   found its old factorisation stale (saving the one stale solve per step).
   The guess is far from the solution in the multiplier, and an LU made there
@@ -91,8 +146,9 @@ NEWTON_STALL_RTOL = 1e-13  # accept a stalled iteration below this (rounding flo
 EPS = float(np.finfo(float).eps)
 PROJECT_MAXITER = 4         # closure iterations of project_length (quadratic: 2 suffice)
 PROJECT_CLOSURE = 4 * EPS   # |sum of the unit segment vectors| / N accepted as closed
-LU_KEEP_RATIO = 2.0       # ... and a_coef (the step size) changed by at most this factor
-LU_KEEP_THETA = 3e-3      # tolerance rule: keep the LU over a step-size change if the last contraction was below this
+TOLERANCE_RULE = True     # error-controlled runs stop Newton at their tolerance (False: the floor, benchmarks)
+LU_KEEP_THETA = 3e-3      # tolerance rule: keep the LU over a step-size change if the last contraction
+LU_KEEP_RATIO = 2.0       # was below LU_KEEP_THETA and a_coef changed by at most this factor
 
 
 def newton_kappa(rtol: float) -> float:
@@ -210,13 +266,18 @@ class BandedNewton:
     def get_state(self) -> dict:
         if self._lu_z is None:
             return {}
-        return {"lu_z": self._lu_z, "lu_a_coef": np.array(self._lu_coef),
-                "lu_pressure": np.array(self._lu_pressure)}
+        state = {"lu_z": self._lu_z, "lu_a_coef": np.array(self._lu_coef),
+                 "lu_pressure": np.array(self._lu_pressure)}
+        if self.tolerance is not None:    # the tolerance rule's memory (LU kept over an h change)
+            state["lu_theta"] = np.array(self._theta)
+        return state
 
     def set_state(self, state: dict) -> None:
         if "lu_z" in state:
             pressure = float(state["lu_pressure"]) if "lu_pressure" in state else self.ring.pressure
             self.factor(np.array(state["lu_z"]), float(state["lu_a_coef"]), pressure, count=False)
+        if "lu_theta" in state:
+            self._theta = float(state["lu_theta"])
 
     def invalidate(self) -> None:
         self._lu = self._lu_z = self._lu_coef = self._lu_pressure = None
@@ -296,7 +357,7 @@ class BandedNewton:
     def position_tolerance(self, z) -> float | None:
         """κ (atol + rtol A) for the guess ``z``, or None (floor rule): module docstring."""
         norm = self.tolerance
-        if norm is None:
+        if norm is None or not TOLERANCE_RULE:
             return None
         return newton_kappa(norm.rtol) * norm.scale(z[X:Y + 1])
 
