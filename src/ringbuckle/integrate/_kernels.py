@@ -306,3 +306,63 @@ def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, c
             newton_update(ab, kl, ku, ipiv, r, row_index, col_index, z, b, z)     # in place
             age += 1
     return MAXITER, max_iter, err, dx_prev
+
+
+@njit(cache=True)
+def project_length(z, ds, max_iter, closure, out):
+    """``newton.project_length`` in one compiled call: ``out`` (6, N) is ``z`` with the positions
+    moved onto the length constraint (segments of length ``ds``, the ring closed)."""
+    n = z.shape[1]
+    ux = np.empty(n)
+    uy = np.empty(n)
+    for i in range(n):
+        j = i + 1 if i + 1 < n else 0
+        dx = z[0, j] - z[0, i]
+        dy = z[1, j] - z[1, i]
+        inv = 1.0 / np.sqrt(dx * dx + dy * dy)
+        ux[i] = dx * inv
+        uy[i] = dy * inv
+    for _ in range(max_iter):
+        sx = 0.0
+        sy = 0.0
+        a11 = 0.0
+        a12 = 0.0
+        a22 = 0.0
+        for i in range(n):
+            ci = ux[i]
+            si = uy[i]
+            sx += ci
+            sy += si
+            a11 += si * si
+            a12 -= si * ci
+            a22 += ci * ci
+        if np.sqrt(sx * sx + sy * sy) <= closure * n:
+            break
+        det = a11 * a22 - a12 * a12
+        p = (-sx * a22 + sy * a12) / det
+        q = (-sy * a11 + sx * a12) / det
+        for i in range(n):
+            ci = ux[i]
+            si = uy[i]
+            d = q * ci - p * si                   # turn by atan(d): a unit vector again
+            inv = 1.0 / np.sqrt(1.0 + d * d)
+            ux[i] = (ci - d * si) * inv
+            uy[i] = (si + d * ci) * inv
+    for e in range(z.shape[0]):
+        for i in range(n):
+            out[e, i] = z[e, i]
+    for e in range(2):
+        mean_old = 0.0
+        for i in range(n):
+            mean_old += z[e, i]
+        mean_old /= n
+        pos = 0.0
+        total = 0.0
+        for i in range(n):
+            out[e, i] = pos
+            total += pos
+            pos += ds * (ux[i] if e == 0 else uy[i])
+        shift = mean_old - total / n
+        for i in range(n):
+            out[e, i] += shift
+    return out

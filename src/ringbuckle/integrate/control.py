@@ -133,6 +133,7 @@ class ErrorNorm:
         self._w_err = w
         self._w_shape = w.copy()
         self._w_shape[:2] = 0.0                  # k = 0, 1: rigid motions and the circle
+        self.last_scale = None                   # atol + rtol A of the last positions seen
 
     def _ms(self, f, w):
         c = np.fft.rfft(f, axis=-1)[..., : self.k_c + 1] / self.nodes
@@ -141,12 +142,21 @@ class ErrorNorm:
     def scale(self, xy: np.ndarray) -> float:
         """The absolute position tolerance ``atol + rtol * A`` for the positions ``xy`` (2, N)."""
         a = math.sqrt(0.5 * self._ms(xy, self._w_shape))
-        return self.atol + self.rtol * a
+        self.last_scale = self.atol + self.rtol * a
+        return self.last_scale
 
     def __call__(self, err_xy: np.ndarray, xy: np.ndarray) -> float:
-        """Scaled error of the (2, N) position error ``err_xy`` for the new positions ``xy``."""
-        e = math.sqrt(0.5 * self._ms(err_xy, self._w_err))
-        return e / self.scale(xy)
+        """Scaled error of the (2, N) position error ``err_xy`` for the new positions ``xy``.
+
+        Also keeps the scale in ``last_scale`` (Newton's tolerance of the next step reads it).
+        """
+        # one rfft of the four rows: the same coefficients as two calls of _ms, half the calls
+        c = np.fft.rfft(np.concatenate((err_xy, xy)), axis=-1)[:, : self.k_c + 1] / self.nodes
+        p = c.real ** 2 + c.imag ** 2
+        e = math.sqrt(0.5 * float(np.sum(p[:2] * self._w_err)))
+        a = math.sqrt(0.5 * float(np.sum(p[2:] * self._w_shape)))
+        self.last_scale = self.atol + self.rtol * a
+        return e / self.last_scale
 
 
 class StepLog:

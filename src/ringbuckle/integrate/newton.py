@@ -44,12 +44,20 @@ velocities only. So after each update :math:`\Delta_k` the iteration stops when
 positions by a linearly convergent iteration of rate θ_k, and
 ``atol + rtol A`` the controller's own position scale
 (:meth:`~ringbuckle.integrate.control.ErrorNorm.scale`, A the shape amplitude of
-the guess). ‖·‖ is the RMS over the nodes of the position part of the update,
+the last positions the controller measured, i.e. of the previous step: A changes
+by O(σh) per step). ‖·‖ is the RMS over the nodes of the position part of the update,
 all Fourier modes: never smaller than the controller's low-pass RMS, so the
 iteration error is at most κ of the tolerance in the controller's norm, and
 the local error estimate (the converged positions minus the guess) moves by
-at most κ. κ is scipy's ``newton_tol = max(10 EPS / rtol, min(0.03, √rtol))``
-(:func:`newton_kappa`: 0.03 at rtol = 1e-2, 3e-3 at 1e-5). Before a rate is known
+at most κ. κ is scipy's ``newton_tol = max(10 EPS / rtol, min(0.03, √rtol))`` with 0.01
+for 0.03 (:func:`newton_kappa`: 0.01 at rtol = 1e-2 and 1e-4, 3.2e-3 at 1e-5).
+Why the smaller cap: in a noise run the slow unstable modes (mode 2 at P = 8)
+start far below the shape amplitude A that sets the tolerance. The truncation
+error of a mode is proportional to its own dynamics, the iteration error is not,
+so an iteration error of 0.03 rtol A per step is a random walk in the seed of the
+slow mode: at P = 8 (N = 256, rtol = 1e-2) it moved the contact time by 4 % (2.534
+against 2.633 with Newton to the floor and 2.634 at fixed Δt = 1e-3); with 0.01
+by 0.1 % (2.630), for 2.17 instead of 1.90 iterations per step. Before a rate is known
 (the first update) η = 1, a contraction of 1/2 assumed, and only with a
 factorisation made for this step size. The floor rule above still ends the
 iteration when it is met first, and the refresh of the factorisation keeps
@@ -146,14 +154,16 @@ NEWTON_STALL_RTOL = 1e-13  # accept a stalled iteration below this (rounding flo
 EPS = float(np.finfo(float).eps)
 PROJECT_MAXITER = 4         # closure iterations of project_length (quadratic: 2 suffice)
 PROJECT_CLOSURE = 4 * EPS   # |sum of the unit segment vectors| / N accepted as closed
+NEWTON_KAPPA_MAX = 0.01   # the largest kappa (scipy: 0.03), module docstring
 TOLERANCE_RULE = True     # error-controlled runs stop Newton at their tolerance (False: the floor, benchmarks)
 LU_KEEP_THETA = 3e-3      # tolerance rule: keep the LU over a step-size change if the last contraction
 LU_KEEP_RATIO = 2.0       # was below LU_KEEP_THETA and a_coef changed by at most this factor
 
 
 def newton_kappa(rtol: float) -> float:
-    """Newton's tolerance as a fraction of the local error tolerance (scipy's ``BDF``)."""
-    return max(10.0 * EPS / rtol, min(0.03, rtol ** 0.5))
+    """Newton's tolerance as a fraction of the local error tolerance (scipy's ``BDF``, capped
+    at ``NEWTON_KAPPA_MAX`` instead of 0.03: module docstring)."""
+    return max(10.0 * EPS / rtol, min(NEWTON_KAPPA_MAX, rtol ** 0.5))
 
 
 def update_rms(z, znew) -> float:
@@ -169,17 +179,17 @@ def project_length(z, ds, max_iter: int = PROJECT_MAXITER):
     length defect of that order. Each segment keeps its direction :math:`\varphi_i` and gets
     the length Δs; the directions are then turned by the least-norm rotation
     :math:`\delta\varphi_i = q\cos\varphi_i - p\sin\varphi_i` that closes the ring,
-    :math:`\sum_i e^{i\varphi_i} = 0` (a 2×2 Newton iteration in (p, q), quadratic; the
+    :math:`\sum_i e^{i\varphi_i} = 0` (a 2×2 Newton iteration in (p, q), each turn by atan(δφ), quadratic; the
     defect it removes is first order in the length defects). The nodes keep their mean.
     The length :math:`\ell = N\Delta s` holds to rounding; the nodes move by the length
     defects (a fraction of the position tolerance). θ, κ, F are unchanged. Returns a new array.
     """
     z = np.array(z)
-    x, y = z[X], z[Y]
-    phi = np.arctan2(np.roll(y, -1) - y, np.roll(x, -1) - x)
-    n = phi.size
+    dx, dy = np.roll(z[X], -1) - z[X], np.roll(z[Y], -1) - z[Y]
+    norm = np.sqrt(dx * dx + dy * dy)
+    c, s = dx / norm, dy / norm                         # the segment directions, unit vectors
+    n = c.size
     for _ in range(max_iter):
-        c, s = np.cos(phi), np.sin(phi)
         sx, sy = c.sum(), s.sum()
         if math.hypot(sx, sy) <= PROJECT_CLOSURE * n:
             break
@@ -187,9 +197,10 @@ def project_length(z, ds, max_iter: int = PROJECT_MAXITER):
         det = a11 * a22 - a12 * a12
         p = (-sx * a22 + sy * a12) / det
         q = (-sy * a11 + sx * a12) / det
-        phi = phi + (q * c - p * s)
-    seg_x, seg_y = ds * np.cos(phi), ds * np.sin(phi)
-    for e, seg in ((X, seg_x), (Y, seg_y)):
+        d = q * c - p * s                               # turn by atan(d): unit vectors again
+        inv = 1.0 / np.sqrt(1.0 + d * d)
+        c, s = (c - d * s) * inv, (s + d * c) * inv
+    for e, seg in ((X, ds * c), (Y, ds * s)):
         pos = np.empty(n)
         pos[0] = 0.0
         np.cumsum(seg[:-1], out=pos[1:])
@@ -355,11 +366,14 @@ class BandedNewton:
         return self._theta <= LU_KEEP_THETA and 1.0 / LU_KEEP_RATIO <= q <= LU_KEEP_RATIO
 
     def position_tolerance(self, z) -> float | None:
-        """κ (atol + rtol A) for the guess ``z``, or None (floor rule): module docstring."""
+        """κ (atol + rtol A), A of the last positions measured (else of ``z``), or None (floor rule)."""
         norm = self.tolerance
         if norm is None or not TOLERANCE_RULE:
             return None
-        return newton_kappa(norm.rtol) * norm.scale(z[X:Y + 1])
+        # the scale of the last positions the controller saw (the previous step's, or a
+        # rejected attempt's): A changes by O(sigma h) per step, and it costs nothing
+        scale = norm.last_scale if norm.last_scale is not None else norm.scale(z[X:Y + 1])
+        return newton_kappa(norm.rtol) * scale
 
     def solve_step(self, z, a_coef, hx, hy, pressure):
         """Solve R(z) = 0 from the guess z. Returns (converged, z, n_iter, message).
@@ -453,7 +467,9 @@ class BandedNewton:
         if out == _kernels.TOLERANCE:
             self.stats.tolerance_stops += 1
             self._theta = dx
-            return True, project_length(z, ring.ds), nit, ""
+            zp = np.empty_like(z)
+            _kernels.project_length(z, ring.ds, PROJECT_MAXITER, PROJECT_CLOSURE, zp)
+            return True, zp, nit, ""
         if out in (_kernels.CONVERGED, _kernels.STALLED):
             return True, z, nit, ""
         msg = {_kernels.NONFINITE: "non-finite residual", _kernels.DIVERGED: "Newton diverged"}
