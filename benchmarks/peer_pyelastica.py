@@ -10,7 +10,11 @@ the same diagnostics, computed here with ringbuckle's functions on the sampled n
   `eq:Sigma` (``sigma = 2.24499``);
 * the wall seconds of the stepping loop per unit simulated time (each run alone, the fastest
   of ``--repeat`` interleaved rounds; start-up, imports and numba compilation excluded, reported
-  separately as ``setup_wall_s``);
+  separately as ``setup_wall_s``); ringbuckle at fixed steps and error-controlled
+  (``--rtol 1e-4``, ``1e-5``, saving on the multiples of 0.01 like the pipeline's seeded runs);
+  ``pyelastica_over_this`` is PyElastica N = 128 (its stability limit Δt = 5e-5, σ within 0.5 %
+  of `eq:Sigma`) over the row's wall per unit time: the speed ratio at equal σ accuracy for the
+  rows whose σ is as close;
 * the max relative length error ``|l - 2 pi| / 2 pi`` over the samples;
 * ``fit_rms_rel``: the rms relative residual of the cosh fit (how far alpha(t) is from a cosh).
 
@@ -58,8 +62,14 @@ WORKER = ROOT / "benchmarks" / "_pyelastica_worker.py"
 # stable step of the r = 0.01 a rod at N = 128-256 (measured: dt = 1e-4 blows up at N = 128;
 # dt = 2.5e-5 gives the same sigma as 5e-5 to 6 digits, 2.25501: converged in dt)
 PE_DT = 5e-5
-KEYS = ["code", "version", "N", "dt", "steps", "sigma_measured", "sigma_theory", "rel_error",
-        "fit_rms_rel", "max_length_error", "wall_per_t", "wall_ms_per_step", "setup_wall_s", "wall_ratio"]
+KEYS = ["code", "version", "N", "dt", "rtol", "steps", "newton_it_per_step", "sigma_measured", "sigma_theory",
+        "rel_error", "fit_rms_rel", "max_length_error", "wall_per_t", "wall_ms_per_step", "setup_wall_s",
+        "wall_ratio", "pyelastica_over_this"]
+#: the error-controlled ringbuckle runs (N, rtol); first step 1e-3
+RB_RTOL_CASES = [(256, 1e-4), (256, 1e-5)]
+#: the PyElastica run the ratio is taken against: N = 128 at its stability limit (its sigma is
+#: within 0.5 % of eq:Sigma, as ringbuckle's N = 256 runs at rtol 1e-4 and 1e-5)
+PE_REF = (128, PE_DT)
 
 
 def _env():
@@ -94,18 +104,22 @@ def _measure(t, x, y):
                 max_length_error=float(np.max(diagnostics.length_error(x, y))))
 
 
-def run_ringbuckle(N, dt, tmp):
-    out = Path(tmp) / f"rb_N{N}_dt{dt:g}.npz"
+def run_ringbuckle(N, dt, tmp, rtol=None):
+    """``dt`` is the step, or with ``rtol`` the first step of the error-controlled run (which
+    saves by stepping onto the multiples of SAMPLE_DT, as the pipeline's seeded runs)."""
+    out = Path(tmp) / f"rb_N{N}_dt{dt:g}_rtol{rtol}.npz"
     every = max(1, int(round(SAMPLE_DT / dt)))
+    save = ["--rtol", repr(rtol), "--save-dt", repr(SAMPLE_DT)] if rtol else ["--save-every", str(every)]
     cmd = [sys.executable, "-m", "ringbuckle", "simulate", "--init", "mode", "--mode", str(MODE),
            "--alpha0", repr(ALPHA0), "--pressure", repr(PRESSURE), "--nodes", str(N), "--dt", repr(dt),
-           "--t-end", repr(T_END), "--save-every", str(every), "--quiet", "--out", str(out)]
+           "--t-end", repr(T_END), *save, "--quiet", "--out", str(out)]
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env=_env(), capture_output=True, text=True)
     total = time.perf_counter() - t0
     r = load_run(out)
     loop = float(r.meta["wall_time"])  # the stepping loop (run.simulate's own timer)
-    return dict(code="ringbuckle", version=__version__, N=N, dt=dt, steps=int(r.meta["steps_done"]),
+    return dict(code="ringbuckle", version=__version__, N=N, dt=dt, rtol=rtol or "", steps=int(r.meta["steps_done"]),
+                newton_it_per_step=r.meta["newton"]["mean_iterations"],
                 wall_per_t=loop / T_END, setup_wall_s=total - loop, **_measure(r.t, r.x, r.y))
 
 
@@ -121,7 +135,7 @@ def run_pyelastica(py, version, N, dt, tmp):
     if not bool(d["finite"]):
         raise RuntimeError(f"PyElastica blew up at N={N}, dt={dt}")
     loop = float(d["loop_wall"])
-    return dict(code="pyelastica", version=version, N=N, dt=dt, steps=int(d["steps"]),
+    return dict(code="pyelastica", version=version, N=N, dt=dt, rtol="", steps=int(d["steps"]),
                 wall_per_t=loop / T_END, setup_wall_s=total - loop, **_measure(d["t"], d["x"], d["y"]))
 
 
@@ -138,8 +152,9 @@ def main():
     rb_cases = [(256, 1e-3), (256, 1e-2)] + ([] if args.quick else [(512, 5e-3)])
     pe_cases = [(128, PE_DT)] + ([] if args.quick else [(256, PE_DT)])
     repeat = max(1, args.repeat or (1 if args.quick else 3))
-    cases = [(run_ringbuckle, (N, dt)) for N, dt in rb_cases] + [(run_pyelastica, (py, pe_version, N, dt))
-                                                                 for N, dt in pe_cases]
+    cases = ([(run_ringbuckle, (N, dt)) for N, dt in rb_cases]
+             + [(run_ringbuckle, (N, 1e-3, None, rtol)) for N, rtol in RB_RTOL_CASES]
+             + [(run_pyelastica, (py, pe_version, N, dt)) for N, dt in pe_cases])
     best = [None] * len(cases)
     with tempfile.TemporaryDirectory() as tmp:
         # warm numba's on-disk cache of ringbuckle's kernels so no compilation lands in a timed loop
@@ -151,14 +166,23 @@ def main():
         # a time: never both codes concurrently.  Same inputs -> same numbers in every round.
         for k in range(repeat):
             for i, (run, a) in enumerate(cases):
-                r = run(*a, tmp)
+                a = list(a)
+                if run is run_ringbuckle and len(a) > 2:
+                    r = run(a[0], a[1], tmp, a[3])
+                else:
+                    r = run(*a, tmp)
                 print(f"round {k + 1}/{repeat}: {r['code']} N={r['N']} dt={r['dt']:g}: "
                       f"{r['wall_per_t']:.3g} s per unit time", flush=True)
                 if best[i] is None or r["wall_per_t"] < best[i]["wall_per_t"]:
                     best[i] = r
     rows = best
-    ref = next(r for r in rows if r["code"] == "ringbuckle" and r["N"] == 256 and r["dt"] == 1e-3)
+    ref = next(r for r in rows if r["code"] == "ringbuckle" and r["N"] == 256 and r["dt"] == 1e-3
+               and not r["rtol"])
+    pe = next(r for r in rows if r["code"] == "pyelastica" and (r["N"], r["dt"]) == PE_REF)
     for r in rows:
+        # PyElastica's N = 128 wall per unit time over this run's: the speed ratio at equal
+        # sigma accuracy for the runs whose sigma is as close to eq:Sigma (rel_error column)
+        r["pyelastica_over_this"] = pe["wall_per_t"] / r["wall_per_t"]
         r["wall_ratio"] = r["wall_per_t"] / ref["wall_per_t"]  # relative to ringbuckle N=256, dt=1e-3
         r["wall_ms_per_step"] = 1e3 * r["wall_per_t"] * T_END / r["steps"]
     out = Path(args.out)
@@ -167,17 +191,19 @@ def main():
         fh.write(f"# ringbuckle {__version__} {git_commit(ROOT)} vs pyelastica {pe_version}; "
                  f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                  f"{time.strftime('%Y-%m-%d')}; mode {MODE}, alpha0 {ALPHA0:g}, P {PRESSURE}, T {T_END:g}; "
-                 f"wall_ratio relative to ringbuckle N=256 dt=1e-3\n")
+                 f"wall_ratio relative to ringbuckle N=256 dt=1e-3; pyelastica_over_this: PyElastica N={PE_REF[0]} "
+                 f"dt={PE_REF[1]:g} over this row; load average {os.getloadavg()[0]:.2f}\n")
         w = csv.DictWriter(fh, fieldnames=KEYS, extrasaction="ignore", lineterminator="\n")
         w.writeheader()
         for r in rows:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    print(f"\n{'code':<11}{'N':>5}{'dt':>8}{'sigma':>10}{'rel.err':>10}{'len.err':>10}"
-          f"{'fit rms':>9}{'wall/t [s]':>12}{'ms/step':>9}{'ratio':>8}")
+    print(f"\n{'code':<11}{'N':>5}{'dt':>8}{'rtol':>7}{'sigma':>10}{'rel.err':>10}{'len.err':>10}"
+          f"{'fit rms':>9}{'wall/t [s]':>12}{'ms/step':>9}{'ratio':>8}{'PE/this':>9}")
     for r in rows:
-        print(f"{r['code']:<11}{r['N']:>5}{r['dt']:>8.0e}{r['sigma_measured']:>10.5f}{r['rel_error']:>10.2e}"
+        rt = f"{r['rtol']:.0e}" if r["rtol"] else "-"
+        print(f"{r['code']:<11}{r['N']:>5}{r['dt']:>8.0e}{rt:>7}{r['sigma_measured']:>10.5f}{r['rel_error']:>10.2e}"
               f"{r['max_length_error']:>10.1e}{r['fit_rms_rel']:>9.1e}{r['wall_per_t']:>12.3g}"
-              f"{r['wall_ms_per_step']:>9.3g}{r['wall_ratio']:>8.1f}")
+              f"{r['wall_ms_per_step']:>9.3g}{r['wall_ratio']:>8.1f}{r['pyelastica_over_this']:>9.1f}")
     print(f"sigma (eq:Sigma) = {ref['sigma_theory']:.6g}; wrote {out}")
 
 
