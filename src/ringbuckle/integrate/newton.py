@@ -57,7 +57,7 @@ error of a mode is proportional to its own dynamics, the iteration error is not,
 so an iteration error of 0.03 rtol A per step is a random walk in the seed of the
 slow mode: at P = 8 (N = 256, rtol = 1e-2) it moved the contact time by 4 % (2.534
 against 2.633 with Newton to the floor and 2.634 at fixed Δt = 1e-3); with 0.01
-by 0.1 % (2.630), for 2.17 instead of 1.90 iterations per step. Before a rate is known
+by 0.2 % (2.628), for 2.17 instead of 1.90 iterations per step. Before a rate is known
 (the first update) η = 1, a contraction of 1/2 assumed, and only with a
 factorisation made for this step size. The floor rule above still ends the
 iteration when it is met first, and the refresh of the factorisation keeps
@@ -80,12 +80,13 @@ The factorisation under the tolerance rule: a step-size change (a new
 dependence on ``a_coef`` (the ``1/a_coef`` of the force columns of the
 momentum rows) is no row or column scaling, so the kept LU is a simplified
 Newton matrix, used while it contracts well. Measured (``benchmarks/newton.py``,
-N = 256): the growth case (mode-3 seed, P = 8.7, rtol = 1e-5) 3.03 → 2.00
-iterations and 0.72 → 0.06 factorisations per step; the noise run (P = 32,
-seed 1, rtol = 1e-2) 6.55 → 2.41 iterations and 1.97 → 1.15 factorisations
-per step (its step size changes at almost every step early on, and the
-factorisation is then refreshed when the last contraction was slow: keeping it
-regardless saves 0.2 factorisations per step and costs 0.7 iterations).
+N = 256, whole runs): the growth case (mode-3 seed, P = 8.7, rtol = 1e-5) 3.04 →
+2.00 iterations and 0.72 → 0.06 factorisations per step; noise runs at the
+pipeline's rtol = 1e-2 (P = 8, 32, 128) 4.8–7.3 → 2.2–2.7 iterations and
+1.2–1.9 → 0.5–1.2 factorisations per step (their step size changes at almost
+every step early on, and the factorisation is then refreshed when the last
+contraction was slow: keeping it regardless saves 0.2 factorisations per step
+and costs 0.7 iterations, at about 3 iterations per factorisation no gain).
 
 Why the iterations rise with Δt (N = 256, measured over whole runs)
 ---------------------------------------------------------------------------
