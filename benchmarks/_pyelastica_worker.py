@@ -4,7 +4,7 @@ Usage: ``python _pyelastica_worker.py IN.npz OUT.npz``.  ``IN.npz`` holds the in
 positions ``x0, y0`` (ringbuckle's seeded shape, node ``i`` at ``s_i = 2 pi i / N``), the
 pressure ``P``, the step ``dt``, the final time ``t_end`` and the sampling interval
 ``sample_dt``.  ``OUT.npz`` receives the sampled times and node positions ``t, x, y``, the
-wall time of the stepping loop ``loop_wall`` (numba compilation excluded: a throwaway
+wall and CPU time of the stepping loop ``loop_wall``, ``loop_cpu`` (numba compilation excluded: a throwaway
 circle is stepped first) and the PyElastica version.
 
 Units: ring radius a = 1 (rod length 2 pi), B = E I = 1, rho A = 1, so t* = 1 as in
@@ -119,13 +119,15 @@ def main(inp, out):
     steps = int(round(t_end / dt))
     t = np.float64(0.0)
     t0 = time.perf_counter()
+    c0 = time.process_time()
     for _ in range(steps):
         t = stepper.step(sim, t, np.float64(dt))
     loop_wall = time.perf_counter() - t0
+    loop_cpu = time.process_time() - c0
     ts = np.array([r[0] for r in store])
     keep = np.concatenate([[True], np.diff(ts) > 0.5 * dt])  # finalize() may record t = 0 again
     np.savez(out, t=ts[keep], x=np.array([r[1] for r in store])[keep], y=np.array([r[2] for r in store])[keep],
-             loop_wall=loop_wall, steps=steps, dt=dt, finite=bool(np.all(np.isfinite(rod.position_collection))),
+             loop_wall=loop_wall, loop_cpu=loop_cpu, steps=steps, dt=dt, finite=bool(np.all(np.isfinite(rod.position_collection))),
              version=version("pyelastica"))
 
 

@@ -14,7 +14,9 @@ the same diagnostics, computed here with ringbuckle's functions on the sampled n
   (``--rtol 1e-4``, ``1e-5``, saving on the multiples of 0.01 like the pipeline's seeded runs);
   ``pyelastica_over_this`` is PyElastica N = 128 (its stability limit Δt = 5e-5, σ within 0.5 %
   of `eq:Sigma`) over the row's wall per unit time: the speed ratio at equal σ accuracy for the
-  rows whose σ is as close;
+  rows whose σ is as close; the same with CPU seconds of the loops (``cpu_per_t``, the
+  fastest of the rounds; ringbuckle's loop timed once more in this process), which a shared
+  machine's load disturbs less than the wall;
 * the max relative length error ``|l - 2 pi| / 2 pi`` over the samples;
 * ``fit_rms_rel``: the rms relative residual of the cosh fit (how far alpha(t) is from a cosh).
 
@@ -64,7 +66,7 @@ WORKER = ROOT / "benchmarks" / "_pyelastica_worker.py"
 PE_DT = 5e-5
 KEYS = ["code", "version", "N", "dt", "rtol", "steps", "newton_it_per_step", "sigma_measured", "sigma_theory",
         "rel_error", "fit_rms_rel", "max_length_error", "wall_per_t", "wall_ms_per_step", "setup_wall_s",
-        "wall_ratio", "pyelastica_over_this"]
+        "wall_ratio", "pyelastica_over_this", "cpu_per_t", "pyelastica_over_this_cpu"]
 #: the error-controlled ringbuckle runs (N, rtol); first step 1e-3
 RB_RTOL_CASES = [(256, 1e-4), (256, 1e-5)]
 #: the PyElastica run the ratio is taken against: N = 128 at its stability limit (its sigma is
@@ -118,9 +120,26 @@ def run_ringbuckle(N, dt, tmp, rtol=None):
     total = time.perf_counter() - t0
     r = load_run(out)
     loop = float(r.meta["wall_time"])  # the stepping loop (run.simulate's own timer)
+    cpu = _loop_cpu(N, dt, rtol)
     return dict(code="ringbuckle", version=__version__, N=N, dt=dt, rtol=rtol or "", steps=int(r.meta["steps_done"]),
+                cpu_per_t=cpu / T_END,
                 newton_it_per_step=r.meta["newton"]["mean_iterations"],
                 wall_per_t=loop / T_END, setup_wall_s=total - loop, **_measure(r.t, r.x, r.y))
+
+
+def _loop_cpu(N, dt, rtol):
+    """CPU seconds of the same ringbuckle run's stepping loop, in this process (warm kernels).
+
+    On a machine shared with other jobs the wall time of a loop includes the time it waited
+    for a core; its CPU time does not (PyElastica's worker reports both the same way)."""
+    from ringbuckle.integrate.run import RunParams, simulate
+
+    every = max(1, int(round(SAMPLE_DT / dt)))
+    kw = dict(rtol=rtol, save_dt=SAMPLE_DT) if rtol else dict(save_every=every)
+    p = RunParams(pressure=PRESSURE, nodes=N, dt=dt, t_end=T_END, init="mode", mode=MODE, alpha0=ALPHA0, **kw)
+    c0 = time.process_time()
+    simulate(p, progress=False)
+    return time.process_time() - c0
 
 
 def run_pyelastica(py, version, N, dt, tmp):
@@ -136,6 +155,7 @@ def run_pyelastica(py, version, N, dt, tmp):
         raise RuntimeError(f"PyElastica blew up at N={N}, dt={dt}")
     loop = float(d["loop_wall"])
     return dict(code="pyelastica", version=version, N=N, dt=dt, rtol="", steps=int(d["steps"]),
+                cpu_per_t=float(d["loop_cpu"]) / T_END,
                 wall_per_t=loop / T_END, setup_wall_s=total - loop, **_measure(d["t"], d["x"], d["y"]))
 
 
@@ -161,6 +181,8 @@ def main():
         subprocess.run([sys.executable, "-m", "ringbuckle", "simulate", "--init", "mode", "--nodes", "16",
                         "--pressure", "8.7", "--t-end", "0.01", "--quiet", "--out", str(Path(tmp) / "w.npz")],
                        check=True, env=_env(), capture_output=True)
+        _loop_cpu(16, 1e-3, None)           # and this process's, for the CPU-time runs
+        _loop_cpu(16, 1e-3, 1e-4)
         # rounds over all cases, the fastest of each kept: a load burst from other users of the
         # machine then spoils one round of every code rather than all runs of one code.  One run at
         # a time: never both codes concurrently.  Same inputs -> same numbers in every round.
@@ -174,7 +196,11 @@ def main():
                 print(f"round {k + 1}/{repeat}: {r['code']} N={r['N']} dt={r['dt']:g}: "
                       f"{r['wall_per_t']:.3g} s per unit time", flush=True)
                 if best[i] is None or r["wall_per_t"] < best[i]["wall_per_t"]:
+                    cpu = min(r["cpu_per_t"], best[i]["cpu_per_t"]) if best[i] else r["cpu_per_t"]
                     best[i] = r
+                    r["cpu_per_t"] = cpu
+                else:
+                    best[i]["cpu_per_t"] = min(best[i]["cpu_per_t"], r["cpu_per_t"])
     rows = best
     ref = next(r for r in rows if r["code"] == "ringbuckle" and r["N"] == 256 and r["dt"] == 1e-3
                and not r["rtol"])
@@ -183,6 +209,7 @@ def main():
         # PyElastica's N = 128 wall per unit time over this run's: the speed ratio at equal
         # sigma accuracy for the runs whose sigma is as close to eq:Sigma (rel_error column)
         r["pyelastica_over_this"] = pe["wall_per_t"] / r["wall_per_t"]
+        r["pyelastica_over_this_cpu"] = pe["cpu_per_t"] / r["cpu_per_t"]
         r["wall_ratio"] = r["wall_per_t"] / ref["wall_per_t"]  # relative to ringbuckle N=256, dt=1e-3
         r["wall_ms_per_step"] = 1e3 * r["wall_per_t"] * T_END / r["steps"]
     out = Path(args.out)
@@ -198,12 +225,13 @@ def main():
         for r in rows:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     print(f"\n{'code':<11}{'N':>5}{'dt':>8}{'rtol':>7}{'sigma':>10}{'rel.err':>10}{'len.err':>10}"
-          f"{'fit rms':>9}{'wall/t [s]':>12}{'ms/step':>9}{'ratio':>8}{'PE/this':>9}")
+          f"{'fit rms':>9}{'wall/t [s]':>12}{'ms/step':>9}{'ratio':>8}{'PE/this':>9}{'cpu/t [s]':>11}{'PE/this cpu':>12}")
     for r in rows:
         rt = f"{r['rtol']:.0e}" if r["rtol"] else "-"
         print(f"{r['code']:<11}{r['N']:>5}{r['dt']:>8.0e}{rt:>7}{r['sigma_measured']:>10.5f}{r['rel_error']:>10.2e}"
               f"{r['max_length_error']:>10.1e}{r['fit_rms_rel']:>9.1e}{r['wall_per_t']:>12.3g}"
-              f"{r['wall_ms_per_step']:>9.3g}{r['wall_ratio']:>8.1f}{r['pyelastica_over_this']:>9.1f}")
+              f"{r['wall_ms_per_step']:>9.3g}{r['wall_ratio']:>8.1f}{r['pyelastica_over_this']:>9.1f}"
+              f"{r['cpu_per_t']:>11.3g}{r['pyelastica_over_this_cpu']:>12.1f}")
     print(f"sigma (eq:Sigma) = {ref['sigma_theory']:.6g}; wrote {out}")
 
 
