@@ -16,7 +16,6 @@ for _spec in pipeline.TABLE_RULES:
             **table_outputs(_spec),
         group:
             "post"
-        priority: _spec.priority
         conda:
             ENV
         log:

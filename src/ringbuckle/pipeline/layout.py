@@ -50,7 +50,6 @@ class TableRule:
     config: tuple = ()            # config sections it reads
     captions: tuple = ()          # output keys shown in the report, caption workflow/report/<stem>.rst
     reads_tables: bool = False    # reads every other table instead of run files (claims)
-    priority: int = 0             # Snakemake priority: > 0 starts before the simulate jobs when ready
 
 
 @dataclass(frozen=True)
@@ -84,10 +83,8 @@ TABLE_RULES = (
     TableRule("tabulate_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),),
               config=("amplitude_equation",)),
     # verification.csv: the solver against its references, made by the pipeline so that a forced
-    # rebuild refreshes it (builder: ringbuckle.analysis.verification; the claims read it). It
-    # reads no run file, so with priority it starts at once beside the simulate jobs instead of
-    # after them, where its ~30 s of solver time trailed the build
-    TableRule("verify_solver", (("verification", "verification.csv"),), priority=1),
+    # rebuild refreshes it (builder: ringbuckle.analysis.verification; the claims read it)
+    TableRule("verify_solver", (("verification", "verification.csv"),)),
     # -- loading rate (analysis.loading_rate) --
     TableRule("tabulate_loading_rate", (("loading_rate", "loading_rate.csv"),), groups=("loading_rate",),
               config=("mode_selection",), captions=("loading_rate",)),
