@@ -12,9 +12,11 @@ runs, `eqn:AlphaNum`; of the observed mode for noise runs), the largest relative
 α(t), and the largest length error ``|l - 2 pi| / 2 pi`` (`eq:elltj`).
 
 The ``check`` column says whether the tolerance rule left the physics where it was, at the
-run's own tolerance: same status, same lobe counts, σ within ``rtol`` (relative), α(t)
-within ``10 rtol`` of its own size, the contact and visible times within the largest step
-allowed near contact (``dt``) and a save interval, and the length error ≤ 1e-12.
+run's own tolerance: same status, same lobe counts; σ, the contact time and the visible
+time changed by no more than the floor rule's own error at that tolerance (its difference
+from the floor rule at ``rtol / 10``, a third run, in the ``ref_*`` columns), or than
+``rtol`` σ, ``dt`` and a save interval; α(t) within ``10 rtol`` of its own size; the length
+error ≤ 1e-12.
 
 Writes ``results/benchmarks/newton.csv`` (a ``# `` provenance line, then the table) and
 prints it. Usage: ``python benchmarks/newton.py [--repeat 3] [--quick] [--out FILE]``
@@ -38,6 +40,7 @@ from benchtable import write_table  # benchmarks/benchtable.py (scripts run from
 
 N = 256
 VISIBLE = 0.02          # the pipeline's visible_threshold (workflow/config/paper.yaml)
+DT = 1e-3               # the first step, and the largest step near a contact (run.simulate)
 
 
 def noise(P, seed=0, t_sigma=12.0):
@@ -90,17 +93,20 @@ def physics(spec, r):
     return out
 
 
-def same_physics(spec, a, b):
-    """The tolerance rule's run ``b`` against the floor rule's ``a`` (module docstring)."""
+def same_physics(spec, a, b, ref):
+    """The tolerance rule's run ``b`` against the floor rule's ``a`` (module docstring).
+
+    ``ref`` is the floor rule at rtol / 10: a change of σ or of a time no larger than the
+    floor rule's own error at its tolerance (``|a - ref|``) is within the run's tolerance.
+    """
     rtol = spec["rtol"]
-    near = spec["dt"] if "dt" in spec else 1e-3
     ok = a["status"] == b["status"] and a["n_visible"] == b["n_visible"] and a["n_final"] == b["n_final"]
-    ok &= bool(abs(b["sigma"] - a["sigma"]) <= rtol * abs(a["sigma"])) or (np.isnan(a["sigma"]) and np.isnan(b["sigma"]))
-    for key in ("t_contact", "t_visible"):
+    for key, floor in (("sigma", rtol * abs(a["sigma"])), ("t_contact", DT), ("t_visible", spec["save_dt"])):
         if (a[key] is None) != (b[key] is None):
             ok = False
         elif a[key] is not None and np.isfinite(a[key]):
-            ok &= abs(a[key] - b[key]) <= near + spec["save_dt"]
+            own = abs(a[key] - ref[key]) if ref[key] is not None and np.isfinite(ref[key]) else 0.0
+            ok &= bool(abs(b[key] - a[key]) <= max(own, floor))
     if a["alpha"] is not None:
         m = min(a["alpha"].size, b["alpha"].size)
         ok &= bool(np.max(np.abs(b["alpha"][:m] - a["alpha"][:m]) / np.abs(a["alpha"][:m])) <= 10 * rtol)
@@ -141,20 +147,22 @@ def main(argv=None):
                              sigma_theory=p["sigma_theory"], length_error=p["length_error"],
                              alpha_rel_change="", check=""))
         a, b = ph[False], ph[True]
+        ref_r, _ = run_once({**spec, "rtol": spec["rtol"] / 10}, False)
+        ref = physics(spec, ref_r)
+        rows[-1].update(ref_sigma=ref["sigma"], ref_t_contact=ref["t_contact"], ref_t_visible=ref["t_visible"])
         if a["alpha"] is not None:
             m = min(a["alpha"].size, b["alpha"].size)
             rows[-1]["alpha_rel_change"] = float(np.max(np.abs(b["alpha"][:m] - a["alpha"][:m]) / np.abs(a["alpha"][:m])))
-        rows[-1]["check"] = "same" if same_physics(spec, a, b) else "DIFFERS"
+        rows[-1]["check"] = "same" if same_physics(spec, a, b, ref) else "DIFFERS"
         f, t = rows[-2], rows[-1]
         t["saved_it"] = 1.0 - t["it_per_step"] * t["steps"] / (f["it_per_step"] * f["steps"])
         t["speedup"] = f["wall_s"] / t["wall_s"]
     keys = ["case", "rule", "rtol", "steps", "it_per_step", "lu_per_step", "wall_s", "saved_it", "speedup",
             "status", "t_contact", "t_visible", "n_visible", "n_final", "sigma", "sigma_theory",
-            "alpha_rel_change", "length_error", "check"]
+            "alpha_rel_change", "length_error", "ref_sigma", "ref_t_contact", "ref_t_visible", "check"]
     note = (f"N = {N}; wall = fastest of {args.repeat} interleaved rounds; load average at start "
             f"{load:.2f}, at end {os.getloadavg()[0]:.2f}")
     write_table(args.out, rows, keys, note)
-    w = max(len(k) for k in keys)
     for r in rows:
         print(" | ".join(f"{r.get(k, '')!s:.10}" if not isinstance(r.get(k), float) else f"{r[k]:.4g}"
                          for k in keys))
