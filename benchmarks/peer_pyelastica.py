@@ -14,9 +14,13 @@ the same diagnostics, computed here with ringbuckle's functions on the sampled n
   (``--rtol 1e-4``, ``1e-5``, saving on the multiples of 0.01 like the pipeline's seeded runs);
   ``pyelastica_over_this`` is PyElastica N = 128 (its stability limit Δt = 5e-5, σ within 0.5 %
   of `eq:Sigma`) over the row's wall per unit time: the speed ratio at equal σ accuracy for the
-  rows whose σ is as close; the same with CPU seconds of the loops (``cpu_per_t``, the
-  fastest of the rounds; ringbuckle's loop timed once more in this process), which a shared
-  machine's load disturbs less than the wall;
+  rows whose σ is as close. ringbuckle's ``wall_per_t`` (its own loop timer in a fresh
+  ``ringbuckle simulate`` process) includes the first call of each compiled kernel, which
+  loads it from numba's disk cache, while PyElastica's worker steps a throwaway circle first;
+  so each ringbuckle run is also timed again in this process with warm kernels
+  (``warm_wall_per_t``, ``cpu_per_t``: wall and CPU seconds of the loop; PyElastica's are
+  its worker's loop wall and CPU), the fastest of the rounds each. The CPU ratio is the one a
+  shared machine's load disturbs least;
 * the max relative length error ``|l - 2 pi| / 2 pi`` over the samples;
 * ``fit_rms_rel``: the rms relative residual of the cosh fit (how far alpha(t) is from a cosh).
 
@@ -66,7 +70,8 @@ WORKER = ROOT / "benchmarks" / "_pyelastica_worker.py"
 PE_DT = 5e-5
 KEYS = ["code", "version", "N", "dt", "rtol", "steps", "newton_it_per_step", "sigma_measured", "sigma_theory",
         "rel_error", "fit_rms_rel", "max_length_error", "wall_per_t", "wall_ms_per_step", "setup_wall_s",
-        "wall_ratio", "pyelastica_over_this", "cpu_per_t", "pyelastica_over_this_cpu"]
+        "wall_ratio", "pyelastica_over_this", "cpu_per_t", "pyelastica_over_this_cpu",
+        "warm_wall_per_t", "pyelastica_over_this_warm"]
 #: the error-controlled ringbuckle runs (N, rtol); first step 1e-3
 RB_RTOL_CASES = [(256, 1e-4), (256, 1e-5)]
 #: the PyElastica run the ratio is taken against: N = 128 at its stability limit (its sigma is
@@ -120,9 +125,9 @@ def run_ringbuckle(N, dt, tmp, rtol=None):
     total = time.perf_counter() - t0
     r = load_run(out)
     loop = float(r.meta["wall_time"])  # the stepping loop (run.simulate's own timer)
-    cpu = _loop_cpu(N, dt, rtol)
+    cpu, warm = _loop_cpu(N, dt, rtol)
     return dict(code="ringbuckle", version=__version__, N=N, dt=dt, rtol=rtol or "", steps=int(r.meta["steps_done"]),
-                cpu_per_t=cpu / T_END,
+                cpu_per_t=cpu / T_END, warm_wall_per_t=warm / T_END,
                 newton_it_per_step=r.meta["newton"]["mean_iterations"],
                 wall_per_t=loop / T_END, setup_wall_s=total - loop, **_measure(r.t, r.x, r.y))
 
@@ -137,9 +142,9 @@ def _loop_cpu(N, dt, rtol):
     every = max(1, int(round(SAMPLE_DT / dt)))
     kw = dict(rtol=rtol, save_dt=SAMPLE_DT) if rtol else dict(save_every=every)
     p = RunParams(pressure=PRESSURE, nodes=N, dt=dt, t_end=T_END, init="mode", mode=MODE, alpha0=ALPHA0, **kw)
-    c0 = time.process_time()
+    c0, w0 = time.process_time(), time.perf_counter()
     simulate(p, progress=False)
-    return time.process_time() - c0
+    return time.process_time() - c0, time.perf_counter() - w0
 
 
 def run_pyelastica(py, version, N, dt, tmp):
@@ -155,7 +160,7 @@ def run_pyelastica(py, version, N, dt, tmp):
         raise RuntimeError(f"PyElastica blew up at N={N}, dt={dt}")
     loop = float(d["loop_wall"])
     return dict(code="pyelastica", version=version, N=N, dt=dt, rtol="", steps=int(d["steps"]),
-                cpu_per_t=float(d["loop_cpu"]) / T_END,
+                cpu_per_t=float(d["loop_cpu"]) / T_END, warm_wall_per_t=loop / T_END,
                 wall_per_t=loop / T_END, setup_wall_s=total - loop, **_measure(d["t"], d["x"], d["y"]))
 
 
@@ -196,11 +201,12 @@ def main():
                 print(f"round {k + 1}/{repeat}: {r['code']} N={r['N']} dt={r['dt']:g}: "
                       f"{r['wall_per_t']:.3g} s per unit time", flush=True)
                 if best[i] is None or r["wall_per_t"] < best[i]["wall_per_t"]:
-                    cpu = min(r["cpu_per_t"], best[i]["cpu_per_t"]) if best[i] else r["cpu_per_t"]
-                    best[i] = r
-                    r["cpu_per_t"] = cpu
+                    prev, best[i] = best[i], r
                 else:
-                    best[i]["cpu_per_t"] = min(best[i]["cpu_per_t"], r["cpu_per_t"])
+                    prev = r
+                if prev is not None and prev is not best[i]:     # the fastest of the rounds, each
+                    for key in ("cpu_per_t", "warm_wall_per_t"):
+                        best[i][key] = min(best[i][key], prev[key])
     rows = best
     ref = next(r for r in rows if r["code"] == "ringbuckle" and r["N"] == 256 and r["dt"] == 1e-3
                and not r["rtol"])
@@ -210,6 +216,7 @@ def main():
         # sigma accuracy for the runs whose sigma is as close to eq:Sigma (rel_error column)
         r["pyelastica_over_this"] = pe["wall_per_t"] / r["wall_per_t"]
         r["pyelastica_over_this_cpu"] = pe["cpu_per_t"] / r["cpu_per_t"]
+        r["pyelastica_over_this_warm"] = pe["warm_wall_per_t"] / r["warm_wall_per_t"]
         r["wall_ratio"] = r["wall_per_t"] / ref["wall_per_t"]  # relative to ringbuckle N=256, dt=1e-3
         r["wall_ms_per_step"] = 1e3 * r["wall_per_t"] * T_END / r["steps"]
     out = Path(args.out)
@@ -225,13 +232,15 @@ def main():
         for r in rows:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     print(f"\n{'code':<11}{'N':>5}{'dt':>8}{'rtol':>7}{'sigma':>10}{'rel.err':>10}{'len.err':>10}"
-          f"{'fit rms':>9}{'wall/t [s]':>12}{'ms/step':>9}{'ratio':>8}{'PE/this':>9}{'cpu/t [s]':>11}{'PE/this cpu':>12}")
+          f"{'fit rms':>9}{'wall/t [s]':>12}{'ms/step':>9}{'ratio':>8}{'PE/this':>9}{'cpu/t [s]':>11}{'PE/this cpu':>12}"
+          f"{'warm/t [s]':>11}{'PE/this warm':>13}")
     for r in rows:
         rt = f"{r['rtol']:.0e}" if r["rtol"] else "-"
         print(f"{r['code']:<11}{r['N']:>5}{r['dt']:>8.0e}{rt:>7}{r['sigma_measured']:>10.5f}{r['rel_error']:>10.2e}"
               f"{r['max_length_error']:>10.1e}{r['fit_rms_rel']:>9.1e}{r['wall_per_t']:>12.3g}"
               f"{r['wall_ms_per_step']:>9.3g}{r['wall_ratio']:>8.1f}{r['pyelastica_over_this']:>9.1f}"
-              f"{r['cpu_per_t']:>11.3g}{r['pyelastica_over_this_cpu']:>12.1f}")
+              f"{r['cpu_per_t']:>11.3g}{r['pyelastica_over_this_cpu']:>12.1f}"
+              f"{r['warm_wall_per_t']:>11.3g}{r['pyelastica_over_this_warm']:>13.1f}")
     print(f"sigma (eq:Sigma) = {ref['sigma_theory']:.6g}; wrote {out}")
 
 
