@@ -5,7 +5,9 @@ N = 256 the factorisation is dominated by call overhead; :func:`band_lu` and
 :func:`band_solve` are the same algorithm (partial pivoting within the band)
 on the same band storage in one compiled loop each (the tests compare pivots
 and factors with ``scipy.linalg.lapack.dgbtrf``). :func:`newton_solve` is the
-iteration of ``BandedNewton.solve_step`` in one call.
+iteration of ``BandedNewton.solve_step`` in one call (both stopping rules), and
+:func:`project_length` the projection onto the length constraint after a stop by the
+tolerance rule.
 
 If numba is not importable (``AVAILABLE`` False) the stepper uses LAPACK.
 """

@@ -121,7 +121,8 @@ Why the iterations rise with Δt (N = 256, measured over whole runs)
   :func:`~ringbuckle.integrate._kernels.newton_solve`, which makes the same
   decisions as the Python loop of :meth:`BandedNewton.solve_step` (kept for
   the numpy + LAPACK path; the runs are bit-identical to that loop with the
-  compiled kernels); the refresh returns to Python (with the Jacobian and LU
+  compiled kernels under the floor rule; under the tolerance rule the RMS of an update is
+  summed in another order, so a stop may come one update apart, within the tolerance); the refresh returns to Python (with the Jacobian and LU
   inside, the same speed but twice the first compile time). Done later: the
   tolerance rule above, for error-controlled runs only (fixed-step runs keep
   every bit).
