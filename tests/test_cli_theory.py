@@ -73,13 +73,13 @@ def test_bad_input_exits_2_with_one_line(args):
     assert r.stdout == ""
 
 
-# -- per-mode growth rates on a grid (theory.discrete) and huge P (issue 23 item 6) --
+# -- per-mode growth rates on a grid (model.dispersion) and huge P (issue 23 item 6) --
 
 def test_theory_nodes_lists_grid_rates():
     r = _run("theory", "--pressure", "256", "--nodes", "256", "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    from ringbuckle.theory import discrete
+    from ringbuckle.model import dispersion as discrete
 
     assert [m["n"] for m in d["modes"]] == list(range(2, 17))
     for m in d["modes"]:

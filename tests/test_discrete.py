@@ -1,4 +1,4 @@
-"""The box scheme's dispersion relation sigma_h(n, P; N) (theory.discrete) against independent references.
+"""The box scheme's dispersion relation sigma_h(n, P; N) (model.dispersion) against independent references.
 
 References: the model's own residual (the circle is an equilibrium), the symmetry that
 block-diagonalises the linearised operator, a QZ eigensolver, eq:Sigma and Hoppe's
@@ -12,7 +12,8 @@ import pytest
 from ringbuckle.analysis import diagnostics as dg
 from ringbuckle.integrate.run import RunParams, simulate
 from ringbuckle.model.physics import DiscreteRing
-from ringbuckle.theory import discrete, linear
+from ringbuckle.model import dispersion as discrete
+from ringbuckle.theory import linear
 
 
 def test_discrete_circle_is_an_equilibrium_of_the_scheme():

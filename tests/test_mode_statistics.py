@@ -66,13 +66,13 @@ def test_bias_interval_on_synthetic_counts():
 def _linear_run(P, N, eps, seed, spec, tmp_path, grid=False):
     """A synthetic run file whose frames ARE the linear evolution of the seed's initial state.
 
-    ``grid``: evolved at the box scheme's rates sigma_h(n, P; N) (theory.discrete), as a run on
+    ``grid``: evolved at the box scheme's rates sigma_h(n, P; N) (model.dispersion), as a run on
     N nodes grows in its linear phase (tests/test_discrete.py), instead of eq:Sigma's.
     """
     t = ms.spec_frames(spec)
     c = predict.initial_modes(P, N, eps, seed, spec.get("noise_nodes"))
     if grid:
-        from ringbuckle.theory import discrete
+        from ringbuckle.model import dispersion as discrete
 
         ct = c[None, :] * discrete.growth_from_rest_grid(np.arange(c.size), t, P, N)
         ct[:, :2] = 0.0
@@ -264,10 +264,10 @@ def test_sensitivity_table_and_figure_on_linear_runs(tmp_path):
 def test_converged_study_runs_the_nodes_sigma_h_justifies():
     # the N of the converged blocks (the study overlay on paper.yaml): for every pressure the
     # coarsest N whose sigma_h error on n*-1..n*+1 is below spread_fraction of their rate spread
-    # (theory.discrete.coarsest_nodes) is run, and the merged config is valid and plans those runs
+    # (model.dispersion.coarsest_nodes) is run, and the merged config is valid and plans those runs
     import yaml
 
-    from ringbuckle.theory import discrete
+    from ringbuckle.model import dispersion as discrete
 
     from snakemake.utils import update_config
 

@@ -155,7 +155,7 @@ def claims_mode_statistics(tables, config):
     if "n_predicted_grid" in both:
         bg = main[main["n_predicted_grid"] > 0]
         kg = int((bg["n_observed"] == bg["n_predicted_grid"]).sum())
-        grid_note = f"; with the grid's rates sigma_h (theory.discrete): {_fmt_p(kg, len(bg))}"
+        grid_note = f"; with the grid's rates sigma_h (model.dispersion): {_fmt_p(kg, len(bg))}"
     out.append(_row("the linear evolution of the same initial noise predicts each seed's lobe count",
                     "measured here (not in the paper: eq:Sigma applied per seed, eq:Init_Conditions)",
                     f"agreement >= {TOL['agreement']}", _fmt_p(ka, na), TOL["agreement"],
@@ -209,7 +209,7 @@ def claims_mode_statistics(tables, config):
         fixed = int((miss["n_observed"] == miss["n_predicted_grid"]).sum())
         fewer = int((miss["n_observed"] < miss["n_predicted"]).sum())
         out.append(_row(f"the grid's share of the mismatches between simulation and linear prediction (P > {P_SPLIT:g})",
-                        "measured here (theory.discrete: the box scheme's sigma_h against eq:Sigma)",
+                        "measured here (model.dispersion: the box scheme's sigma_h against eq:Sigma)",
                         "a measurement: mismatches of the eq:Sigma prediction that sigma_h predicts",
                         f"{fixed} of {len(miss)} mismatches", "", v.measurement(),
                         f"{fewer} of the {len(miss)} mismatches have fewer lobes than predicted; the shift of the "

@@ -14,7 +14,7 @@ Tables (:func:`tabulate_mode_statistics`):
 * ``mode_statistics.csv``: one row per (variant, P, seed): ``n_observed``,
   ``t_visible``, ``n_predicted``, ``t_predicted`` (`eq:Sigma`), ``n_predicted_grid``,
   ``t_predicted_grid`` (the same with the box scheme's rates on the run's N,
-  :mod:`ringbuckle.theory.discrete`), ``n_star``, ``eps``, ``status``.
+  :mod:`ringbuckle.model.dispersion`), ``n_star``, ``eps``, ``status``.
   Variants: ``main`` (N and threshold of the paper, 0.02), ``threshold=X``
   (the same runs reread at another visibility threshold, with the
   prediction at that threshold) and ``N=M`` (the N-sensitivity subset: the
@@ -132,14 +132,14 @@ def predict_seeds(pressure, nodes, eps, seeds, times, threshold, coeffs=None, gr
 
     ``coeffs`` (S, N//2+1) may be given (:func:`predict.initial_modes` does not
     depend on P, so one set serves every pressure). ``grid``: grow the modes at the box
-    scheme's rates :math:`\sigma_h(n, P; N)` (:mod:`ringbuckle.theory.discrete`) instead of
+    scheme's rates :math:`\sigma_h(n, P; N)` (:mod:`ringbuckle.model.dispersion`) instead of
     `eq:Sigma`'s, the rates the simulation on N nodes actually has.
     """
     if coeffs is None:
         coeffs = np.array([predict.initial_modes(pressure, nodes, eps, s) for s in seeds])
     k = np.arange(coeffs.shape[1])
     if grid:
-        from ..theory import discrete
+        from ..model import dispersion as discrete
 
         def growth(tt):
             return discrete.growth_from_rest_grid(k, tt, pressure, nodes)

@@ -30,7 +30,7 @@ amplitude 5e-3) and the slight difference between the linearised radial
 deviation and :math:`-u`. The growth factors are a parameter of
 :func:`first_visible`: `eq:Sigma`'s (:func:`ringbuckle.theory.linear.growth_from_rest`)
 or the grid's own, :math:`\sigma_h(k, P; N)` of the box scheme
-(:func:`ringbuckle.theory.discrete.growth_from_rest_grid`), which differs from
+(:func:`ringbuckle.model.dispersion.growth_from_rest_grid`), which differs from
 `eq:Sigma` by :math:`O((k\Delta s)^2)` (2.3 % for k = 14 at P = 256, N = 256).
 """
 

@@ -36,7 +36,7 @@ def _mode_rows(P, lo, hi, nodes):
     sig = linear.growth_rate(n.astype(float), P)
     grid = np.full(n.size, np.nan)
     if nodes is not None:
-        from ..theory import discrete
+        from ..model import dispersion as discrete
 
         on = n <= (nodes - 1) // 2              # n < N/2, without 2 n overflowing int64 near P ~ 1e38
         if on.any():
@@ -57,7 +57,7 @@ def theory_summary(pressure, nodes=None):
     ``MAX_LISTED_MODES`` around n*); raises ``ValueError`` for ``P`` beyond
     ``linear.MAX_PRESSURE``. With ``nodes`` = N each listed mode carries
     ``sigma_grid``, the growth rate of the box scheme on N nodes
-    (:mod:`ringbuckle.theory.discrete`; None for n >= N/2, which the grid cannot carry),
+    (:mod:`ringbuckle.model.dispersion`; None for n >= N/2, which the grid cannot carry),
     and ``n_star_grid`` is the grid's own fastest mode among them.
     """
     P = float(pressure)
@@ -141,7 +141,7 @@ def _theory(args):
               f"  (P/2)^(1/2) = {d['n_asymptotic']:.6g};  P/2 = {d['sigma_asymptotic']:.6g}")
     if d["nodes"] is not None and d["modes"]:
         N = d["nodes"]
-        print(f"growth rates on N = {N} nodes (box scheme of Appendix A, theory.discrete); grid's fastest mode:"
+        print(f"growth rates on N = {N} nodes (box scheme of Appendix A, model.dispersion); grid's fastest mode:"
               f" {d['n_star_grid'] if d['n_star_grid'] is not None else 'none below N/2'}")
         if any(r["sigma_grid"] is not None for r in d["modes"] if abs(r["n"] - d["n_star"]) <= 3):
             print("      n        sigma   sigma_grid   grid error")

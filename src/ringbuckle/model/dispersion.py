@@ -51,7 +51,7 @@ import math
 
 import numpy as np
 
-from . import linear
+from ..theory import linear
 
 __all__ = ["discrete_circle", "mode_pencil", "sigma2_grid", "growth_rate_grid", "relative_error",
            "coarsest_nodes", "growth_from_rest_grid", "bdf2_rate"]
@@ -89,7 +89,7 @@ def _operators(nodes, pressure):
     """
     from scipy import sparse
 
-    from ..model.physics import _PATTERN, DiscreteRing
+    from .physics import _PATTERN, DiscreteRing
 
     ring = DiscreteRing(nodes, pressure)
     z0 = discrete_circle(nodes, pressure)
@@ -159,7 +159,7 @@ def mode_pencil(n, pressure, nodes):
 @functools.lru_cache(maxsize=64)
 def _interval_blocks(nodes, pressure):
     """6 x 6 blocks (equation x variable) of K and M on interval 0, for node 0 and node 1."""
-    from ..model.physics import _PATTERN, DiscreteRing
+    from .physics import _PATTERN, DiscreteRing
 
     ring = DiscreteRing(nodes, pressure)
     z0 = discrete_circle(nodes, pressure)
