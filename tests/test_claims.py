@@ -315,3 +315,21 @@ def test_long_time_tables_carry_the_seed_and_mode_2(tmp_path):
     assert set(ser["perturb_amplitude"]) == {1e-6}
     # alpha <= 0.03 here: the O(alpha^2) coupling into mode 2 is below 1e-3 of it
     np.testing.assert_allclose(ser["mode2_amplitude"], np.interp(ser["t"], t, a2), rtol=1e-3)
+
+
+def test_symplectic_drift_row_can_fail():
+    """RATTLE's drift row: holds for a drift at round-off level, fails for one at 1 % of BDF2's loss.
+
+    Reference: the row's own rule (0.1 % of BDF2's secular drift, claims/long_time.TOL); a symplectic
+    scheme's drift is ~1e-9 of BDF2's, the trapezoidal row's 1 % bound would be 10x looser.
+    """
+    import pandas as pd
+
+    from ringbuckle.analysis.claims import long_time as lt
+
+    per = pd.DataFrame({"scheme": ["bdf2", "rattle"], "n": [2, 2], "delta_pressure": [0.1, 0.1],
+                        "drift": [-1e-4, 1e-12], "peaks": [5, 5], "first": [1e-3, 1e-3]})
+    assert lt._rows_symplectic(per, ["n", "delta_pressure"])[0]["holds"] is True
+    per.loc[1, "drift"] = 1e-6                          # 1 % of BDF2's: a drift, not a bounded error
+    assert lt._rows_symplectic(per, ["n", "delta_pressure"])[0]["holds"] is False
+    assert lt._rows_symplectic(per[per["scheme"] == "bdf2"], ["n", "delta_pressure"]) == []

@@ -25,6 +25,11 @@ TOL = {
     # App. A: BDF2 "will be dissipative"; the trapezoidal rule conserves the box scheme's energy up to
     # bounded O(dt^2) terms: at the same orbit phase its drift must be below 1 % of BDF2's
     "energy_ratio": 0.01,
+    # RATTLE is symplectic: its energy error is bounded and oscillates at O(dt^2) without drift
+    # (measured: |dE| <= 5e-10 on the n = 2 orbit at N = 128 over 100 periods, 4x smaller at dt/2,
+    # tests/test_geometric.py); at the same orbit phase what is left is that bounded part, far below
+    # BDF2's secular loss: 0.1 % of BDF2's drift, ten times stricter than the trapezoidal row
+    "energy_ratio_symplectic": 1e-3,
 }
 
 #: where the tolerances come from (a row's note adds its own reason where it has one)
@@ -126,7 +131,24 @@ def _rows_energy(df):
                        f"max ratio {ratio:.2e} ({cases})", TOL["energy_ratio"], below(ratio, TOL["energy_ratio"]),
                        "why 1 %: the trapezoidal rule conserves the box scheme's energy exactly for linear "
                        "oscillations; what remains is bounded O(dt^2) nonlinear exchange and Newton's tolerance"))
+    rows += _rows_symplectic(per, key)
     return rows
+
+
+def _rows_symplectic(per, key):
+    """RATTLE (integrate/rattle.py): no secular drift of its own energy, against BDF2's loss (same cases)."""
+    pair = per[per["scheme"] == "bdf2"].merge(per[per["scheme"] == "rattle"], on=key, suffixes=("_b", "_r"))
+    if not len(pair):
+        return []
+    ratio = (pair["drift_r"].abs() / pair["drift_b"].abs()).max()
+    cases = "; ".join(f"n={int(r.n)} dP={r.delta_pressure:g}: {r.drift_r:.2e} over {int(r.peaks_r) - 1} orbits "
+                      f"(BDF2 {r.drift_b:.2e})" for r in pair.itertuples())
+    tol = TOL["energy_ratio_symplectic"]
+    return [_claim("RATTLE (symplectic) has no secular energy drift on the WNA orbit: |dE| < 0.1 % of BDF2's",
+                   _SRC_DISSIPATIVE + " 'might be overcome by a symplectic integrator'", "< 0.001 x |dE_bdf2|",
+                   f"max ratio {ratio:.2e} ({cases})", tol, below(ratio, tol),
+                   "E = K + B_h + P A_h of RATTLE's chain of chords (its own discrete energy, which it conserves "
+                   "up to a bounded O(dt^2) part), at the alpha peaks (same orbit phase)")]
 
 
 def _rows_orbit(long_time, c, gr):
