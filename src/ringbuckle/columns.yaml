@@ -74,6 +74,7 @@ common:
 tables:
   runs.csv:
     columns:
+      perturb: {kind: category, why: "the explicit mode seeds of the run (n:a), as given"}
       run: ~
       init: {kind: category}
       pressure: {kind: float, tol: exact, digits: ~}
@@ -103,6 +104,7 @@ tables:
 
   mode_selection.csv:
     columns:
+      sigma_n_star_measured: {kind: float, tol: run, digits: 3, why: "the fitted growth rate of the fastest mode n* in a noise run"}
       P: ~
       seed: ~
       n_observed: ~
@@ -189,6 +191,9 @@ tables:
 
   growth_rates.csv:
     columns:
+      area_rate_measured: {kind: float, tol: run, digits: 3, why: "the fitted rate of the area change (2 sigma at early times)"}
+      area_alpha_max: {kind: float, tol: run, digits: 3}
+      area_samples: {kind: count}
       n: ~
       P: ~
       sigma_measured: {kind: float, tol: run, digits: 4,
@@ -268,6 +273,7 @@ tables:
 
   length_error.csv:
     columns:
+      panel: {kind: category, why: "which panel of Fig. 10 draws the run"}
       P: ~
       N: ~
       dt: ~
@@ -334,6 +340,8 @@ tables:
 
   long_time.csv:
     columns:
+      perturb_mode: {kind: count}
+      perturb_amplitude: {kind: float, tol: exact, digits: ~, why: "an input"}
       run: ~
       status: ~
       contact_time: ~
@@ -358,6 +366,8 @@ tables:
 
   long_time_series.csv:
     columns:
+      perturb_amplitude: {kind: float, tol: exact, digits: ~, why: "an input"}
+      mode2_amplitude: {kind: float, tol: run, digits: 3, why: "|d_2| of the radial deviation: grows from its seed at sigma_2"}
       run: ~
       status: ~
       scheme: ~
@@ -371,6 +381,9 @@ tables:
 
   mode_statistics.csv:
     columns:
+      n_predicted_grid: {kind: count}
+      t_predicted_grid: {kind: float, tol: 1.0e-9, digits: 3, why: "linear prediction on the grid's rates sigma_h, no solver"}
+      eps: ~
       variant: ~
       P: ~
       seed: ~
@@ -393,6 +406,20 @@ tables:
 
   mode_statistics_summary.csv:
     columns:
+      agreement_grid: {kind: float, tol: exact, digits: 2}
+      agreement_grid_lo: {kind: float, tol: 1.0e-9, digits: 2}
+      agreement_grid_hi: {kind: float, tol: 1.0e-9, digits: 2}
+      agree_grid: {kind: count}
+      compared_grid: {kind: count}
+      mismatches: {kind: count}
+      mismatches_fixed_by_grid: {kind: count}
+      matches_broken_by_grid: {kind: count}
+      mean_predicted_minus_n_star: {kind: float, tol: 1.0e-9, digits: 2}
+      mean_predicted_grid_minus_n_star: {kind: float, tol: 1.0e-9, digits: 2}
+      predicted_mean_n_minus_n_star: {kind: float, tol: 1.0e-9, digits: 2}
+      predicted_grid_frac_n_star: {kind: float, tol: 1.0e-9, digits: 2}
+      predicted_grid_frac_within_1: {kind: float, tol: 1.0e-9, digits: 2}
+      predicted_grid_mean_n_minus_n_star: {kind: float, tol: 1.0e-9, digits: 2}
       variant: ~
       P: ~
       n_star: ~
@@ -424,8 +451,43 @@ tables:
       predicted_never_visible: {kind: float, tol: 1.0e-9, digits: 2}
       prediction_seeds: {kind: count}
 
+  mode_statistics_sensitivity.csv:
+    columns:
+      parameter: {kind: key, why: "what is varied: N, eps or the visibility threshold"}
+      value: {kind: key}
+      variant: ~
+      P: ~
+      pressures: {kind: category, why: "the pressures the row pools"}
+      runs: {kind: count}
+      frac_within_1: {kind: float, tol: exact, digits: 2}
+      frac_within_1_lo: {kind: float, tol: 1.0e-9, digits: 2}
+      frac_within_1_hi: {kind: float, tol: 1.0e-9, digits: 2}
+      frac_n_star: {kind: float, tol: exact, digits: 2}
+      frac_n_star_lo: {kind: float, tol: 1.0e-9, digits: 2}
+      frac_n_star_hi: {kind: float, tol: 1.0e-9, digits: 2}
+      mean_n_minus_n_star: {kind: float, tol: 1.0e-9, digits: 2}
+      mean_lo: {kind: float, tol: 1.0e-9, digits: 2}
+      mean_hi: {kind: float, tol: 1.0e-9, digits: 2}
+      predicted_mean_n_minus_n_star: {kind: float, tol: 1.0e-9, digits: 2}
+      predicted_grid_mean_n_minus_n_star: {kind: float, tol: 1.0e-9, digits: 2}
+      main_frac_within_1: {kind: float, tol: exact, digits: 2}
+      main_frac_within_1_lo: {kind: float, tol: 1.0e-9, digits: 2}
+      main_frac_within_1_hi: {kind: float, tol: 1.0e-9, digits: 2}
+      main_frac_n_star: {kind: float, tol: exact, digits: 2}
+      main_frac_n_star_lo: {kind: float, tol: 1.0e-9, digits: 2}
+      main_frac_n_star_hi: {kind: float, tol: 1.0e-9, digits: 2}
+      main_mean_n_minus_n_star: {kind: float, tol: 1.0e-9, digits: 2}
+      main_mean_lo: {kind: float, tol: 1.0e-9, digits: 2}
+      main_mean_hi: {kind: float, tol: 1.0e-9, digits: 2}
+      holds_within_1: {kind: verdict}
+      holds_majority_n_star: {kind: verdict}
+      holds_fewer_lobes: {kind: verdict}
+      depends: {kind: category, why: "which of the three verdicts differ from the main runs'"}
+
   mode_statistics_distribution.csv:
     columns:
+      predicted_grid_count: {kind: count}
+      predicted_grid_fraction: {kind: float, tol: 1.0e-9, digits: 2}
       P: ~
       n: ~
       n_star: ~
