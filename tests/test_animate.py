@@ -242,10 +242,11 @@ def test_plot_selected_mode_and_energy(tmp_path):
     path = tmp_path / "m3.npz"
     res = ringbuckle.simulate(pressure=12.0, nodes=32, dt=0.01, t_end=0.1, init="mode", mode=3, out=path)
     # add energy arrays as the energy engineer will: they must appear in panel (d)
-    data = dict(np.load(path))
+    # (written through RunResult.save, so the file carries the digest of its new arrays)
+    run = ringbuckle.load_run(path)
     kinetic = np.linspace(0, 1, res.t.size)
-    data.update(kinetic=kinetic, bending=1 + kinetic, energy=2 + kinetic)
-    np.savez(path, **data)
+    run.kinetic, run.bending, run.energy = kinetic, 1 + kinetic, 2 + kinetic
+    run.save(path)
     from ringbuckle.plotting.quicklook import quicklook_figure
 
     fig, info = quicklook_figure(path)

@@ -17,6 +17,19 @@ A run is stored as one ``.npz`` archive holding
     (only for resumable runs) the solver's BDF2 history, so that
     ``ringbuckle simulate --resume`` continues bit for bit.
 
+The integrity of a run file: ``meta['arrays_sha256']`` is a SHA-256 digest of
+every other array (name, dtype, shape and bytes, :func:`arrays_digest`),
+computed by :meth:`RunResult.save` from the arrays it writes. Every reader
+checks it: :func:`load_run` (the API, ``plot``, ``--resume``, the pipeline's
+kept-copy restore, the tabulate rules) and :func:`verify_run` (``animate``,
+which reads rows lazily and so checks the whole file first, streaming, in flat
+memory). Both go through :func:`_check_run`: the zip CRC of every member, the
+digest, the types of the meta fields the readers use, the shapes. A file whose
+arrays were changed after writing (right meta, other numbers) is refused in
+one line. **Files without a digest** (written before it existed) are read as
+before, checked by the zip CRC only; the pipeline never restores a kept copy
+without a digest (it recomputes the run instead).
+
 Every file the package writes goes through :func:`atomic_write` (write to a
 temporary name in the same directory, fsync, rename), so a killed process never
 leaves a truncated file under the final name.
@@ -48,6 +61,11 @@ STATUSES = ("completed", "contact", "failed", "interrupted")
 
 class RunFileError(ValueError):
     """A run file that is missing, truncated or not a ringbuckle run."""
+
+
+#: the meta key of the digest of a run file's arrays (:func:`arrays_digest`)
+DIGEST_KEY = "arrays_sha256"
+_DIGEST_CHUNK = 1 << 20          # bytes per read when streaming a member through the digest
 
 
 class OutputError(OSError):
@@ -159,15 +177,38 @@ def output_lock(path, wait=False, on_wait=None):
         os.close(fd)
 
 
-def check_output(path, label: str = "--out") -> Path:
+def _is_run_file(path) -> bool:
+    """True if ``path`` is an existing ``.npz`` archive holding a ``meta`` array (a run file)."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            return "meta.npy" in zf.namelist()
+    except (OSError, zipfile.BadZipFile, ValueError):
+        return False
+
+
+def check_output(path, label: str = "--out", inputs=()) -> Path:
     """The output file ``path`` if it can be written, else ``ValueError`` with one line.
 
     Refuses a directory (or a name ending in ``/``), a parent that is missing,
     not a directory or not writable: checked before any computing, so nothing
     is lost to a bad path. ``label`` names the flag in the message.
+
+    ``inputs``: the files the command reads. For a command that writes a
+    figure or an animation (``inputs`` given), also refuses an output that
+    resolves (symlinks, ``..``) to one of the inputs, to a name ending in
+    ``.npz`` or to an existing run file, so it can never overwrite a run.
     """
     text = os.fspath(path)
     out = Path(text)
+    if inputs:
+        real = os.path.realpath(out)
+        for src in inputs:
+            if real == os.path.realpath(src):
+                raise ValueError(f"{label} {text} is the input file {os.fspath(src)}; "
+                                 "give another output name (the input is never overwritten)")
+        if real.lower().endswith(".npz") or _is_run_file(out):
+            raise ValueError(f"{label} {text} is a run file (.npz); give another output name "
+                             "(a run file is never overwritten by a figure)")
     if text.endswith(("/", os.sep)) or out.is_dir():
         raise ValueError(f"{label} {text} is a directory; give a file name such as "
                          f"{text.rstrip('/')}/{'run.npz' if label == '--out' else 'out' + (out.suffix or '')}")
@@ -271,12 +312,14 @@ class RunResult:
 
     def save(self, path) -> None:
         """Save atomically to ``path`` (``.npz``)."""
-        arrays = {k: np.asarray(getattr(self, k)) for k in ("t", "s") + FIELDS}
-        arrays.update({k: np.asarray(getattr(self, k)) for k in ENERGY_FIELDS
+        # C order throughout, so the digest of the bytes written is the digest of the arrays
+        arrays = {k: np.asarray(getattr(self, k), order="C") for k in ("t", "s") + FIELDS}
+        arrays.update({k: np.asarray(getattr(self, k), order="C") for k in ENERGY_FIELDS
                        if getattr(self, k) is not None})
-        arrays["meta"] = np.array(json.dumps(self.meta, sort_keys=True, default=_json_default))
         for k, v in self.state.items():
-            arrays["state_" + k] = np.asarray(v)
+            arrays["state_" + k] = np.asarray(v, order="C")
+        meta = {**self.meta, DIGEST_KEY: arrays_digest(arrays)}
+        arrays["meta"] = np.array(json.dumps(meta, sort_keys=True, default=_json_default))
         with atomic_write(path) as fh:
             np.savez(fh, **arrays)
 
@@ -289,11 +332,106 @@ def _json_default(obj):
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
-def load_run(path) -> RunResult:
-    """Load a run file; raise :class:`RunFileError` naming the file if it is unusable."""
+def _digest_header(h, name, dtype, shape):
+    h.update(f"{name}:{np.dtype(dtype).str}:{tuple(int(n) for n in shape)};".encode())
+
+
+def arrays_digest(arrays: dict) -> str:
+    """SHA-256 (hex) of a run file's arrays but ``meta``: for each name in sorted order, its
+    name, dtype, shape and C-ordered bytes. Written into ``meta`` by :meth:`RunResult.save`."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        if name == "meta":
+            continue
+        a = np.asarray(arrays[name], order="C")
+        _digest_header(h, name, a.dtype, a.shape)
+        h.update(memoryview(a).cast("B") if a.ndim and a.size else a.tobytes())
+    return h.hexdigest()
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _check_meta(path, meta) -> dict:
+    """``meta`` if it is a run's meta (a JSON object whose fields the readers use have their types)."""
+    if not isinstance(meta, dict):
+        raise RunFileError(f"{path}: not a ringbuckle run (its meta is a JSON {type(meta).__name__}, "
+                           "not an object)")
+
+    def bad(key, value, want):
+        raise RunFileError(f"{path}: corrupt meta: {key} is {value!r}, expected {want}")
+
+    status = meta.get("status", "unknown")
+    if status not in STATUSES + ("unknown",):
+        bad("status", status, "one of " + ", ".join(STATUSES))
+    for key in ("params", "newton"):
+        if key in meta and not isinstance(meta[key], dict):
+            bad(key, meta[key], "an object")
+    ct = meta.get("contact_time")
+    if ct is not None and not (_is_number(ct) and abs(ct) < float("inf")):
+        bad("contact_time", ct, "a finite number or null")
+    if meta.get("message") is not None and not isinstance(meta["message"], str):
+        bad("message", meta["message"], "a string")
+    for key in ("pressure", "dt", "t_end", "eps", "alpha0", "save_dt", "ramp_time"):
+        v = meta.get("params", {}).get(key)
+        if v is not None and not _is_number(v):
+            bad(f"params.{key}", v, "a number")
+    for key in ("nodes", "save_every", "mode", "seed"):
+        v = meta.get("params", {}).get(key)
+        if v is not None and not (isinstance(v, int) and not isinstance(v, bool)):
+            bad(f"params.{key}", v, "an integer")
+    phys = meta.get("physical")
+    if phys is not None:
+        if not isinstance(phys, dict):
+            bad("physical", phys, "an object")
+        for key in ("radius", "t_star"):
+            v = phys.get(key)
+            if not (_is_number(v) and v > 0 and v < float("inf")):
+                bad(f"physical.{key}", v, "a positive number")
+        inputs = phys.get("inputs", {})
+        if not isinstance(inputs, dict):
+            bad("physical.inputs", inputs, "an object")
+        for key, v in inputs.items():
+            if key != "section" and v is not None and not _is_number(v):
+                bad(f"physical.inputs.{key}", v, "a number")
+    digest = meta.get(DIGEST_KEY)
+    if digest is not None and not (isinstance(digest, str) and re.fullmatch(r"[0-9a-f]{64}", digest)):
+        bad(DIGEST_KEY, digest, "64 hex digits")
+    return meta
+
+
+def _check_run(path, meta, digest, shapes) -> dict:
+    """The checks every reader makes once the arrays are read (zip CRC passed): meta, digest, shapes.
+
+    ``digest`` is the SHA-256 of the arrays as read (:func:`arrays_digest`), ``shapes`` maps
+    array name -> shape. Returns the meta.
+    """
+    meta = _check_meta(path, meta)
+    written = meta.get(DIGEST_KEY)
+    if written is not None and written != digest:
+        raise RunFileError(f"{path}: its arrays do not match the digest written with them "
+                           f"(meta {DIGEST_KEY}): the file was changed after it was written; "
+                           "delete it and compute the run again")
+    n_t, n_s = shapes["t"][0] if len(shapes["t"]) == 1 else -1, shapes["s"][0] if len(shapes["s"]) == 1 else -1
+    if n_t < 0 or n_s < 0:
+        raise RunFileError(f"{path}: inconsistent array shape for t or s: {shapes['t']}, {shapes['s']}")
+    for k in FIELDS:
+        if shapes[k] != (n_t, n_s):
+            raise RunFileError(f"{path}: inconsistent array shape for {k}: {shapes[k]}")
+    for k in ENERGY_FIELDS:
+        if k in shapes and shapes[k] != (n_t,):
+            raise RunFileError(f"{path}: inconsistent array shape for {k}: {shapes[k]}")
+    if n_t == 0:
+        raise RunFileError(f"{path}: run file has no snapshots (not even t = 0)")
+    return meta
+
+
+def _open_checked(path):
+    """``path`` if it is an existing file starting like a zip archive, else :class:`RunFileError`."""
     path = Path(path)
     if not path.is_file():
-        raise RunFileError(f"{path}: no such run file")
+        raise RunFileError(f"{path}: no such run file" + (" (it is a directory)" if path.is_dir() else ""))
     try:
         with open(path, "rb") as fh:
             magic = fh.read(4)
@@ -301,24 +439,92 @@ def load_run(path) -> RunResult:
         raise RunFileError(f"{path}: cannot read ({exc.strerror})") from None
     if magic != b"PK\x03\x04":
         raise RunFileError(f"{path}: not a ringbuckle run file (not an .npz archive)")
+    return path
+
+
+def _unreadable(path, exc):
+    return RunFileError(f"{path}: unreadable or truncated run file ({exc.__class__.__name__}: {exc})")
+
+
+_READ_ERRORS = (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError, UnicodeDecodeError,
+                json.JSONDecodeError, RuntimeError, NotImplementedError)
+
+
+def verify_run(path) -> dict:
+    """Check a run file without keeping its arrays in memory; return its meta.
+
+    Streams every member through the zip CRC and the digest (:func:`arrays_digest`)
+    in blocks of 1 MiB, then makes the checks of :func:`load_run` (:func:`_check_run`).
+    For readers that read rows lazily (``ringbuckle animate``).
+
+    Raises
+    ------
+    RunFileError
+        Missing, truncated, foreign, corrupt (CRC) or changed (digest) file, bad meta.
+    """
+    path = _open_checked(path)
+    h = hashlib.sha256()
+    shapes, meta = {}, None
     try:
-        with np.load(path, allow_pickle=False) as data:
-            missing = [k for k in ("t", "s", "meta") + FIELDS if k not in data.files]
-            if missing:
-                raise RunFileError(f"{path}: not a ringbuckle run (missing {', '.join(missing)})")
-            arrays = {k: data[k] for k in ("t", "s") + FIELDS}
-            arrays.update({k: data[k] for k in ENERGY_FIELDS if k in data.files})
-            meta = json.loads(str(data["meta"]))
-            state = {k[len("state_"):]: data[k] for k in data.files if k.startswith("state_")}
+        with zipfile.ZipFile(path) as zf:
+            names = {n[:-4]: n for n in zf.namelist() if n.endswith(".npy")}
+            _check_members(path, names)
+            for name in sorted(names):
+                if name == "meta":
+                    with zf.open(names[name]) as fh:
+                        a = np.lib.format.read_array(fh, allow_pickle=False)
+                    shapes[name], meta = a.shape, json.loads(str(a))
+                    continue
+                with zf.open(names[name]) as fh:
+                    version = np.lib.format.read_magic(fh)
+                    if version == (1, 0):
+                        shape, fortran, dtype = np.lib.format.read_array_header_1_0(fh)
+                    elif version == (2, 0):
+                        shape, fortran, dtype = np.lib.format.read_array_header_2_0(fh)
+                    else:
+                        raise RunFileError(f"{path}: unsupported .npy version {version} of array {name}")
+                    if dtype.hasobject:
+                        raise RunFileError(f"{path}: not a ringbuckle run (array {name} holds Python objects)")
+                    shapes[name] = tuple(shape)
+                    _digest_header(h, name, dtype, shape)
+                    if fortran and len(shape) > 1:          # not written by RunResult.save: hash C order
+                        a = np.frombuffer(fh.read(), dtype=dtype).reshape(shape[::-1]).T
+                        h.update(np.asarray(a, order="C").tobytes())
+                        continue
+                    while chunk := fh.read(_DIGEST_CHUNK):   # reading to the end checks the CRC
+                        h.update(chunk)
     except RunFileError:
         raise
-    except (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError) as exc:
-        raise RunFileError(f"{path}: unreadable or truncated run file ({exc.__class__.__name__}: {exc})") from None
-    n_t = arrays["t"].shape[0]
-    for k in FIELDS:
-        if arrays[k].shape != (n_t, arrays["s"].shape[0]):
-            raise RunFileError(f"{path}: inconsistent array shape for {k}: {arrays[k].shape}")
-    for k in ENERGY_FIELDS:
-        if k in arrays and arrays[k].shape != (n_t,):
-            raise RunFileError(f"{path}: inconsistent array shape for {k}: {arrays[k].shape}")
+    except _READ_ERRORS as exc:
+        raise _unreadable(path, exc) from None
+    return _check_run(path, meta, h.hexdigest(), shapes)
+
+
+def _check_members(path, names):
+    missing = [k for k in ("t", "s", "meta") + FIELDS if k not in names]
+    if missing:
+        raise RunFileError(f"{path}: not a ringbuckle run (missing {', '.join(missing)})")
+
+
+def load_run(path) -> RunResult:
+    """Load a run file; raise :class:`RunFileError` naming the file if it is unusable.
+
+    Checks the zip CRC of every member, the digest of the arrays
+    (``meta['arrays_sha256']``, if the file has one; see the module docstring),
+    the meta fields the readers use and the shapes (:func:`_check_run`).
+    """
+    path = _open_checked(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            _check_members(path, {k: k for k in data.files})
+            everything = {k: data[k] for k in data.files}
+        meta = json.loads(str(everything.pop("meta")))
+    except RunFileError:
+        raise
+    except _READ_ERRORS as exc:
+        raise _unreadable(path, exc) from None
+    meta = _check_run(path, meta, arrays_digest(everything), {k: v.shape for k, v in everything.items()})
+    arrays = {k: everything[k] for k in ("t", "s") + FIELDS}
+    arrays.update({k: everything[k] for k in ENERGY_FIELDS if k in everything})
+    state = {k[len("state_"):]: v for k, v in everything.items() if k.startswith("state_")}
     return RunResult(**arrays, meta=meta, state=state)

@@ -586,8 +586,11 @@ def resume(path, progress=True) -> RunResult:
     check_writable(path)
     with output_lock(path):
         prev = load_run(path)
-        if prev.status != "interrupted" or "step" not in prev.state:
+        if prev.status != "interrupted":
             raise ValueError(f"{path}: status is {prev.status!r}; only interrupted runs can be resumed")
+        if "step" not in prev.state:
+            raise ValueError(f"{path}: an interrupted run without the solver history (state_* arrays) "
+                             "needed to continue it; simulate it again from t = 0 without --resume")
         names = {f.name for f in fields(RunParams)}
         params = RunParams(**{k: v for k, v in prev.params.items() if k in names}).validate()
         if bool(prev.state.get("extra_snapshot", False)):

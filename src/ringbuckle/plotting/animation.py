@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import contextlib
 import io as _io
-import json
 import os
 import shutil
 import struct
@@ -35,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import FIELDS, RunFileError, check_output
+from ..io import FIELDS, RunFileError, check_output, verify_run
 
 __all__ = ["open_run_lazy", "LazyRun", "RowReader", "frame_indices", "animate", "StreamingGifWriter",
            "COLORS", "UNITS", "SUFFIXES"]
@@ -75,12 +74,17 @@ class LazyRun:
         return self.meta.get("physical")
 
     def field_range(self, name):
-        """``(min, max)`` of a field over the whole run, read in blocks of rows."""
+        """``(min, max)`` of the finite values of a field over the whole run, read in blocks of rows.
+
+        ``(inf, -inf)`` if the field has no finite value.
+        """
         a = self.fields[name]
         lo, hi = np.inf, -np.inf
         for i in range(0, a.shape[0], _CHUNK):
             block = np.asarray(a[i:i + _CHUNK])
-            lo, hi = min(lo, float(block.min())), max(hi, float(block.max()))
+            block = block[np.isfinite(block)]
+            if block.size:
+                lo, hi = min(lo, float(block.min())), max(hi, float(block.max()))
         return lo, hi
 
     def field_percentiles(self, name, q=(1.0, 99.0), max_rows=256):
@@ -94,6 +98,9 @@ class LazyRun:
         a = self.fields[name]
         rows = np.unique(np.linspace(0, a.shape[0] - 1, min(max_rows, a.shape[0])).round().astype(int))
         sample = np.stack([np.asarray(a[int(k)]) for k in rows])
+        sample = sample[np.isfinite(sample)]
+        if not sample.size:
+            return 0.0, 1.0
         lo, hi = np.percentile(sample, q)
         return float(lo), float(hi)
 
@@ -175,11 +182,13 @@ def open_run_lazy(path, fields=("x", "y", "kappa", "lam"), extra=()):
     Raises
     ------
     RunFileError
-        No such file, not a zip/npz, missing arrays, inconsistent shapes.
+        No such file, not a zip/npz, missing arrays, inconsistent shapes, a
+        member that fails its CRC, arrays that fail the digest, bad meta: the
+        whole file is checked first by :func:`ringbuckle.io.verify_run`
+        (streaming, flat memory), since the rows are read lazily afterwards.
     """
     path = Path(path)
-    if not path.is_file():
-        raise RunFileError(f"{path}: no such run file")
+    meta = verify_run(path)
     try:
         with zipfile.ZipFile(path) as zf:
             names = {n[:-4]: zf.getinfo(n) for n in zf.namelist() if n.endswith(".npy")}
@@ -189,7 +198,6 @@ def open_run_lazy(path, fields=("x", "y", "kappa", "lam"), extra=()):
             with np.load(path, allow_pickle=False) as data:
                 t = np.asarray(data["t"], dtype=float)
                 s = np.asarray(data["s"], dtype=float)
-                meta = json.loads(str(data["meta"]))
                 got = {}
                 for k in fields:
                     m = _member_rows(path, zf, names[k])
@@ -404,7 +412,7 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
         raise ValueError(f"--units must be one of {', '.join(UNITS)}, got {units!r}")
     if not (fps > 0 and np.isfinite(fps)):
         raise ValueError(f"--fps must be > 0, got {fps}")
-    check_output(out, "-o")
+    check_output(out, "-o", inputs=(path,))
     if suffix == ".mp4" and shutil.which("ffmpeg") is None:
         raise ValueError("MP4 needs ffmpeg on PATH (not found); write a .gif instead")
     px = int(round(size * dpi))
@@ -424,6 +432,10 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
 
     # fixed axes over the whole run, so the ring does not jump
     (xlo, xhi), (ylo, yhi) = run.field_range("x"), run.field_range("y")
+    if not (xlo <= xhi and ylo <= yhi) or not np.isfinite(run.t).all():
+        raise ValueError(f"{path}: " + ("its times t are not all finite" if xlo <= xhi and ylo <= yhi else
+                                        f"no snapshot has a finite x and y (all {run.t.size} are NaN or inf)")
+                         + "; nothing to draw")
     half = 0.55 * max(xhi - xlo, yhi - ylo, 1e-12) * L
     cx, cy = 0.5 * (xlo + xhi) * L, 0.5 * (ylo + yhi) * L
 

@@ -32,16 +32,35 @@ N_PROFILES = 10
 N_MODES_MAX = 24
 
 
-def _extra_arrays(path, n_t):
-    """The optional energy arrays of shape (T,) stored in the run file (others are ignored)."""
+def _extra_arrays(run):
+    """The optional energy arrays of the run (checked by :func:`ringbuckle.io.load_run`).
+
+    Non-finite values become NaN (gaps in the line; an infinity would break the
+    axis limits); an array with no finite value is left out.
+    """
     out = {}
-    with np.load(path, allow_pickle=False) as data:
-        for k in ENERGY_ARRAYS:
-            if k in data.files:
-                a = np.asarray(data[k], dtype=float)
-                if a.shape == (n_t,):
-                    out[k] = a
+    for k in ENERGY_ARRAYS:
+        a = getattr(run, k, None)
+        if a is not None:
+            a = np.asarray(a, dtype=float)
+            if np.isfinite(a).any():
+                out[k] = np.where(np.isfinite(a), a, np.nan)
     return out
+
+
+def _finite_snapshots(run, path):
+    """Keep the snapshots whose t, x and y are finite; refuse a run that has none."""
+    ok = np.isfinite(run.t) & np.isfinite(run.x).all(axis=1) & np.isfinite(run.y).all(axis=1)
+    if not ok.any():
+        raise ValueError(f"{path}: no snapshot has finite t, x and y (all {run.t.size} are NaN or inf); "
+                         "nothing to draw")
+    if not ok.all():
+        logging.getLogger(__name__).warning("%s: %d of %d snapshots are not finite; drawn without them",
+                                            path, int((~ok).sum()), ok.size)
+        for k in ("t", "x", "y", "theta", "kappa", "Fx", "Fy", "lam") + ENERGY_ARRAYS:
+            if getattr(run, k, None) is not None:
+                setattr(run, k, getattr(run, k)[ok])
+    return run
 
 
 def quicklook(path, out, units="dimensionless"):
@@ -72,7 +91,7 @@ def quicklook(path, out, units="dimensionless"):
     suffix = out.suffix.lower()
     if suffix not in SUFFIXES:
         raise ValueError(f"-o {out}: output must end in .png or .pdf")
-    check_output(out, "-o")
+    check_output(out, "-o", inputs=(path,))
     fig, info = quicklook_figure(path, units)
     # fontTools logs a warning per subset font about zero font timestamps: noise on stderr
     logging.getLogger("fontTools").setLevel(logging.ERROR)
@@ -94,7 +113,7 @@ def quicklook_figure(path, units="dimensionless"):
 
     if units not in ("dimensionless", "physical"):
         raise ValueError(f"--units must be dimensionless or physical, got {units!r}")
-    run = load_run(path)
+    run = _finite_snapshots(load_run(path), path)
     phys = run.meta.get("physical")
     if units == "physical" and not phys:
         raise ValueError(f"{path}: --units physical, but the run has no physical units "
@@ -103,7 +122,7 @@ def quicklook_figure(path, units="dimensionless"):
         L, lu, T, tu = 1e3 * phys["radius"], "mm", 1e3 * phys["t_star"], "ms"
     else:
         L, lu, T, tu = 1.0, "a", 1.0, "t$_*$"
-    extra = _extra_arrays(path, run.t.size)
+    extra = _extra_arrays(run)
 
     import matplotlib
 
