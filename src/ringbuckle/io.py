@@ -60,7 +60,9 @@ STATUSES = ("completed", "contact", "failed", "interrupted")
 
 
 class RunFileError(ValueError):
-    """A run file that is missing, truncated or not a ringbuckle run."""
+    """A run file that is missing, truncated or not a ringbuckle run (``path``: the file, if known)."""
+
+    path = None
 
 
 #: the meta key of the digest of a run file's arrays (:func:`arrays_digest`)
@@ -450,6 +452,22 @@ _READ_ERRORS = (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError, Uni
                 json.JSONDecodeError, RuntimeError, NotImplementedError)
 
 
+def _naming(reader):
+    """Set ``RunFileError.path`` to the file a reader was given (the pipeline acts on it)."""
+    import functools
+
+    @functools.wraps(reader)
+    def wrapped(path, *args, **kw):
+        try:
+            return reader(path, *args, **kw)
+        except RunFileError as exc:
+            exc.path = Path(path)
+            raise
+
+    return wrapped
+
+
+@_naming
 def verify_run(path) -> dict:
     """Check a run file without keeping its arrays in memory; return its meta.
 
@@ -506,6 +524,7 @@ def _check_members(path, names):
         raise RunFileError(f"{path}: not a ringbuckle run (missing {', '.join(missing)})")
 
 
+@_naming
 def load_run(path) -> RunResult:
     """Load a run file; raise :class:`RunFileError` naming the file if it is unusable.
 

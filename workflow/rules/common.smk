@@ -3,12 +3,17 @@
 from ringbuckle import pipeline
 
 pipeline.check_finite(config)  # JSON Schema cannot reject .nan / .inf; name the key here
+pipeline.config.check_root(config)  # root: / or ../../etc refused unless allow_outside_root: true
 
 ENV = "../envs/ringbuckle.yaml"  # for --use-conda; see the file
 LAYOUT = pipeline.Layout(config["root"])
 GROUPS = pipeline.plan(config)
 RUNS = pipeline.all_runs(GROUPS)
 JOBS = pipeline.batches(GROUPS, config["solver"]["steps_per_job"])
+# `--unlock` while a build runs, then a second build: refused while a run file is being written
+# (its output lock is held by a live process); checked in the main snakemake process only
+if workflow.is_main_process:
+    pipeline.execute.refuse_live_writers(LAYOUT.run("x").rsplit("/", 1)[0])
 # the solver options of `ringbuckle simulate` (stepping and rtol are in each run's spec;
 # how runs are packed into jobs changes no result)
 SOLVER = {k: v for k, v in config["solver"].items() if k not in ("steps_per_job", "stepping", "rtol")}
@@ -36,8 +41,12 @@ def figure_pair(stem):
     }
 
 
+# The run files are targets too: Snakemake deletes every output of a failed simulate job, and
+# without this a plain rerun would see the (newer) tables and say "Nothing to be done" with the
+# runs gone; as targets, the job runs again and restores its finished runs from their kept copies.
 ALL_TARGETS = (
-    [LAYOUT.figure(stem, ext) for stem in pipeline.FIGURES for ext in ("pdf", "png")]
+    [LAYOUT.run(rid) for rid in RUNS]
+    + [LAYOUT.figure(stem, ext) for stem in pipeline.FIGURES for ext in ("pdf", "png")]
     + [LAYOUT.result(name) for name in pipeline.TABLES]
     + [LAYOUT.result("claims.md"), LAYOUT.result("provenance.json")]
     + [LAYOUT.animation(a.stem) for a in pipeline.ANIMATION_RULES]

@@ -56,6 +56,14 @@ properties:
       ("." for the paper build; the smoke build uses "smoke" and never touches
       the committed results/ and figures/)
 
+  allow_outside_root:
+    type: boolean
+    default: false
+    description: >
+      allow a root that resolves outside the working directory (an absolute
+      path such as /scratch/me/build, or ../other); refused by default, so a
+      typo such as root=/ cannot make the build write /results
+
   solver:
     type: object
     additionalProperties: false

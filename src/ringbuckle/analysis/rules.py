@@ -8,7 +8,9 @@ every other rule is a builder of :data:`~ringbuckle.analysis.tables.TABLE_BUILDE
 from __future__ import annotations
 
 import io as io_
+import os
 import sys
+from pathlib import Path
 
 import pandas as pd
 
@@ -52,6 +54,24 @@ def read_table(path) -> pd.DataFrame:
     return pd.read_csv(io_.StringIO("".join(lines[k:])))
 
 
+def _load_runs(specs, paths):
+    """:func:`load_runs`; a corrupt run file is moved aside (so the next build recomputes it) and named.
+
+    Without this, a damaged run file fails every table rule that reads it,
+    build after build, with nothing saying which file to delete. Moved (to
+    ``.NAME.corrupt.npz`` beside it), not deleted: it can still be looked at.
+    """
+    try:
+        return load_runs(specs, paths)
+    except io.RunFileError as exc:
+        path = exc.path
+        if path is None or not Path(path).is_file():
+            raise
+        aside = Path(path).with_name(f".{Path(path).stem}.corrupt.npz")
+        os.replace(path, aside)
+        raise io.RunFileError(f"{exc} [moved it aside to {aside}; run snakemake again to recompute it]") from None
+
+
 def run_rule(rule, inputs, outputs, specs, config):
     """Entry point of ``workflow/scripts/tabulate.py``: compute and write a rule's outputs."""
     print(f"analysis: {rule} ({len(specs)} runs)", file=sys.stderr)
@@ -59,12 +79,12 @@ def run_rule(rule, inputs, outputs, specs, config):
         tables = {k: read_table(v) for k, v in inputs.items()}
         result = tabulate_claims(tables, config)
     elif rule == "write_provenance":
-        runs = load_runs(specs, as_list(inputs["runs"]))
+        runs = _load_runs(specs, as_list(inputs["runs"]))
         io.write_text_atomic(outputs["provenance"],
                              write_provenance(runs, config, as_list(inputs["tables"])))
         return
     else:
-        runs = load_runs(specs, as_list(inputs.get("runs", [])))
+        runs = _load_runs(specs, as_list(inputs.get("runs", [])))
         bad = [r.rid for r in runs if r.status == "failed"]
         if bad:
             print(f"analysis: {len(bad)} failed run(s) kept with status 'failed': {bad}", file=sys.stderr)

@@ -90,25 +90,94 @@ def check_config(cfg):
     plan(cfg)   # plan runs check_keys first and check_runs last
 
 
+#: at most this many keys and items in a config (the paper's has about 200): a larger one is refused
+MAX_CONFIG_NODES = 100_000
+
+
+def _has_alias(text: str) -> bool:
+    """True if the YAML ``text`` uses an alias (``*name``): checked on the events, before building anything."""
+    import yaml
+
+    try:
+        return any(isinstance(ev, yaml.AliasEvent) for ev in yaml.parse(text, Loader=yaml.SafeLoader))
+    except yaml.YAMLError:
+        return False                   # not YAML: stays a string
+
+
 def parse_config_strings(cfg):
     """Turn YAML text that ``snakemake --config key=...`` passes as strings into data (before validation).
 
     ``--config 'noise={eps: 0.005}'`` reaches the Snakefile as ``{'eps': '0.005'}``;
     this maps every string leaf that YAML reads as a number, boolean, list or
     mapping to that value, in place (other strings stay strings).
+
+    YAML aliases are refused (``ValueError``, one line): Snakemake reads
+    ``--config`` values as YAML, keeping an alias as a second reference to the
+    same list or mapping, so nine nested anchors make a tree of ~43 M leaves
+    out of a line of text; a walk (this one, then the schema's) over it would
+    take minutes. A container met twice is such an alias; a string leaf that
+    holds one is refused before it is parsed. At most :data:`MAX_CONFIG_NODES`
+    keys and items in all.
     """
     import yaml
 
-    items = cfg.items() if isinstance(cfg, dict) else enumerate(cfg) if isinstance(cfg, list) else ()
-    for key, value in list(items):
-        if isinstance(value, str):
-            parsed = yaml.safe_load(value) if value.strip() else value
-            if isinstance(parsed, str):        # PyYAML reads 1e-3 (no dot) as text
+    seen, count = set(), [0]
+
+    def refuse(path, why):
+        raise ValueError(f"invalid config: {path}: {why}")
+
+    def walk(node, path):
+        if id(node) in seen:
+            refuse(path, "a YAML alias (*name) of another part of the config; aliases are not "
+                         "supported in a config: write the value out")
+        seen.add(id(node))
+        items = node.items() if isinstance(node, dict) else enumerate(node)
+        for key, value in list(items):
+            count[0] += 1
+            if count[0] > MAX_CONFIG_NODES:
+                refuse(path, f"more than {MAX_CONFIG_NODES} keys and items; not a ringbuckle config")
+            sub = f"{path}[{key!r}]"
+            if isinstance(value, str):
+                if "*" in value and _has_alias(value):
+                    refuse(sub, "a YAML alias (*name); aliases are not supported in a config: "
+                                "write the value out")
                 try:
-                    parsed = float(parsed)
-                except ValueError:
-                    pass
-            cfg[key] = parsed if isinstance(parsed, (int, float, bool, list, dict)) else value
-        else:
-            parse_config_strings(value)
+                    parsed = yaml.safe_load(value) if value.strip() else value
+                except yaml.YAMLError:
+                    parsed = value
+                if isinstance(parsed, str):        # PyYAML reads 1e-3 (no dot) as text
+                    try:
+                        parsed = float(parsed)
+                    except ValueError:
+                        pass
+                node[key] = parsed if isinstance(parsed, (int, float, bool, list, dict)) else value
+            elif isinstance(value, (dict, list)):
+                walk(value, sub)
+
+    if isinstance(cfg, (dict, list)):
+        walk(cfg, "config")
     return cfg
+
+
+def check_root(cfg, cwd=None) -> str:
+    """The config's ``root`` if it lies inside the working directory, else ``ValueError`` (one line).
+
+    ``root: /`` or ``root: ../../etc`` would make the build write ``/results``
+    or ``../../etc/runs``: a root that resolves (symlinks, ``..``) outside the
+    working directory is refused unless the config says
+    ``allow_outside_root: true``.
+    """
+    import os
+
+    root = cfg.get("root", ".")
+    if not isinstance(root, str) or not root:
+        raise ValueError(f"invalid config: config['root'] is {root!r}; give a directory name such as smoke")
+    if cfg.get("allow_outside_root", False) is True:
+        return root
+    here = os.path.realpath(cwd or os.getcwd())
+    where = os.path.realpath(os.path.join(here, root))
+    if os.path.commonpath([here, where]) != here:
+        raise ValueError(f"invalid config: config['root'] = {root!r} resolves to {where}, outside the "
+                         f"working directory {here}; give a directory inside it, or set "
+                         "allow_outside_root: true to write there on purpose")
+    return root

@@ -155,18 +155,124 @@ def _simulate_locked(argv, out, cfg_solver, log) -> int:
 
 
 def _restore_kept(out, argv, commit) -> bool:
-    """Put back a kept copy of ``out`` if it is a final run of these parameters by this clean commit."""
+    """Put back a kept copy of ``out`` if it is a final run of these parameters by this clean commit.
+
+    The copy is read by :func:`ringbuckle.io.load_run`, so its zip CRCs and the
+    digest of its arrays (``meta['arrays_sha256']``) are checked; a copy without a
+    digest (older than the digest) or that is not a regular file is not trusted:
+    the run is recomputed.
+    """
+    from .. import io
+
     kept = kept_path(out)
-    if not kept.exists() or not _clean(commit):
+    if not kept.is_file() or not _clean(commit):
         return False
     run = _final_run(kept, argv)
-    if run is None or run.meta.get("git_commit") != commit:
+    if run is None or run.meta.get("git_commit") != commit or io.DIGEST_KEY not in run.meta:
         return False
     tmp = out.with_name(f".{out.stem}.restore.npz")
     tmp.unlink(missing_ok=True)
     os.link(kept, tmp)
     os.replace(tmp, out)
     return True
+
+
+def _remove_kept(out, log) -> None:
+    """Remove the kept copy of ``out``; anything else under its name (a directory) is left, with a note."""
+    kept = kept_path(out)
+    if kept.is_dir() and not kept.is_symlink():
+        print(f"pipeline: note: {kept} is a directory, not a kept copy; left alone", file=log)
+        return
+    try:
+        kept.unlink(missing_ok=True)
+    except OSError as exc:                   # the job's runs are all there: not a reason to fail it
+        print(f"pipeline: note: cannot remove {kept} ({exc.strerror}); left behind", file=log)
+
+
+def _flock_holders() -> dict:
+    """``{inode: pid}`` of every ``flock`` lock on this machine (Linux ``/proc/locks``; empty elsewhere)."""
+    holders = {}
+    try:
+        with open("/proc/locks") as fh:
+            for line in fh:
+                parts = line.split()
+                if len(parts) >= 6 and parts[1] == "FLOCK" and parts[4].isdigit():
+                    holders[int(parts[5].rsplit(":", 1)[-1])] = int(parts[4])
+    except (OSError, ValueError):
+        pass
+    return holders
+
+
+def _snakemake_ancestor(pid: int, exclude=()) -> int | None:
+    """The pid of the nearest ancestor of ``pid`` (itself included) running snakemake, if any."""
+    for _ in range(64):
+        if pid <= 1:
+            return None
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as fh:
+                cmd = fh.read().replace(b"\0", b" ")
+            with open(f"/proc/{pid}/stat") as fh:
+                ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            return None
+        if pid not in exclude and b"snakemake" in cmd and b"--target-jobs" not in cmd:
+            return pid
+        pid = ppid
+    return None
+
+
+def live_writers(runs_dir) -> list:
+    """``(run file, pid of the writer, pid of its snakemake)`` for every run being written by a live build.
+
+    A run file's lock (:func:`ringbuckle.io.output_lock`) is held by the live
+    process writing it; ``/proc/locks`` names that process, and its ancestors say
+    whether a snakemake (other than this one) started it. An orphan (its
+    snakemake killed) has none: the next build's job waits for it, which is safe.
+    """
+    runs_dir = Path(runs_dir)
+    if not runs_dir.is_dir():
+        return []
+    holders = _flock_holders()
+    if not holders:
+        return []
+    mine, pid = set(), os.getpid()
+    for _ in range(64):                   # this process and its ancestors are not "another build"
+        mine.add(pid)
+        try:
+            with open(f"/proc/{pid}/stat") as fh:
+                pid = int(fh.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            break
+        if pid <= 1:
+            break
+    found = []
+    for lock in runs_dir.glob(".*.lock"):
+        try:
+            writer = holders.get(lock.stat().st_ino)
+        except OSError:
+            continue
+        if writer is None or writer in mine:
+            continue
+        build = _snakemake_ancestor(writer, exclude=mine)
+        if build is not None:
+            found.append((str(lock.parent / lock.name[1:-len(".lock")]), writer, build))
+    return found
+
+
+def refuse_live_writers(runs_dir) -> None:
+    """Raise ``RuntimeError`` (one line) if another live snakemake build is writing a run of ``runs_dir``.
+
+    Called when the Snakefile is read by the main snakemake process: so
+    ``snakemake --unlock`` and a second build are refused while a build runs
+    (two builds would delete each other's outputs), and allowed after that
+    build has ended or was killed (an orphaned job is waited for).
+    """
+    found = live_writers(runs_dir)
+    if found:
+        run, writer, build = found[0]
+        raise RuntimeError(f"another snakemake build (pid {build}) is running: its job (pid {writer}) is "
+                           f"writing {run}{f' and {len(found) - 1} more' if len(found) > 1 else ''}; "
+                           "wait for it to finish (or stop it) before --unlock or a new build")
 
 
 def _clean(commit: str) -> bool:
@@ -212,7 +318,7 @@ def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr) 
               file=log, flush=True)
     if status == 0:
         for out in outs:
-            kept_path(out).unlink(missing_ok=True)
+            _remove_kept(out, log)
     print(f"pipeline: {len(outs)} runs in {time.perf_counter() - t0:.1f} s, job status {status}",
           file=log, flush=True)
     return status
