@@ -8,6 +8,7 @@ force, the config cross-key checks, and kill -9 of snakemake followed by the
 README's recovery commands.
 """
 
+import json
 import math
 import os
 import shutil
@@ -509,3 +510,159 @@ def test_resume_on_a_read_only_filesystem_refuses_before_computing(tmp_path, int
         assert (disk / "r.npz").read_bytes() == before
     finally:
         subprocess.run(["umount", str(disk)])
+
+
+# ---------------------------------------------------------------- issue 23: files read, outputs, config
+@pytest.fixture(scope="module")
+def small_run_file(tmp_path_factory):
+    out = tmp_path_factory.mktemp("small") / "r.npz"
+    simulate(RunParams(pressure=12, nodes=32, dt=0.01, t_end=0.1), out=out, progress=False)
+    return out
+
+
+def _edited(src, dst, edit_meta=None, **arrays):
+    """A copy of a run file written through RunResult.save (so its digest is right) with changes."""
+    run = rio.load_run(src)
+    for k, v in arrays.items():
+        setattr(run, k, v)
+    if edit_meta:
+        edit_meta(run.meta)
+    run.save(dst)
+    return dst
+
+
+@pytest.mark.parametrize("cmd", ["plot", "animate"])
+@pytest.mark.parametrize("case", ["same", "symlink", "npz_symlink"])
+def test_output_never_overwrites_the_input_run(tmp_path, capsys, small_run_file, cmd, case):
+    """`animate run.gif -o run.gif`, `plot run.png -o run.png`, -o a symlink to the run: refused, run intact."""
+    suffix = ".png" if cmd == "plot" else ".gif"
+    run = tmp_path / (f"run{suffix}" if case == "same" else "r.npz")
+    shutil.copy(small_run_file, run)
+    out = run
+    if case != "same":
+        out = tmp_path / f"link{suffix}"
+        out.symlink_to(run if case == "symlink" else tmp_path / "elsewhere.npz")   # -o resolves to a .npz
+    before = run.read_bytes()
+    code, err = run_main([cmd, str(run), "-o", str(out)] + (["--quiet"] if cmd == "animate" else []), capsys)
+    assert_one_line_exit_2(code, err)
+    assert "never overwritten" in err
+    assert run.read_bytes() == before and not (tmp_path / "elsewhere.npz").exists()
+
+
+def test_output_onto_another_run_file_is_refused(tmp_path, capsys, small_run_file):
+    other = tmp_path / "other.png"
+    shutil.copy(small_run_file, other)               # a run file under a figure's name
+    before = other.read_bytes()
+    code, err = run_main(["plot", str(small_run_file), "-o", str(other)], capsys)
+    assert_one_line_exit_2(code, err)
+    assert other.read_bytes() == before
+
+
+@pytest.mark.parametrize("cmd", ["plot", "animate", "resume", "load_run"])
+@pytest.mark.parametrize("case,needle", [
+    ("all_nan", "nothing to draw"),
+    ("zero_snapshots", "no snapshots"),
+    ("meta_list", "meta is a JSON list"),
+    ("contact_time_str", "contact_time"),
+    ("radius_str", "physical.radius"),
+    ("pressure_str", "params.pressure"),
+    ("youngs_str", "physical.inputs.youngs"),
+    ("contact_time_nan", "contact_time"),
+])
+def test_bad_run_files_are_one_line_errors(tmp_path, capsys, small_run_file, cmd, case, needle):
+    """Item 8 and 12: each a one-line error naming what is wrong with the file (no raw library message)."""
+    bad = tmp_path / "bad.npz"
+    run = rio.load_run(small_run_file)
+    phys = {"radius": 0.01, "t_star": 0.02, "P": 12.0, "inputs": {"youngs": 1e6, "section": "square"}}
+    if case == "all_nan":
+        _edited(small_run_file, bad, x=np.full_like(run.x, np.nan), y=np.full_like(run.y, np.nan))
+        if cmd in ("resume", "load_run"):
+            needle = "status is 'completed'" if cmd == "resume" else None
+    elif case == "zero_snapshots":
+        arrays = {k: getattr(run, k)[:0] for k in ("t", "x", "y", "theta", "kappa", "Fx", "Fy", "lam")
+                  + rio.ENERGY_FIELDS if getattr(run, k) is not None}
+        _edited(small_run_file, bad, **arrays)
+    elif case == "meta_list":
+        with np.load(small_run_file) as d:
+            arrays = {k: d[k] for k in d.files}
+        arrays["meta"] = np.array(json.dumps([1, 2]))
+        np.savez(bad, **arrays)
+    else:
+        edit = {"contact_time_str": lambda m: m.update(contact_time="abc"),
+                "contact_time_nan": lambda m: m.update(contact_time=float("nan")),
+                "radius_str": lambda m: m.update(physical={**phys, "radius": "abc"}),
+                "youngs_str": lambda m: m.update(physical={**phys, "inputs": {"youngs": "42e3"}}),
+                "pressure_str": lambda m: m["params"].update(pressure="abc")}[case]
+        _edited(small_run_file, bad, edit_meta=edit)
+    if cmd == "load_run":
+        if needle is None:
+            assert np.isnan(rio.load_run(bad).x).all()
+            return
+        with pytest.raises(rio.RunFileError, match=needle.replace(".", r"\.")) as exc:
+            rio.load_run(bad)
+        assert "\n" not in str(exc.value)
+        return
+    argv = {"plot": ["plot", str(bad), "-o", str(tmp_path / "o.png")],
+            "animate": ["animate", str(bad), "-o", str(tmp_path / "o.gif"), "--quiet"],
+            "resume": ["simulate", "--resume", str(bad)]}[cmd]
+    code, err = run_main(argv, capsys)
+    assert_one_line_exit_2(code, err)
+    assert needle in err
+    for raw in ("Axis limits", "could not convert", "Unknown format code", "object has no attribute"):
+        assert raw not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.npz"]
+
+
+def test_resume_of_an_interrupted_file_without_solver_history(tmp_path, capsys, small_run_file):
+    bad = _edited(small_run_file, tmp_path / "i.npz", edit_meta=lambda m: m.update(status="interrupted"))
+    code, err = run_main(["simulate", "--resume", str(bad)], capsys)
+    assert_one_line_exit_2(code, err)
+    assert "without the solver history" in err and "only interrupted runs" not in err
+
+
+def test_yaml_alias_bomb_in_config_is_refused_at_once():
+    """Item 7: nine nested anchors (9^9 ~ 3.9e8 leaves if expanded), as Snakemake hands them over."""
+    from snakemake.cli import parse_config
+
+    text = "{l0: &a0 [x,x,x,x,x,x,x,x,x]" + "".join(
+        f", l{i}: &a{i} [" + ",".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, 9)) + "}"
+    cfg = parse_config([f"bomb={text}"])
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="alias") as exc:
+        pipeline.parse_config_strings(cfg)
+    assert time.perf_counter() - t0 < 1.0            # the probe: > 60 s before the fix
+    assert "\n" not in str(exc.value)
+    with pytest.raises(ValueError, match="alias"):   # the same bomb inside a quoted string leaf
+        pipeline.parse_config_strings({"noise": text})
+    # an ordinary asterisk is just text
+    assert pipeline.parse_config_strings({"note": "a * b"}) == {"note": "a * b"}
+
+
+@pytest.mark.parametrize("root,ok", [("/", False), ("../../etc", False), ("a/../../x", False),
+                                     ("smoke", True), (".", True), ("a/../b", True)])
+def test_root_outside_the_working_tree_is_refused(tmp_path, root, ok):
+    from ringbuckle.pipeline.config import check_root
+
+    if ok:
+        assert check_root({"root": root}, cwd=tmp_path) == root
+    else:
+        with pytest.raises(ValueError, match="allow_outside_root") as exc:
+            check_root({"root": root}, cwd=tmp_path)
+        assert "\n" not in str(exc.value)
+        assert check_root({"root": root, "allow_outside_root": True}, cwd=tmp_path) == root
+
+
+def test_root_through_a_symlink_out_of_the_tree_is_refused(tmp_path):
+    from ringbuckle.pipeline.config import check_root
+
+    (tmp_path / "work").mkdir()
+    (tmp_path / "work" / "out").symlink_to(tmp_path)
+    with pytest.raises(ValueError, match="outside the working directory"):
+        check_root({"root": "out"}, cwd=tmp_path / "work")
+
+
+def test_snakemake_refuses_root_slash_before_any_job(tmp_path):
+    p = subprocess.run([str(Path(sys.executable).with_name("snakemake")), "-n", "--configfile",
+                        "workflow/config/smoke.yaml", "--config", "root=/"], cwd=ROOT, env=ENV,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode != 0 and "allow_outside_root" in p.stdout + p.stderr
