@@ -201,7 +201,18 @@ def check_output(path, label: str = "--out", inputs=()) -> Path:
     ``.npz`` or to an existing run file, so it can never overwrite a run.
     """
     text = os.fspath(path)
+    if "\0" in text:
+        raise ValueError(f"{label} {text!r}: a file name cannot contain a NUL character")
     out = Path(text)
+    if out.name:
+        try:
+            name_max = os.pathconf(out.parent if out.parent.is_dir() else ".", "PC_NAME_MAX")
+        except (OSError, ValueError):
+            name_max = 255
+        room = name_max - len(".") - len(".XXXXXXXX.tmp")     # the temporary file of atomic_write
+        if len(os.fsencode(out.name)) > room:
+            raise ValueError(f"{label} {text[:40]}...: file name too long ({len(os.fsencode(out.name))} bytes; "
+                             f"at most {room} here)")
     if inputs:
         real = os.path.realpath(out)
         for src in inputs:
@@ -432,7 +443,11 @@ def _check_run(path, meta, digest, shapes) -> dict:
 def _open_checked(path):
     """``path`` if it is an existing file starting like a zip archive, else :class:`RunFileError`."""
     path = Path(path)
-    if not path.is_file():
+    try:
+        is_file = path.is_file()
+    except OSError as exc:                   # a name too long for the file system, ...
+        raise RunFileError(f"{str(path)[:60]}: cannot read ({exc.strerror})") from None
+    if not is_file:
         raise RunFileError(f"{path}: no such run file" + (" (it is a directory)" if path.is_dir() else ""))
     try:
         with open(path, "rb") as fh:
