@@ -20,9 +20,6 @@ import contextlib
 import copy
 import io as io_
 import json
-import math
-import os
-import zipfile
 from pathlib import Path
 
 import numpy as np

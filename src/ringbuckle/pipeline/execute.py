@@ -210,12 +210,16 @@ def _snakemake_ancestor(pid: int, exclude=()) -> int | None:
             return None
         try:
             with open(f"/proc/{pid}/cmdline", "rb") as fh:
-                cmd = fh.read().replace(b"\0", b" ")
+                argv = fh.read().split(b"\0")
             with open(f"/proc/{pid}/stat") as fh:
                 ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
         except (OSError, ValueError, IndexError):
             return None
-        if pid not in exclude and b"snakemake" in cmd and b"--target-jobs" not in cmd:
+        # a snakemake command (`snakemake ...`, `python -m snakemake ...`), not one of its job
+        # processes (`--target-jobs`) nor a script it runs (.snakemake/scripts/tmp*.py)
+        head = [os.path.basename(a) for a in argv[:3]]
+        is_snakemake = b"snakemake" in head[:2] or (b"-m" in head and b"snakemake" in head)
+        if pid not in exclude and is_snakemake and b"--target-jobs" not in argv:
             return pid
         pid = ppid
     return None
