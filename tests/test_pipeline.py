@@ -215,8 +215,9 @@ def test_real_tiny_simulation(tmp_path, tiny_spec):
 @pytest.mark.slow
 def test_smoke_build_produces_every_figure_and_table(tmp_path):
     root = tmp_path / "smoke"
+    # a root in tmp_path is outside the working tree: allowed explicitly
     proc = snakemake("-j2", "--configfile", "workflow/config/smoke.yaml", "--config", f"root={root}",
-                     timeout=900)
+                     "allow_outside_root=true", timeout=900)
     assert proc.returncode == 0, proc.stderr[-4000:]
     for stem in pipeline.FIGURES:
         for ext in ("pdf", "png"):
@@ -237,5 +238,5 @@ def test_smoke_build_produces_every_figure_and_table(tmp_path):
     assert not any(p.is_file() for p in (root.parent / "results").glob("*"))
     # restyling a figure reruns no simulation
     proc = snakemake("-n", "--configfile", "workflow/config/smoke.yaml", "--config", f"root={root}",
-                     "-R", "plot_fig03")
+                     "allow_outside_root=true", "-R", "plot_fig03")
     assert "simulate_ring" not in proc.stdout.split("Job stats")[-1]
