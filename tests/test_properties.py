@@ -420,6 +420,12 @@ KNOWN_CONFIG_DEFECTS = [
 
 
 def _known_defect(path, value) -> bool:
+    """True if ``value`` (as parsed, at ``path``) meets one of :data:`KNOWN_CONFIG_DEFECTS`."""
+    if isinstance(value, dict):
+        return any(_known_defect(path + (k,), v) for k, v in value.items())
+    if isinstance(value, list):
+        return any(_known_defect(path + (i,), v) for i, v in enumerate(value)) or \
+            path[:3] == ("mode_statistics", "nodes_check", "pressures")
     tiny = isinstance(value, float) and 0 < abs(value) < 1e-300
     huge_int = isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e308
     return tiny or huge_int or path[:3] == ("mode_statistics", "nodes_check", "pressures")
@@ -452,9 +458,9 @@ def _config_property(path, value):
     for k in path[:-1]:
         node = node[k]
     node[path[-1]] = value
-    assume(not _known_defect(path, value))
     try:
         pipeline.parse_config_strings(cfg)
+        assume(not _known_defect(path, node[path[-1]]))     # judged on the value as parsed
         jsonschema.validate(cfg, schema)
         pipeline.check_finite(cfg)
         check_root(cfg, cwd=ROOT)
