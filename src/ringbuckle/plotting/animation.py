@@ -167,7 +167,7 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
         One-line messages for bad input (nothing is written).
     """
     out = Path(out)
-    suffix, px = _check(out, color, units, fps, size, dpi)
+    suffix, px = _check(out, color, units, fps, size, dpi, path)
     field = {"time": None, "curvature": "kappa", "tension": "lam"}[color]
     run = open_run_lazy(path, fields=("x", "y") + ((field,) if field else ()))
     idx, every = frame_indices(run.t.size, every, max_frames)
@@ -192,7 +192,7 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
     return {"frames": int(idx.size), "every": every, "size": (px, px), "out": str(out)}
 
 
-def _check(out, color, units, fps, size, dpi):
+def _check(out, color, units, fps, size, dpi, path=None):
     """One-line errors for bad arguments; returns the suffix and the frame size in px."""
     suffix = out.suffix.lower()
     if suffix not in SUFFIXES:
@@ -203,7 +203,7 @@ def _check(out, color, units, fps, size, dpi):
         raise ValueError(f"--units must be one of {', '.join(UNITS)}, got {units!r}")
     if not (fps > 0 and np.isfinite(fps)):
         raise ValueError(f"--fps must be > 0, got {fps}")
-    check_output(out, "-o")
+    check_output(out, "-o", inputs=(path,) if path is not None else ())
     if suffix == ".mp4" and shutil.which("ffmpeg") is None:
         raise ValueError("MP4 needs ffmpeg on PATH (not found); write a .gif instead")
     px = int(round(size * dpi))
@@ -216,6 +216,10 @@ def _ring_axes(fig, run, L, length_unit, field):
     """Fixed axes over the whole run (so the ring does not jump) with the first frame in grey;
     returns the axes and the half width in display units."""
     (xlo, xhi), (ylo, yhi) = run.field_range("x"), run.field_range("y")
+    if not (xlo <= xhi and ylo <= yhi) or not np.isfinite(run.t).all():
+        raise ValueError(f"{run.path}: " + ("its times t are not all finite" if xlo <= xhi and ylo <= yhi else
+                                        f"no snapshot has a finite x and y (all {run.t.size} are NaN or inf)")
+                         + "; nothing to draw")
     half = 0.55 * max(xhi - xlo, yhi - ylo, 1e-12) * L
     cx, cy = 0.5 * (xlo + xhi) * L, 0.5 * (ylo + yhi) * L
     ax = fig.add_axes([0.15, 0.10, 0.62 if field else 0.80, 0.80])

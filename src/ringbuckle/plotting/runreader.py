@@ -8,7 +8,6 @@ over a long run).
 
 from __future__ import annotations
 
-import json
 import os
 import struct
 import zipfile
@@ -16,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import FIELDS, RunFileError
+from ..io import FIELDS, RunFileError, verify_run
 
 _CHUNK = 512      # rows per block when scanning a whole field (bounded temporary memory)
 
@@ -50,12 +49,17 @@ class LazyRun:
         return self.meta.get("physical")
 
     def field_range(self, name):
-        """``(min, max)`` of a field over the whole run, read in blocks of rows."""
+        """``(min, max)`` of the finite values of a field over the whole run, read in blocks of rows.
+
+        ``(inf, -inf)`` if the field has no finite value.
+        """
         a = self.fields[name]
         lo, hi = np.inf, -np.inf
         for i in range(0, a.shape[0], _CHUNK):
             block = np.asarray(a[i:i + _CHUNK])
-            lo, hi = min(lo, float(block.min())), max(hi, float(block.max()))
+            block = block[np.isfinite(block)]
+            if block.size:
+                lo, hi = min(lo, float(block.min())), max(hi, float(block.max()))
         return lo, hi
 
     def field_percentiles(self, name, q=(1.0, 99.0), max_rows=256):
@@ -69,6 +73,9 @@ class LazyRun:
         a = self.fields[name]
         rows = np.unique(np.linspace(0, a.shape[0] - 1, min(max_rows, a.shape[0])).round().astype(int))
         sample = np.stack([np.asarray(a[int(k)]) for k in rows])
+        sample = sample[np.isfinite(sample)]
+        if not sample.size:
+            return 0.0, 1.0
         lo, hi = np.percentile(sample, q)
         return float(lo), float(hi)
 
@@ -150,11 +157,13 @@ def open_run_lazy(path, fields=("x", "y", "kappa", "lam"), extra=()):
     Raises
     ------
     RunFileError
-        No such file, not a zip/npz, missing arrays, inconsistent shapes.
+        No such file, not a zip/npz, missing arrays, inconsistent shapes, a
+        member that fails its CRC, arrays that fail the digest, bad meta: the
+        whole file is checked first by :func:`ringbuckle.io.verify_run`
+        (streaming, flat memory), since the rows are read lazily afterwards.
     """
     path = Path(path)
-    if not path.is_file():
-        raise RunFileError(f"{path}: no such run file")
+    meta = verify_run(path)
     try:
         with zipfile.ZipFile(path) as zf:
             names = {n[:-4]: zf.getinfo(n) for n in zf.namelist() if n.endswith(".npy")}
@@ -164,7 +173,6 @@ def open_run_lazy(path, fields=("x", "y", "kappa", "lam"), extra=()):
             with np.load(path, allow_pickle=False) as data:
                 t = np.asarray(data["t"], dtype=float)
                 s = np.asarray(data["s"], dtype=float)
-                meta = json.loads(str(data["meta"]))
                 got = {}
                 for k in fields:
                     m = _member_rows(path, zf, names[k])
