@@ -493,9 +493,6 @@ def test_config_key_strategy_covers_every_key():
     assert len(LEAVES) > 50
 
 
-@pytest.mark.xfail(strict=True, reason="reported in session 4 (helper integrity): a traceback where the "
-                   "config contract promises a one-line ValueError; in pipeline/plan.py and theory/units.py, "
-                   "not fixed here; remove the marker when fixed")
 @pytest.mark.parametrize("path,value,exc", KNOWN_CONFIG_DEFECTS, ids=lambda x: str(x)[:30])
 def test_known_config_defects(path, value, exc):
     cfg = copy.deepcopy(SMOKE)

@@ -199,7 +199,15 @@ def _orbit_period(n, P, alpha0):
 def check_config(cfg):
     """Every check beyond the schema: finite numbers, cross-key checks, every planned run valid."""
     check_finite(cfg)
-    plan(cfg)   # plan runs check_keys first and check_runs last
+    try:
+        plan(cfg)   # plan runs check_keys first and check_runs last
+    except (OverflowError, ZeroDivisionError) as exc:
+        # a value that passes the schema but breaks the arithmetic of a run's length or its ring:
+        # dt or alpha0 near 0 (5e-324), a physical ring beyond double precision, a pressure with no
+        # unstable mode where a growth time is needed
+        raise ValueError(f"config: a value is out of the range the run plan can use ({exc}): check the "
+                         "steps (dt), the seeds' amplitudes (alpha0), the pressures and the experiment's "
+                         "ring (youngs, density, radius, thickness, tension)") from None
 
 
 def long_time_specs(cfg) -> list:
