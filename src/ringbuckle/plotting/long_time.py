@@ -81,7 +81,9 @@ def fig11(tables, config):
                 ax.plot(gs["t"].iloc[-1], gs["alpha"].iloc[-1], "x", color=SCHEME_STYLE[scheme]["color"], ms=4)
         ends = sorted({STATUS_MARK.get(s, s).strip(" ()") for s in g["status"]} - {""})
         P = n * n - 1 + dp
-        why = " (mode 2 from round-off)" if n > 2 and linear.sigma2(2, P) > 0 else ""
+        seeds = sorted({float(a) for a in g["perturb_amplitude"]} - {0.0}) if "perturb_amplitude" in g else []
+        why = ("" if not (n > 2 and linear.sigma2(2, P) > 0) else
+               f" (mode 2, seeded at {seeds[0]:.0e})" if seeds else " (mode 2 from round-off)")
         ax.set_title(rf"$n={n}$, $\Delta P={dp:g}$ ($P$ = {P:g})" + (f"\n× : {', '.join(ends)}{why}" if ends else ""))
         if n > 2 and MODE2 in g:
             _mode2(ax, g, P)
