@@ -262,17 +262,14 @@ def test_sensitivity_table_and_figure_on_linear_runs(tmp_path):
 
 
 def test_converged_study_runs_the_nodes_sigma_h_justifies():
-    # the N of the converged blocks (the study overlay on paper.yaml): for every pressure the
+    # the N of the converged blocks (in paper.yaml's default build): for every pressure the
     # coarsest N whose sigma_h error on n*-1..n*+1 is below spread_fraction of their rate spread
     # (model.dispersion.coarsest_nodes) is run, and the merged config is valid and plans those runs
     import yaml
 
     from ringbuckle.model import dispersion as discrete
 
-    from snakemake.utils import update_config
-
     cfg = yaml.safe_load(open("workflow/config/paper.yaml"))
-    update_config(cfg, yaml.safe_load(open("workflow/config/converged.yaml")))   # as --configfile merges it
     m = cfg["mode_statistics"]
     frac = m["spread_fraction"]
     run_at = {}

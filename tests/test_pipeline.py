@@ -123,7 +123,10 @@ def test_paper_plan_fits_the_time_budget():
         return t / s["dt"]
 
     steps = sum(steps_of(s) * s["nodes"] / 256 for s in runs.values())
-    assert steps < 3.5e5
+    # 3.5e5 for the paper's figures and the N = 256 ensembles, plus 1e5 for the converged
+    # ensembles (N = 512, 1024 at P >= 105) and the noise-amplitude variants of the mode
+    # statistics (issue 24): the rebuild with them stays within the 5 min budget (measured)
+    assert steps < 3.5e5 + 1e5
     lt_runs = pipeline.all_runs({"long_time": [(rid, s) for rid, s in pipeline.plan(PAPER)["long_time"]]})
     # 3.75e4 steps per time scheme of the study (the bound of the two-scheme study, per scheme;
     # RATTLE's substeps cost about BDF2's per unit time at N = 128: docs/changes/session4-geometric.md)
@@ -131,7 +134,10 @@ def test_paper_plan_fits_the_time_budget():
     assert sum(s["t_end"] / s["dt"] * s["nodes"] / 256 for s in lt_runs.values()) < (
         per_scheme * len(PAPER["long_time"]["schemes"]))
     frames = sum(steps_of(s) / s["save_every"] for s in runs.values())
-    assert frames < 1.5e5  # keeps the run files to a few hundred MB at most
+    # keeps the run files to a few hundred MB at most; + 2e4 for the converged and noise-amplitude
+    # ensembles (issue 24: 160 runs of at most mode_statistics.snapshots = 200 saved frames each,
+    # counted here by their steps, an upper bound)
+    assert frames < 1.5e5 + 2e4
 
 
 def test_loading_rate_sweep_fits_its_budget():

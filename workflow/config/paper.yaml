@@ -99,12 +99,14 @@ mode_statistics:          # mode selection as statistics (fig12, mode_statistics
     nodes: 128            # against resolution.nodes
     pressures: [12, 32, 105, 256]  # a few pressures across the range
     seeds: 4              # seeds 0..3
-  spread_fraction: 0.05   # converged N: sigma_h error on n*-1..n*+1 below 5 % of their rate spread (theory.discrete.coarsest_nodes): 256 at P = 105, 512 at 128-300 (in converged.yaml; 0.2 keeps 256 everywhere)
-  converged: []           # finer-grid ensembles (same resampled noise): the study overlay workflow/config/converged.yaml
-  eps_variants:           # other noise amplitudes: in the study overlay workflow/config/converged.yaml
-    eps: []               # none in the default build
-    pressures: []         # none
-    seeds: 0              # none
+  spread_fraction: 0.05   # converged N: sigma_h error on n*-1..n*+1 below 5 % of their rate spread (theory.discrete.coarsest_nodes): 256 at P = 105, 512 at 128-300 (0.2 keeps 256 everywhere)
+  converged:              # the P >= 105 ensembles on finer grids, the same noise resampled (noise_nodes), seed by seed against N = 256
+    - {nodes: 512, pressures: [105, 128, 160, 200, 256, 300], seeds: 16}  # 512: what spread_fraction 0.05 needs at P >= 128 (105: the check)
+    - {nodes: 1024, pressures: [256, 300], seeds: 8}  # is 512 converged? (sigma_h error on n*+-1 at 512: 0.05-0.06 %)
+  eps_variants:           # what the paper fixes by hand: the noise amplitude of eq:Init_Conditions
+    eps: [1.0e-3, 2.0e-2] # beside noise.eps = 5e-3
+    pressures: [32, 105, 256]  # n* = 4, 7, 11
+    seeds: 16             # the ensemble's seeds, the same uniform numbers scaled
     sigma_t_end: 10       # run length in growth times of the variants
 
 coarsening:               # crest mergers up to the first self-contact (fig13, coarsening*.csv)

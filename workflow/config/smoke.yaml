@@ -100,11 +100,12 @@ mode_statistics:          #
     pressures: [32]       # one pressure
     seeds: 2              # seeds 0..1
   spread_fraction: 0.05   # converged N from sigma_h (theory.discrete.coarsest_nodes)
-  converged: []           # finer-grid ensembles (same resampled noise): the study overlay workflow/config/converged.yaml
-  eps_variants:           # other noise amplitudes: in the study overlay workflow/config/converged.yaml
-    eps: []               # none in the default build
-    pressures: []         # none
-    seeds: 0              # none
+  converged:              # finer-grid ensembles (same resampled noise), reduced: one pressure at twice N
+    - {nodes: 128, pressures: [128], seeds: 2}
+  eps_variants:           # other noise amplitudes, reduced
+    eps: [2.0e-2]         # beside noise.eps
+    pressures: [32]       # one pressure
+    seeds: 2              # seeds 0..1
     sigma_t_end: 10       # run length in growth times of the variants
 
 coarsening:               #

@@ -65,7 +65,7 @@ def fig15(tables, config):
         bot.set_xlabel(xlabel)
         label(top, "abc"[j])
         if not len(g):
-            top.text(0.5, 0.5, "no variant above LARGE_P in this build\n(see workflow/config/converged.yaml)",
+            top.text(0.5, 0.5, "no variant above LARGE_P in this build\n(mode_statistics.converged, eps_variants)",
                      ha="center", va="center", transform=top.transAxes, fontsize="small")
             continue
         x = g["value"].to_numpy(float)
