@@ -666,3 +666,21 @@ def test_snakemake_refuses_root_slash_before_any_job(tmp_path):
                         "workflow/config/smoke.yaml", "--config", "root=/"], cwd=ROOT, env=ENV,
                        capture_output=True, text=True, timeout=300)
     assert p.returncode != 0 and "allow_outside_root" in p.stdout + p.stderr
+
+
+def test_a_directory_at_the_partial_files_name_fails_the_run_in_one_line(tmp_path):
+    """Issue 23 (probe of session 4): a directory where the partial run file goes is named, not deleted."""
+    import io as _io
+
+    from ringbuckle.pipeline.execute import partial_path
+
+    spec = {"init": "noise", "pressure": 5.0, "nodes": 16, "dt": 0.01, "t_end": 0.05, "eps": 5e-3, "seed": 0,
+            "mode": None, "alpha0": None, "save_every": 1, "start": "consistent"}
+    out = tmp_path / "run.npz"
+    blocker = partial_path(out)
+    blocker.mkdir()
+    (blocker / "keep.txt").write_text("mine")
+    log = _io.StringIO()
+    assert pipeline.simulate(spec, out, {}, log=log) == 1
+    assert "is a directory" in log.getvalue() and "Traceback" not in log.getvalue()
+    assert (blocker / "keep.txt").read_text() == "mine" and not out.exists()

@@ -153,6 +153,10 @@ def _simulate_locked(job, out, log) -> int:
 
     partial = partial_path(out)
     resumable = False
+    if partial.is_dir():                 # not ours to delete: say what is in the way, fail this run
+        print(f"pipeline: {partial} is a directory where the run's partial file goes: move it away "
+              "and run snakemake again", file=log)
+        return 1
     if partial.exists():
         try:
             old = io.load_run(partial)
