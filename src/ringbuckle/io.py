@@ -345,6 +345,17 @@ def _json_default(obj):
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
+def npy_header(fh):
+    """``(shape, fortran_order, dtype)`` of the .npy array that starts at ``fh``'s position (the
+    stream is left at its data); None for a .npy format version other than 1.0 and 2.0."""
+    version = np.lib.format.read_magic(fh)
+    if version == (1, 0):
+        return np.lib.format.read_array_header_1_0(fh)
+    if version == (2, 0):
+        return np.lib.format.read_array_header_2_0(fh)
+    return None
+
+
 def _digest_header(h, name, dtype, shape):
     h.update(f"{name}:{np.dtype(dtype).str}:{tuple(int(n) for n in shape)};".encode())
 
@@ -509,13 +520,10 @@ def verify_run(path) -> dict:
                     shapes[name], meta = a.shape, json.loads(str(a))
                     continue
                 with zf.open(names[name]) as fh:
-                    version = np.lib.format.read_magic(fh)
-                    if version == (1, 0):
-                        shape, fortran, dtype = np.lib.format.read_array_header_1_0(fh)
-                    elif version == (2, 0):
-                        shape, fortran, dtype = np.lib.format.read_array_header_2_0(fh)
-                    else:
-                        raise RunFileError(f"{path}: unsupported .npy version {version} of array {name}")
+                    header = npy_header(fh)
+                    if header is None:
+                        raise RunFileError(f"{path}: unsupported .npy version of array {name}")
+                    shape, fortran, dtype = header
                     if dtype.hasobject:
                         raise RunFileError(f"{path}: not a ringbuckle run (array {name} holds Python objects)")
                     shapes[name] = tuple(shape)

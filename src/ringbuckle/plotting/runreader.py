@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import FIELDS, RunFileError, verify_run
+from ..io import FIELDS, RunFileError, npy_header, verify_run
 
 _CHUNK = 512      # rows per block when scanning a whole field (bounded temporary memory)
 
@@ -130,13 +130,10 @@ def _member_rows(path, zf, info):
         name_len, extra_len = struct.unpack("<HH", local[26:30])
         start = info.header_offset + 30 + name_len + extra_len
         fh.seek(start)
-        version = np.lib.format.read_magic(fh)
-        if version == (1, 0):
-            shape, fortran, dtype = np.lib.format.read_array_header_1_0(fh)
-        elif version == (2, 0):
-            shape, fortran, dtype = np.lib.format.read_array_header_2_0(fh)
-        else:
+        header = npy_header(fh)
+        if header is None:
             return None
+        shape, fortran, dtype = header
         data_offset = fh.tell()
     if dtype.hasobject or fortran or len(shape) != 2:
         return None
