@@ -276,3 +276,20 @@ def test_report_names_modules_that_exist(path):
             break
         else:
             pytest.fail(f"{path.name} names {name}, which does not import")
+
+
+def test_fig12_states_its_grid_and_the_finer_grid_check():
+    """Fig. 12 says on which N its runs were made and how often the finer grids agree seed by seed.
+
+    Reference: the counts of the summary rows themselves (same, compared_main of the N=M variants).
+    """
+    import pandas as pd
+
+    from ringbuckle.plotting.statistics import grid_check_note
+
+    summ = pd.DataFrame({"variant": ["main", "N=512", "N=512", "N=128", "N=1024"], "P": [105, 105, 128, 32, 256],
+                         "same": [0, 16, 15, 16, 8], "compared_main": [0, 16, 16, 16, 8]})
+    note = grid_check_note(summ, 256)
+    assert "N = 512: 31 of 32 seeds (P = 105-128)" in note and "N = 1024: 8 of 8 seeds" in note
+    assert "N = 128" not in note                 # coarser checks are not convergence evidence
+    assert grid_check_note(summ, None) == ""

@@ -131,7 +131,8 @@ FIGURE_RULES = (
                                                  ("series", "long_time_series.csv")), config=("long_time",)),
     # -- mode selection as statistics, and the coarsening --
     FigureRule("plot_fig12", "fig12_mode_statistics", (("summary", "mode_statistics_summary.csv"),
-                                                       ("distribution", "mode_statistics_distribution.csv"))),
+                                                       ("distribution", "mode_statistics_distribution.csv")),
+               config=("resolution",)),
     FigureRule("plot_fig15", "fig15_sensitivity", (("sensitivity", "mode_statistics_sensitivity.csv"),),
                config=("resolution", "noise", "mode_selection")),
     FigureRule("plot_fig13", "fig13_coarsening", (("coarsening", "coarsening.csv"), ("events", "coarsening_events.csv"),

@@ -24,7 +24,7 @@ PREDICTION = ("linear prediction ({seeds} seeds): each seed's noise\nprojected o
 SIZE_KEY = (0.1, 0.5, 1.0)   # fractions of seeds shown in the disc-size key
 
 
-def _frequency_panel(a, dist, main, Pmin, Pmax):
+def _frequency_panel(a, dist, main, Pmin, Pmax, nodes=None):
     Pg = np.geomspace(Pmin + 1e-6, Pmax, 600)
     a.plot(Pg, linear.continuous_mode(Pg), "k-", lw=0.9, label=r"$n_c$: fastest real mode number")
     a.plot(Pg, linear.asymptotic_mode(Pg), "k--", lw=0.7, label=r"$(P/2)^{1/2}$")
@@ -34,7 +34,8 @@ def _frequency_panel(a, dist, main, Pmin, Pmax):
     ob = dist[dist["observed_count"] > 0]
     # simulations filled below, predictions as rings on top: a ring never tints a disc into a third colour
     a.scatter(ob["P"], ob["n"], s=scale * ob["observed_fraction"], color=BLUE, alpha=0.45, lw=0, zorder=3,
-              label=f"simulations ({int(main['runs'].max())} seeds per P)")
+              label=f"simulations ({int(main['runs'].max())} seeds per P"
+                    + (f", N = {nodes})" if nodes else ")"))
     pr = dist[dist["predicted_fraction"] > 0]
     a.scatter(pr["P"], pr["n"], s=scale * pr["predicted_fraction"], facecolors="none", edgecolors=GOLD,
               lw=0.9, zorder=4, label=PREDICTION.format(seeds=int(dist["prediction_seeds"].iloc[0])))
@@ -87,10 +88,29 @@ def fig12(tables, config):
     main = summ[summ["variant"] == "main"].sort_values("P")
     fig, (a, b) = plt.subplots(1, 2, figsize=(PAGE, PAGE * 0.55))
     Pmin, Pmax = 3.0, max(330.0, float(dist["P"].max()) * 1.25)   # room for the largest P's discs
-    _frequency_panel(a, dist, main, Pmin, Pmax)
+    nodes = (config or {}).get("resolution", {}).get("nodes")
+    _frequency_panel(a, dist, main, Pmin, Pmax, nodes)
     _fractions_panel(b, main, Pmin, Pmax)
     fig.subplots_adjust(left=0.08, right=0.99, top=0.98, bottom=0.36, wspace=0.25)
+    note = grid_check_note(summ, nodes)
+    if note:
+        fig.text(0.5, 0.005, note, ha="center", va="bottom", fontsize=7)
     return fig
+
+
+def grid_check_note(summ, nodes):
+    """The finer-grid reruns of the same seeds (variants ``N=M``, M > the main N), as one line:
+    in how many seeds each gives the main run's lobe count (``same`` of ``compared_main``)."""
+    if not nodes or "same" not in summ:
+        return ""
+    parts = []
+    for variant, g in summ[summ["variant"].astype(str).str.startswith("N=")].groupby("variant"):
+        m = int(str(variant)[2:])
+        if m > nodes and g["compared_main"].sum() > 0:
+            parts.append(f"N = {m}: {int(g['same'].sum())} of {int(g['compared_main'].sum())} seeds "
+                         f"(P = {g['P'].min():g}-{g['P'].max():g})")
+    return ("the same seeds on finer grids (the same noise, resampled) give the count of N = "
+            f"{nodes} in " + "; ".join(parts)) if parts else ""
 
 
 BIN = 0.25   # sigma_max t bins of a quarter growth time, common to the runs of one P
