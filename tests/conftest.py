@@ -58,3 +58,25 @@ def near_circle_state(ring, rng, amp=0.05):
     P = ring.pressure
     z = np.array([np.sin(s), -np.cos(s), s, np.ones_like(s), -P * np.cos(s), -P * np.sin(s)])
     return z + amp * rng.standard_normal(z.shape)
+
+
+def interrupt_and_resume(params, at_step, out, monkeypatch):
+    """``(ref, cut, done)``: the run of ``params`` uninterrupted, the same run stopped by a SIGINT
+    to ourselves after step ``at_step`` (the loop stops after that step) and saved to ``out``, and
+    that file resumed. For the resume tests of every scheme."""
+    import signal
+
+    from ringbuckle.integrate import run as run_mod
+    from ringbuckle.integrate.run import resume, simulate
+
+    ref = simulate(params, progress=False)
+    update = run_mod._Progress.update
+
+    def kill_at(self, done, t):
+        if done == at_step:
+            os.kill(os.getpid(), signal.SIGINT)
+        return update(self, done, t)
+    monkeypatch.setattr(run_mod._Progress, "update", kill_at)
+    cut = simulate(params, out=out, progress=False)
+    monkeypatch.setattr(run_mod._Progress, "update", update)
+    return ref, cut, resume(out, progress=False)

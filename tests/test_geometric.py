@@ -365,28 +365,13 @@ def test_trapezoidal_fails_the_alternating_check():
 
 def test_resume_is_bit_identical(tmp_path, monkeypatch):
     # as for the other schemes (test_scheme.py): interrupt after 101 macro steps, resume, compare
-    import os
-    import signal
-
-    from ringbuckle.integrate import run as run_mod
-    from ringbuckle.integrate.run import resume
+    from conftest import interrupt_and_resume
 
     p = RunParams(pressure=8.7, nodes=32, dt=5e-3, t_end=1.0, init="mode", mode=3, alpha0=0.01,
                   save_every=7, scheme="rattle", checkpoint_seconds=1e9)
-    ref = simulate(p, progress=False)
+    ref, cut, done = interrupt_and_resume(p, 101, tmp_path / "part.npz", monkeypatch)
     assert ref.status == "completed"
-    update = run_mod._Progress.update
-
-    def kill_at(self, done, t):
-        if done == 101:
-            os.kill(os.getpid(), signal.SIGINT)
-        return update(self, done, t)
-    monkeypatch.setattr(run_mod._Progress, "update", kill_at)
-    part = tmp_path / "part.npz"
-    cut = simulate(p, out=part, progress=False)
-    monkeypatch.setattr(run_mod._Progress, "update", update)
     assert cut.status == "interrupted" and cut.meta["steps_done"] == 101
-    done = resume(part, progress=False)
     assert done.status == "completed"
     assert np.array_equal(done.t, ref.t)
     for k in ("x", "y", "theta", "kappa", "Fx", "Fy", "lam"):

@@ -405,10 +405,10 @@ CONFIG_VALUES = st.one_of(PY_VALUES.filter(lambda v: isinstance(v, (int, float, 
                                            or v is None), JSON, NUMBER_TEXT)
 
 
-#: config defects found by this property in files other helpers own (pipeline/plan.py, theory/units.py),
-#: reported in session 4 and pinned by test_known_config_defects below; the property skips them
-KNOWN_CONFIG_DEFECTS = [
-    # (path, value, exception): the reproducer, as the Snakefile's checks meet it
+#: config defects this property found in session 4 (tracebacks from pipeline/plan.py and
+#: theory/units.py), now one-line errors: kept as reproducers, and no longer skipped by the property
+FORMER_CONFIG_DEFECTS = [
+    # (path, value, exception it raised): the reproducer, as the Snakefile's checks meet it
     (("experiment", "youngs"), 10**400, OverflowError),                 # units.py: float(int) overflows
     (("resolution", "dt"), 5e-324, OverflowError),                     # plan.py: round(t_end / dt) = inf
     (("loading_rate", "dt"), 5e-324, OverflowError),                   # plan.py via loading_rate.py
@@ -417,16 +417,14 @@ KNOWN_CONFIG_DEFECTS = [
 ]
 
 
-def _known_defect(path, value) -> bool:
-    """True if ``value`` (as parsed, at ``path``) meets one of :data:`KNOWN_CONFIG_DEFECTS`."""
-    if isinstance(value, dict):
-        return any(_known_defect(path + (k,), v) for k, v in value.items())
-    if isinstance(value, list):
-        return any(_known_defect(path + (i,), v) for i, v in enumerate(value)) or \
-            path[:3] == ("mode_statistics", "nodes_check", "pressures")
-    tiny = isinstance(value, float) and 0 < abs(value) < 1e-300
-    huge_int = isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e308
-    return tiny or huge_int or path[:3] == ("mode_statistics", "nodes_check", "pressures")
+def _smoke_with(path, value):
+    """The smoke config with ``value`` at ``path``."""
+    cfg = copy.deepcopy(SMOKE)
+    node = cfg
+    for k in path[:-1]:
+        node = node[k]
+    node[path[-1]] = value
+    return cfg
 
 
 def _run_config_checks(cfg):
@@ -448,21 +446,10 @@ def _config_property(path, value):
     import jsonschema
 
     from ringbuckle import pipeline
-    from ringbuckle.pipeline.config import check_root
 
-    schema = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
-    cfg = copy.deepcopy(SMOKE)
-    node = cfg
-    for k in path[:-1]:
-        node = node[k]
-    node[path[-1]] = value
+    cfg = _smoke_with(path, value)
     try:
-        pipeline.parse_config_strings(cfg)
-        assume(not _known_defect(path, node[path[-1]]))     # judged on the value as parsed
-        jsonschema.validate(cfg, schema)
-        pipeline.check_finite(cfg)
-        check_root(cfg, cwd=ROOT)
-        pipeline.check_config(cfg)
+        _run_config_checks(cfg)
     except jsonschema.ValidationError:
         return                        # Snakemake prints the schema's message naming the key
     except ValueError as exc:
@@ -493,15 +480,10 @@ def test_config_key_strategy_covers_every_key():
     assert len(LEAVES) > 50
 
 
-@pytest.mark.parametrize("path,value,exc", KNOWN_CONFIG_DEFECTS, ids=lambda x: str(x)[:30])
-def test_known_config_defects(path, value, exc):
-    cfg = copy.deepcopy(SMOKE)
-    node = cfg
-    for k in path[:-1]:
-        node = node[k]
-    node[path[-1]] = value
+@pytest.mark.parametrize("path,value,exc", FORMER_CONFIG_DEFECTS, ids=lambda x: str(x)[:30])
+def test_former_config_defects_are_one_line_errors(path, value, exc):
     try:
-        _run_config_checks(cfg)
+        _run_config_checks(_smoke_with(path, value))
     except ValueError as err:
         assert "\n" not in str(err)          # the contract: this is what passes
         return

@@ -1,17 +1,16 @@
 """The non-dissipative scheme (integrate.trapezoidal) against BDF2 and classic results."""
 
 import math
-import os
-import signal
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
+from conftest import interrupt_and_resume
 from ringbuckle.analysis import diagnostics
 from ringbuckle.analysis import long_time as lt
-from ringbuckle.integrate.run import RunParams, resume, simulate
+from ringbuckle.integrate.run import RunParams, simulate
 from ringbuckle.io import load_run
 from ringbuckle.model.energy import circle_energy
 from ringbuckle.pipeline.plan import run_id, simulate_argv
@@ -172,25 +171,12 @@ def test_100_periods_energy_within_1e4():
 # -- resume, contact -----------------------------------------------------------------------
 
 def test_resume_is_bit_identical(tmp_path, monkeypatch):
-    from ringbuckle.integrate import run as run_mod
-
     p = RunParams(pressure=8.7, nodes=32, dt=2e-3, t_end=1.0, init="mode", mode=3, alpha0=0.01,
                   save_every=7, scheme="nondissipative", checkpoint_seconds=1e9)
-    ref = simulate(p, progress=False)
-    assert ref.status == "completed"
-    # interrupt deterministically: SIGINT to ourselves after 201 steps (the loop stops after that step)
-    update = run_mod._Progress.update
-
-    def kill_at(self, done, t):
-        if done == 201:
-            os.kill(os.getpid(), signal.SIGINT)
-        return update(self, done, t)
-    monkeypatch.setattr(run_mod._Progress, "update", kill_at)
     part = tmp_path / "part.npz"
-    cut = simulate(p, out=part, progress=False)
-    monkeypatch.setattr(run_mod._Progress, "update", update)
+    ref, cut, done = interrupt_and_resume(p, 201, part, monkeypatch)
+    assert ref.status == "completed"
     assert cut.status == "interrupted" and cut.meta["steps_done"] == 201
-    done = resume(part, progress=False)
     assert done.status == "completed"
     assert np.array_equal(done.t, ref.t)
     for k in FIELDS:

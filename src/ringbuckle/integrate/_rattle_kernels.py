@@ -15,16 +15,35 @@ from .._numba import njit
 
 
 @njit(cache=True)
+def _chords(q, ex, ey):
+    """The chord vectors e_i = q_{i+1} - q_i (closed ring) into ex, ey."""
+    n = q.shape[1]
+    for i in range(n):
+        j = i + 1 if i + 1 < n else 0
+        ex[i] = q[0, j] - q[0, i]
+        ey[i] = q[1, j] - q[1, i]
+
+
+@njit(cache=True)
+def _ggt_bands(ex, ey, sub, dia, sup):
+    """The cyclic tridiagonal G G^T of the chord constraints (G_j = d|e_j|^2/dq / 2) into sub, dia, sup."""
+    n = ex.size
+    for j in range(n):
+        k = j - 1 if j > 0 else n - 1
+        i = j + 1 if j + 1 < n else 0
+        dia[j] = 2.0 * (ex[j] * ex[j] + ey[j] * ey[j])
+        sup[j] = -(ex[j] * ex[i] + ey[j] * ey[i])
+        sub[j] = -(ex[j] * ex[k] + ey[j] * ey[k])
+
+
+@njit(cache=True)
 def gradient(q, pressure, ds, out):
     """grad (B_h + P A_h) into out (2, N); returns nothing."""
     n = q.shape[1]
     ex = np.empty(n)
     ey = np.empty(n)
     phi = np.empty(n)
-    for i in range(n):
-        j = i + 1 if i + 1 < n else 0
-        ex[i] = q[0, j] - q[0, i]
-        ey[i] = q[1, j] - q[1, i]
+    _chords(q, ex, ey)
     for i in range(n):
         k = i - 1 if i > 0 else n - 1
         phi[i] = math.atan2(ex[k] * ey[i] - ey[k] * ex[i], ex[k] * ex[i] + ey[k] * ey[i])
@@ -118,10 +137,9 @@ def rattle_steps(q, v, lam, pressures, h, ds, tol, maxiter):
         for i in range(n):
             vh[0, i] = v[0, i] - h / (2.0 * ds) * grad[0, i]
             vh[1, i] = v[1, i] - h / (2.0 * ds) * grad[1, i]
+        _chords(q, ex, ey)
         for i in range(n):
             j = i + 1 if i + 1 < n else 0
-            ex[i] = q[0, j] - q[0, i]
-            ey[i] = q[1, j] - q[1, i]
             sx[i] = ex[i] + h * (vh[0, j] - vh[0, i])
             sy[i] = ey[i] + h * (vh[1, j] - vh[1, i])
         ok = False
@@ -169,16 +187,10 @@ def rattle_steps(q, v, lam, pressures, h, ds, tol, maxiter):
             vh[0, i] -= h / (2.0 * ds) * grad[0, i]
             vh[1, i] -= h / (2.0 * ds) * grad[1, i]
         # velocity projection: G G^T mu = (2 ds / h) G vs
+        _chords(q, ex, ey)
+        _ggt_bands(ex, ey, sub, dia, sup)
         for j in range(n):
             i = j + 1 if j + 1 < n else 0
-            ex[j] = q[0, i] - q[0, j]
-            ey[j] = q[1, i] - q[1, j]
-        for j in range(n):
-            k = j - 1 if j > 0 else n - 1
-            i = j + 1 if j + 1 < n else 0
-            dia[j] = 2.0 * (ex[j] * ex[j] + ey[j] * ey[j])
-            sup[j] = -(ex[j] * ex[i] + ey[j] * ey[i])
-            sub[j] = -(ex[j] * ex[k] + ey[j] * ey[k])
             g[j] = (2.0 * ds / h) * (ex[j] * (vh[0, i] - vh[0, j]) + ey[j] * (vh[1, i] - vh[1, j]))
         solve_cyclic(sub, dia, sup, g, mu)
         for i in range(n):
@@ -201,16 +213,10 @@ def chain_fields(q, v, pressure, ds, theta_ref, z):
     sup = np.empty(n)
     rhs = np.empty(n)
     lam = np.empty(n)
-    for i in range(n):
-        j = i + 1 if i + 1 < n else 0
-        ex[i] = q[0, j] - q[0, i]
-        ey[i] = q[1, j] - q[1, i]
+    _chords(q, ex, ey)
+    _ggt_bands(ex, ey, sub, dia, sup)
     for j in range(n):
-        k = j - 1 if j > 0 else n - 1
         i = j + 1 if j + 1 < n else 0
-        dia[j] = 2.0 * (ex[j] * ex[j] + ey[j] * ey[j])
-        sup[j] = -(ex[j] * ex[i] + ey[j] * ey[i])
-        sub[j] = -(ex[j] * ex[k] + ey[j] * ey[k])
         dvx = v[0, i] - v[0, j]
         dvy = v[1, i] - v[1, j]
         rhs[j] = ds * (dvx * dvx + dvy * dvy) - (ex[j] * (grad[0, i] - grad[0, j]) + ey[j] * (grad[1, i] - grad[1, j]))
