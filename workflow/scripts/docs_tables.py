@@ -13,7 +13,7 @@ Numbers of the pipeline's tables are printed to the digits declared for their co
 ``ringbuckle/columns.yaml`` (:func:`ringbuckle.columns.display_frame`); the CSVs keep full
 precision.
 
-Run after the pipeline: ``python workflow/scripts/readme_tables.py``. The
+Run after the pipeline: ``python workflow/scripts/docs_tables.py``. The
 README is never edited by hand between the markers.
 """
 
