@@ -40,6 +40,19 @@ html_theme_options = {"navigation_depth": 2, "show_toc_level": 2,
                       "footer_start": ["copyright"], "footer_end": []}
 
 
+def what_differs(path: Path = DOCS / "what_differs.md") -> dict[str, str]:
+    """The sections of ``what_differs.md``: figure stem -> its text (one paragraph)."""
+    sections: dict[str, list[str]] = {}
+    current = None
+    for line in path.read_text().splitlines():
+        if line.startswith("## "):
+            current = line[3:].strip()
+            sections[current] = []
+        elif current is not None and line.strip():
+            sections[current].append(line.strip())
+    return {stem: " ".join(text) for stem, text in sections.items()}
+
+
 def _figure_pages() -> None:
     """``_generated/figures.md``: each figure of the build, its caption and its claims rows."""
     import pandas as pd
@@ -50,8 +63,10 @@ def _figure_pages() -> None:
     out_dir.mkdir(exist_ok=True)
     claims_path = ROOT / "results" / "claims.csv"
     claims = pd.read_csv(claims_path, dtype=str).fillna("") if claims_path.is_file() else None
+    differs = what_differs()
     lines = ["# Figures, one by one", "",
              "Each figure of the build (`figures/`), its caption (the report's, from `workflow/report/`), "
+             "what differs from the paper ([all on one page](../what_differs.md)), "
              "and the rows of `results/claims.csv` whose source names it.", ""]
     for stem in pipeline.FIGURES:
         number = int(stem[3:5])
@@ -61,6 +76,10 @@ def _figure_pages() -> None:
         if caption.is_file():   # its |n - n*| is an absolute value, not an RST substitution
             text = caption.read_text().replace("|", "\\|")
             lines += ["```{eval-rst}", text.rstrip(), "```", ""]
+        if stem in differs:
+            # its links are relative to docs/, this page sits in docs/_generated/
+            text = re.sub(r"\]\((?!https?:|\.\./|#)", "](../", differs[stem])
+            lines += ["**What differs from the paper.** " + text, ""]
         if claims is not None:
             rows = claims[claims["source"].str.contains(rf"Fig\. ?{number}(?![0-9])", regex=True)]
             if len(rows):

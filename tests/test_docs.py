@@ -53,6 +53,27 @@ def test_layout_page_names_every_top_level_module():
     assert not missing, f"docs/layout.md does not name {missing}"
 
 
+def test_what_differs_has_one_section_per_figure():
+    """Every figure of the build says what differs from the paper, and no section names a figure that is gone.
+
+    The reference is the pipeline's figure catalog (``pipeline.FIGURES``), not the page itself.
+    """
+    from ringbuckle import pipeline
+
+    sections = re.findall(r"^## (\S+)\s*$", (ROOT / "docs" / "what_differs.md").read_text(), flags=re.MULTILINE)
+    assert len(sections) == len(set(sections)), f"a figure has two sections: {sorted(sections)}"
+    assert set(sections) == set(pipeline.FIGURES), (
+        f"missing {sorted(set(pipeline.FIGURES) - set(sections))}, stale {sorted(set(sections) - set(pipeline.FIGURES))}")
+
+
+def test_every_figure_has_a_report_caption():
+    """``snakemake --report`` captions each figure from ``workflow/report/<stem>.rst`` (workflow/rules/common.smk)."""
+    from ringbuckle import pipeline
+
+    missing = [s for s in pipeline.FIGURES if not (ROOT / "workflow" / "report" / f"{s}.rst").is_file()]
+    assert not missing, f"no caption in workflow/report/ for {missing}"
+
+
 # -- the built site in a browser ---------------------------------------------------------------
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -64,7 +85,7 @@ except ImportError:
     HAVE_SELENIUM = False
 
 PAGES = ["index.html", "replication.html", "_generated/figures.html", "_generated/reference.html",
-         "user/cli.html", "user/api.html", "user/reproducibility.html", "studies.html", "paper_notes.html",
+         "what_differs.html", "user/cli.html", "user/api.html", "user/reproducibility.html", "studies.html", "paper_notes.html",
          "solver.html", "layout.html"]
 
 
