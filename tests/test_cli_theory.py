@@ -151,3 +151,24 @@ def test_switch_pressure_is_exact_at_huge_n():
         x0, x1 = n * n, (n + 1) ** 2
         exact = (a(x1) * (x1 - 1) - a(x0) * (x0 - 1)) / (a(x1) - a(x0))
         assert float(linear.switch_pressure(n)) == pytest.approx(float(exact), rel=2.3e-16)
+
+
+def test_theory_starts_without_the_solver_or_matplotlib():
+    """``ringbuckle theory`` builds only its own parser (cli.build_parser(only)): no numba, no pyplot.
+
+    The reference is the import system itself (``sys.modules`` of a fresh process); the answer
+    printed must be eq:Sigma's n* at P = 8 (mode 2: sigma_2 = 3.70 > sigma_3), so the shortcut
+    still runs the command.
+    """
+    import subprocess
+    import sys
+
+    code = ("import sys, contextlib, io; from ringbuckle.cli import main\n"
+            "out = io.StringIO()\n"
+            "with contextlib.redirect_stdout(out): rc = main(['theory', '--pressure', '8', '--json'])\n"
+            "print(rc, 'numba' in sys.modules, 'matplotlib.pyplot' in sys.modules); print(out.getvalue())")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    first, rest = proc.stdout.split("\n", 1)
+    assert first == "0 False False", first
+    import json
+    assert json.loads(rest)["n_star"] == 2

@@ -48,23 +48,37 @@ def finite_float(text: str) -> float:
 
 
 SUBCOMMAND_MODULES = ("simulate", "theory", "compare", "animate", "plot")
+#: each sub-command and the module that registers it (``theory`` registers ``units`` too)
+COMMANDS = {**{name: name for name in SUBCOMMAND_MODULES}, "units": "theory"}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``ringbuckle`` parser: every sub-command, or only the sub-command ``only``.
+
+    A sub-command's module imports what its flags need (``simulate``: the solver and numba,
+    ``animate``: matplotlib), so ``main`` builds only the one that was asked for: ``ringbuckle
+    theory`` starts without importing the solver (benchmarks/cli_start.py measures it).
+    """
     parser = _Parser(prog="ringbuckle", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"ringbuckle {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for name in SUBCOMMAND_MODULES:
+    for name in SUBCOMMAND_MODULES if only is None else (only,):
         importlib.import_module(f"ringbuckle.cli.{name}").register(sub)
     return parser
+
+
+def _command(argv: list[str]) -> str | None:
+    """The module of the sub-command ``argv`` names (its first word); None for help and typos."""
+    return COMMANDS.get(argv[0]) if argv else None
 
 
 def main(argv=None) -> int:
     if argv is None:                 # the command itself (not a call from Python): pin libm too
         from .. import _platform
         _platform.reexec_if_needed()
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(_command(words))
+    args = parser.parse_args(words)
     try:
         return int(args.handler(args) or 0)
     except UsageError as exc:
