@@ -153,7 +153,7 @@ def params_from_argv(argv):
     from . import build_parser
 
     global _PARSER
-    _PARSER = _PARSER or build_parser()     # built once: the pipeline checks ~100 runs at parse time
+    _PARSER = _PARSER or build_parser("simulate")   # built once: the pipeline checks ~100 runs at parse time
     err = io.StringIO()
     try:
         with contextlib.redirect_stderr(err):
