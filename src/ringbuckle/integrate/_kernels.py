@@ -18,6 +18,8 @@ import numpy as np
 
 from .._numba import AVAILABLE, njit, uint64  # noqa: F401  (AVAILABLE is re-exported)
 from ..model import _kernels as _model_kernels
+# numba freezes these module globals as compile-time constants (the values of stopping.py)
+from .stopping import NEWTON_DIVERGE_RATE, NEWTON_FIRST_ETA, NEWTON_MOMENTUM_SCALE, NEWTON_STALL_RATE
 
 # outcomes of :func:`newton_solve`
 CONVERGED, STALLED, NONFINITE, DIVERGED, MAXITER, REFRESH, TOLERANCE = range(7)
@@ -227,7 +229,7 @@ def row_scales(z, ds, out):
     out[0] = out[1] = (1.0 + mxy) / ds
     out[2] = (1.0 + mt) / ds
     out[3] = (1.0 + mk) / ds
-    out[4] = out[5] = 10.0
+    out[4] = out[5] = NEWTON_MOMENTUM_SCALE
 
 
 @njit(cache=True)
@@ -283,11 +285,11 @@ def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, c
             else:
                 slow = rate > rate_max or err * rate ** float(max_iter - k - 1) > rtol
             if slow:
-                if err <= stall_rtol and rate >= 0.5:
+                if err <= stall_rtol and rate >= NEWTON_STALL_RATE:
                     return STALLED, k + 1, err, dx_prev
                 if age > 0:
                     return REFRESH, k + 1, err, dx_prev
-                elif rate > 1.0:
+                elif rate > NEWTON_DIVERGE_RATE:
                     return DIVERGED, k + 1, err, dx_prev
         resume = False
         r_prev = err
@@ -296,7 +298,7 @@ def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, c
             age += 1
             theta = dx / dx_prev
             if k == 0:
-                eta = 1.0 if first_ok else np.inf
+                eta = NEWTON_FIRST_ETA if first_ok else np.inf
             elif theta < 1.0:
                 eta = theta / (1.0 - theta)
             else:
@@ -312,7 +314,7 @@ def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, c
 
 @njit(cache=True)
 def project_length(z, ds, max_iter, closure, out):
-    """``newton.project_length`` in one compiled call: ``out`` (6, N) is ``z`` with the positions
+    """``projection.project_length`` in one compiled call: ``out`` (6, N) is ``z`` with the positions
     moved onto the length constraint (segments of length ``ds``, the ring closed)."""
     n = z.shape[1]
     ux = np.empty(n)

@@ -106,6 +106,43 @@ def _gt_chords(ex, ey, lam, ox, oy):
         oy[j] = 2.0 * lam[j] * ey[j] - lam[i] * ey[i] - lam[k] * ey[k]
 
 
+@njit(cache=True, inline="always")
+def _shake(ex, ey, sx, sy, lam, c, ds, tol, maxiter, gx, gy, nx, ny, g, sub, dia, sup, dl):
+    """SHAKE's Newton iteration on the position multipliers ``lam`` (in place, warm start).
+
+    The new chords are ``s - c chords(G^T lam)`` (``s`` = the unconstrained ones, ``e`` the
+    old, in ex/ey); iterate until every ``g_j = (|e_j'|^2 - ds^2)/2`` is within ``tol``.
+    Returns (status, iterations): 0 converged, 1 not in ``maxiter``, 2 non-finite; the
+    rest of the arguments are work arrays.
+    """
+    n = ex.size
+    for it in range(maxiter):
+        _gt_chords(ex, ey, lam, gx, gy)
+        err = 0.0
+        for j in range(n):
+            nx[j] = sx[j] - c * gx[j]
+            ny[j] = sy[j] - c * gy[j]
+            g[j] = 0.5 * (nx[j] * nx[j] + ny[j] * ny[j] - ds * ds)
+            a = abs(g[j])
+            if not a <= err:          # also catches NaN
+                err = a
+        if not math.isfinite(err):
+            return 2, it
+        if err <= tol:
+            return 0, it
+        for j in range(n):
+            k = j - 1 if j > 0 else n - 1
+            i = j + 1 if j + 1 < n else 0
+            dia[j] = -c * 2.0 * (nx[j] * ex[j] + ny[j] * ey[j])
+            sup[j] = c * (nx[j] * ex[i] + ny[j] * ey[i])
+            sub[j] = c * (nx[j] * ex[k] + ny[j] * ey[k])
+            g[j] = -g[j]
+        solve_cyclic(sub, dia, sup, g, dl)
+        for j in range(n):
+            lam[j] += dl[j]
+    return 1, maxiter
+
+
 @njit(cache=True)
 def rattle_steps(q, v, lam, pressures, h, ds, tol, maxiter):
     """len(pressures) - 1 RATTLE steps of size h in place on q, v (2, N); lam (N) the warm start.
@@ -142,35 +179,10 @@ def rattle_steps(q, v, lam, pressures, h, ds, tol, maxiter):
             j = i + 1 if i + 1 < n else 0
             sx[i] = ex[i] + h * (vh[0, j] - vh[0, i])
             sy[i] = ey[i] + h * (vh[1, j] - vh[1, i])
-        ok = False
-        for it in range(maxiter):
-            _gt_chords(ex, ey, lam, gx, gy)
-            err = 0.0
-            for j in range(n):
-                nx[j] = sx[j] - c * gx[j]
-                ny[j] = sy[j] - c * gy[j]
-                g[j] = 0.5 * (nx[j] * nx[j] + ny[j] * ny[j] - ds * ds)
-                a = abs(g[j])
-                if not a <= err:          # also catches NaN
-                    err = a
-            if not math.isfinite(err):
-                return 2, iters, mu
-            if err <= tol:
-                ok = True
-                iters += it
-                break
-            for j in range(n):
-                k = j - 1 if j > 0 else n - 1
-                i = j + 1 if j + 1 < n else 0
-                dia[j] = -c * 2.0 * (nx[j] * ex[j] + ny[j] * ey[j])
-                sup[j] = c * (nx[j] * ex[i] + ny[j] * ey[i])
-                sub[j] = c * (nx[j] * ex[k] + ny[j] * ey[k])
-                g[j] = -g[j]
-            solve_cyclic(sub, dia, sup, g, dl)
-            for j in range(n):
-                lam[j] += dl[j]
-        if not ok:
-            return 1, iters, mu
+        status, it = _shake(ex, ey, sx, sy, lam, c, ds, tol, maxiter, gx, gy, nx, ny, g, sub, dia, sup, dl)
+        if status != 0:
+            return status, iters, mu
+        iters += it
         # q1 = q + h vh - c G^T lam ;  vh = (q1 - q) / h
         for i in range(n):
             k = i - 1 if i > 0 else n - 1

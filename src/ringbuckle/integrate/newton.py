@@ -8,138 +8,24 @@ acceleration linear in the new positions, :math:`a = a_{\rm coef}\,x + h`
 The Jacobian (analytic) is factorised in the interleaved band ordering, by the
 compiled band LU (:mod:`ringbuckle.integrate._kernels`) or LAPACK ``dgbtrf``,
 and the factorisation is reused across iterations and steps (simplified
-Newton); it is refreshed when the residual contracts by less than
-``NEWTON_RATE`` per iteration, or when ``a_coef`` changes (under error control
-only if the last contraction was slow, below).
-
-Convergence, fixed steps (``NEWTON_RTOL``): every row of the residual is below
-``NEWTON_RTOL`` times its scale (:meth:`BandedNewton.scales`). The geometric
-rows (`eq:a`–`eq:c`) and the moment row are scaled by ``(1 + max|field|)/Δs``,
-so ``NEWTON_RTOL`` is a relative error of the positions, angles and curvature
-near machine precision. The momentum rows are divided by ``a_coef`` in the
-residual (:meth:`~ringbuckle.model.physics.DiscreteRing.residual`) and scaled
-by a fixed 10, so their tolerance, in units of force per length, is
-``10 NEWTON_RTOL a_coef`` (``a_coef = 9/(4Δt²)`` for BDF2), i.e. it grows as
-Δt⁻² in force and stays fixed in position (the quantity it multiplies).
-An iteration that stalls at the rounding floor (contraction rate ≥ 0.5 and the
-scaled residual below ``NEWTON_STALL_RTOL``) is accepted and counted in
-:attr:`NewtonStats.stalled`, so that a run file says how often this happened.
-Fixed-step runs use only this rule (their run files are those of before).
-
-Convergence, error-controlled runs (the tolerance rule)
---------------------------------------------------------
-The iteration only has to be exact against the local error the controller
-accepts (Hairer & Wanner, *Solving ODEs II*, §IV.8, the stopping criterion of
-simplified Newton; scipy's ``BDF`` and RADAU5 do the same). The state of the
-scheme is the positions: θ, κ and F are fixed by them through `eq:a`–`eq:z`,
-and the history of BDF2 (`eq:vxdef`, `eq:vydef`) keeps positions and their
-velocities only. So after each update :math:`\Delta_k` the iteration stops when
-
-.. math::
-
-    \eta_k\,\|\Delta x_k\| \le \kappa\,(\mathrm{atol} + \mathrm{rtol}\,A),\qquad
-    \eta_k = \frac{\theta_k}{1-\theta_k},\quad \theta_k = \frac{\|\Delta x_k\|}{\|\Delta x_{k-1}\|},
-
-:math:`\eta_k\|\Delta x_k\|` being the estimate of the error left in the
-positions by a linearly convergent iteration of rate θ_k, and
-``atol + rtol A`` the controller's own position scale
-(:meth:`~ringbuckle.integrate.control.ErrorNorm.scale`, A the shape amplitude of
-the last positions the controller measured, i.e. of the previous step: A changes
-by O(σh) per step). ‖·‖ is the RMS over the nodes of the position part of the update,
-all Fourier modes: never smaller than the controller's low-pass RMS, so the
-iteration error is at most κ of the tolerance in the controller's norm, and
-the local error estimate (the converged positions minus the guess) moves by
-at most κ. κ is scipy's ``newton_tol = max(10 EPS / rtol, min(0.03, √rtol))`` with 0.01
-for 0.03 (:func:`newton_kappa`: 0.01 at rtol = 1e-2 and 1e-4, 3.2e-3 at 1e-5).
-Why the smaller cap: in a noise run the slow unstable modes (mode 2 at P = 8)
-start far below the shape amplitude A that sets the tolerance. The truncation
-error of a mode is proportional to its own dynamics, the iteration error is not,
-so an iteration error of 0.03 rtol A per step is a random walk in the seed of the
-slow mode: at P = 8 (N = 256, rtol = 1e-2) it moved the contact time by 4 % (2.534
-against 2.633 with Newton to the floor and 2.634 at fixed Δt = 1e-3); with 0.01
-by 0.2 % (2.628), for 2.17 instead of 1.90 iterations per step. Before a rate is known
-(the first update) η = 1, a contraction of 1/2 assumed, and only with a
-factorisation made for this step size. The floor rule above still ends the
-iteration when it is met first, and the refresh of the factorisation keeps
-``NEWTON_RATE`` (without the prediction to the floor, which no longer decides).
-
-The constraint stays exact: the positions left within κ·tol of the solution
-would have a length defect of that size (first order), so after a stop by the
-tolerance rule they are projected onto the constraint
-(:func:`project_length`: every segment of length Δs, the ring closed by a
-least-norm rotation of the segment directions). The length
-:math:`\ell` (`eq:elltj`) is then 2π to rounding (measured ≤ 6e-16, as with the
-floor rule), and the nodes move by the length defects, a fraction of the
-position tolerance. The residual of `eq:a`, `eq:b` is then of the order of the
-iteration error over Δs, as for any iterate within the tolerance.
-
-The factorisation under the tolerance rule: a step-size change (a new
-``a_coef``) refactorises only if the last solve contracted by more than
-``LU_KEEP_THETA`` per update or ``a_coef`` changed by more than
-``LU_KEEP_RATIO``; a slow contraction refactorises as always. The Jacobian's
-dependence on ``a_coef`` (the ``1/a_coef`` of the force columns of the
-momentum rows) is no row or column scaling, so the kept LU is a simplified
-Newton matrix, used while it contracts well. Measured (``benchmarks/newton.py``,
-N = 256, whole runs): the growth case (mode-3 seed, P = 8.7, rtol = 1e-5) 3.04 →
-2.00 iterations and 0.72 → 0.06 factorisations per step; noise runs at the
-pipeline's rtol = 1e-2 (P = 8, 32, 128) 4.8–7.3 → 2.2–2.7 iterations and
-1.2–1.9 → 0.5–1.2 factorisations per step (their step size changes at almost
-every step early on, and the factorisation is then refreshed when the last
-contraction was slow: keeping it regardless saves 0.2 factorisations per step
-and costs 0.7 iterations, at about 3 iterations per factorisation no gain).
-
-Why the iterations rise with Δt (N = 256, measured over whole runs)
----------------------------------------------------------------------------
-* Growth case (mode-3 seed α0 = 1e-4, P = 8.7, T = 2): at Δt = 1e-3, 2.0 → 2.75
-  iterations per step from the first to the last quarter of the run and at most
-  0.07 factorisations per step; at Δt = 1e-2, 2.8 → 4.0 iterations and
-  0.04 → 1.0 factorisations per step. Noise case (P = 32): 5.5, 5.0, 4.8, 4.6
-  iterations and 1.0 factorisation per step at Δt = 1, 2, 5, 10 × 1e-3.
-* The factorisation goes stale. Simplified Newton contracts at about
-  :math:`\|J^{-1}\,\Delta J\|`, ΔJ the change of the Jacobian since it was
-  factorised: through cos, sin of the midpoint angle (Δθ ≈ Δt θ_t) and through
-  the normal force :math:`F\cdot n` (entry ``d3``), the index-3 multiplier.
-  Both change per step in proportion to Δt and to the amplitude (θ_t ∝ σα),
-  so at Δt = 1e-2 the LU is refreshed every step once α has grown. In the
-  noise runs the multiplier carries the grid-scale modes (ω_k ≈ k², k ≤ 32,
-  ω Δt ≈ 1 at Δt = 1e-3): the normal force changes by O(itself) per step at
-  any Δt, hence one factorisation per step whatever Δt.
-* The guess error sets how many contractions are needed to reach
-  ``NEWTON_RTOL`` (the rounding floor): log(e_0/NEWTON_RTOL)/log(1/rate). The
-  extrapolant's position error is O(Δt³ x'''), but a position defect δx costs
-  a force correction ``a_coef`` δx ∝ δx/Δt² in the momentum rows (the
-  multiplier's sensitivity grows like Δt⁻²), so e_0 in the force rows falls
-  only like Δt, not Δt³; with a fresh LU the rate is small, with a stale one
-  it is the ΔJ above. Changing ``NEWTON_RATE`` from 0.2 to 0.6 changes
-  nothing measurable: the remaining-iterations prediction fires first.
-* Done: the first guess is the extrapolant for unequal steps too (Lagrange
-  weights in :meth:`BDF2Stepper._predict`; before, any change of h fell back
-  to the previous state, an O(h v) guess); the error controller holds h when
-  it would grow by less than ``control.HOLD`` so that ``a_coef`` and the LU
-  survive; with numba the iterations between factorisations (residual,
-  norm, band solves) are one compiled call,
-  :func:`~ringbuckle.integrate._kernels.newton_solve`, which makes the same
-  decisions as the Python loop of :meth:`BandedNewton.solve_step` (kept for
-  the numpy + LAPACK path; the runs are bit-identical to that loop with the
-  compiled kernels under the floor rule; under the tolerance rule the RMS of an update is
-  summed in another order, so a stop may come one update apart, within the tolerance); the refresh returns to Python (with the Jacobian and LU
-  inside, the same speed but twice the first compile time). Done later: the
-  tolerance rule above, for error-controlled runs only (fixed-step runs keep
-  every bit).
-* Tried, does not pay: factorising at the guess whenever the previous step
-  found its old factorisation stale (saving the one stale solve per step).
-  The guess is far from the solution in the multiplier, and an LU made there
-  contracts at ~1e-2 per iteration, against ~1e-4 for the LU made at the first
-  iterate (after one stale solve); noise run P = 32, N = 256, 500 steps: 5.37
-  instead of 4.98 iterations and 1.36 instead of 1.01 factorisations per step.
-  With the LU made at the first iterate the errors fall as e_{k+1} ≈ C e₁ e_k
-  (C ≈ 2, measured), so the three fresh solves per step are what the
-  rounding-floor tolerance costs.
+Newton): a factorisation costs about three iterations at N = 256. It is
+refreshed when the residual contracts by less than ``NEWTON_RATE`` per
+iteration, or when ``a_coef`` changes (under error control only if the last
+contraction was slow). When the iteration stops, with which limits, and why:
+:mod:`~ringbuckle.integrate.stopping` (the rounding floor for every run, the
+run's own tolerance for error-controlled runs, followed by
+:func:`~ringbuckle.integrate.projection.project_length`). With numba the
+iterations between two factorisations are one compiled call,
+:func:`~ringbuckle.integrate._kernels.newton_solve`, which makes the same
+decisions as the Python loop of :meth:`BandedNewton.solve_step` (kept for the
+numpy + LAPACK path): bit-identical under the floor rule; under the tolerance
+rule the RMS of an update is summed in another order, so a stop may come one
+update apart, within the tolerance. Where the iterations of a step go, what was
+tried: ``docs/solver.md`` (Newton's iterations).
 """
 
 from __future__ import annotations
 
-import math
 import os
 
 import numpy as np
@@ -147,67 +33,15 @@ from scipy.linalg import lapack
 
 from . import _kernels
 from ..model import _kernels as _model_kernels
-from ..model.physics import KAPPA, NVAR, THETA, X, Y
+from ..model.physics import NVAR, X, Y
+from .projection import PROJECT_CLOSURE, PROJECT_MAXITER, project_length
+from .stopping import (EPS, LU_KEEP_RATIO, LU_KEEP_THETA, NEWTON_DIVERGE_RATE, NEWTON_KAPPA_MAX,  # noqa: F401
+                       NEWTON_MAXITER, NEWTON_RATE, NEWTON_RTOL, NEWTON_STALL_RATE, NEWTON_STALL_RTOL,
+                       first_eta, keep_factorisation, newton_kappa, row_scales, update_rms)
 
-NEWTON_MAXITER = 10      # iterations per attempt before the step is retried
-NEWTON_RATE = 0.2        # refresh the Jacobian when |R_k| > NEWTON_RATE |R_{k-1}|
-NEWTON_RTOL = 4e-15      # convergence: |R_e| <= NEWTON_RTOL * scale_e on every row
-NEWTON_STALL_RTOL = 1e-13  # accept a stalled iteration below this (rounding floor), counted
-EPS = float(np.finfo(float).eps)
-PROJECT_MAXITER = 4         # closure iterations of project_length (quadratic: 2 suffice)
-PROJECT_CLOSURE = 4 * EPS   # |sum of the unit segment vectors| / N accepted as closed
-NEWTON_KAPPA_MAX = 0.01   # the largest kappa (scipy: 0.03), module docstring
-TOLERANCE_RULE = True     # error-controlled runs stop Newton at their tolerance (False: the floor, benchmarks)
-LU_KEEP_THETA = 3e-3      # tolerance rule: keep the LU over a step-size change if the last contraction
-LU_KEEP_RATIO = 2.0       # was below LU_KEEP_THETA and a_coef changed by at most this factor
-
-
-def newton_kappa(rtol: float) -> float:
-    """Newton's tolerance as a fraction of the local error tolerance (scipy's ``BDF``, capped
-    at ``NEWTON_KAPPA_MAX`` instead of 0.03: module docstring)."""
-    return max(10.0 * EPS / rtol, min(NEWTON_KAPPA_MAX, rtol ** 0.5))
-
-
-def update_rms(z, znew) -> float:
-    """RMS over the nodes of the position change ``znew - z`` (the error norm's RMS, all modes)."""
-    d = znew[X:Y + 1] - z[X:Y + 1]
-    return float(np.sqrt(0.5 * np.mean(d[0] * d[0] + d[1] * d[1])))
-
-
-def project_length(z, ds, max_iter: int = PROJECT_MAXITER):
-    r"""The positions moved onto the length constraint: every segment of length Δs, the ring closed.
-
-    The tolerance rule leaves a position error of order κ·tol in the positions, hence a
-    length defect of that order. Each segment keeps its direction :math:`\varphi_i` and gets
-    the length Δs; the directions are then turned by the least-norm rotation
-    :math:`\delta\varphi_i = q\cos\varphi_i - p\sin\varphi_i` that closes the ring,
-    :math:`\sum_i e^{i\varphi_i} = 0` (a 2×2 Newton iteration in (p, q), each turn by atan(δφ), quadratic; the
-    defect it removes is first order in the length defects). The nodes keep their mean.
-    The length :math:`\ell = N\Delta s` holds to rounding; the nodes move by the length
-    defects (a fraction of the position tolerance). θ, κ, F are unchanged. Returns a new array.
-    """
-    z = np.array(z)
-    dx, dy = np.roll(z[X], -1) - z[X], np.roll(z[Y], -1) - z[Y]
-    norm = np.sqrt(dx * dx + dy * dy)
-    c, s = dx / norm, dy / norm                         # the segment directions, unit vectors
-    n = c.size
-    for _ in range(max_iter):
-        sx, sy = c.sum(), s.sum()
-        if math.hypot(sx, sy) <= PROJECT_CLOSURE * n:
-            break
-        a11, a12, a22 = np.dot(s, s), -np.dot(s, c), np.dot(c, c)
-        det = a11 * a22 - a12 * a12
-        p = (-sx * a22 + sy * a12) / det
-        q = (-sy * a11 + sx * a12) / det
-        d = q * c - p * s                               # turn by atan(d): unit vectors again
-        inv = 1.0 / np.sqrt(1.0 + d * d)
-        c, s = (c - d * s) * inv, (s + d * c) * inv
-    for e, seg in ((X, ds * c), (Y, ds * s)):
-        pos = np.empty(n)
-        pos[0] = 0.0
-        np.cumsum(seg[:-1], out=pos[1:])
-        z[e] = pos + (z[e].mean() - pos.mean())
-    return z
+#: error-controlled runs stop Newton at their tolerance (:mod:`.stopping`); False: at the
+#: rounding floor, as fixed-step runs (``benchmarks/newton.py`` compares the two)
+TOLERANCE_RULE = True
 
 
 class ConvergenceError(RuntimeError):
@@ -264,7 +98,7 @@ class BandedNewton:
         self._lu = self._piv = self._lu_coef = self._lu_z = None
         self._lu_pressure = None
         #: the run's :class:`~ringbuckle.integrate.control.ErrorNorm` (error-controlled runs):
-        #: Newton stops at its tolerance (module docstring); None: at the rounding floor
+        #: Newton stops at its tolerance (:mod:`.stopping`); None: at the rounding floor
         self.tolerance = None
         self._theta = np.inf           # the contraction rate of the last solve (tolerance rule)
         self._ab = np.zeros((ring.band_rows, ring.size), order="F")
@@ -352,20 +186,12 @@ class BandedNewton:
             sc = np.empty((NVAR, 1))
             _kernels.row_scales(z, ds, sc.reshape(-1))
             return sc
-        sc = np.empty((NVAR, 1))
-        sc[0] = sc[1] = (1.0 + np.max(np.abs(z[X:Y + 1]))) / ds
-        sc[2] = (1.0 + np.max(np.abs(z[THETA]))) / ds
-        sc[3] = (1.0 + np.max(np.abs(z[KAPPA]))) / ds
-        sc[4] = sc[5] = 10.0
-        return sc
+        return row_scales(z, ds)
 
     # -- the iteration ----------------------------------------------------------
     def _keep(self, a_coef, tol) -> bool:
-        """Keep a factorisation made for another step size (``a_coef``)? Module docstring."""
-        if tol is None:
-            return False
-        q = a_coef / self._lu_coef
-        return self._theta <= LU_KEEP_THETA and 1.0 / LU_KEEP_RATIO <= q <= LU_KEEP_RATIO
+        """Keep a factorisation made for another step size (``a_coef``)? :mod:`.stopping`."""
+        return tol is not None and keep_factorisation(self._theta, a_coef, self._lu_coef)
 
     def position_tolerance(self, z) -> float | None:
         """κ (atol + rtol A), A of the last positions measured (else of ``z``), or None (floor rule)."""
@@ -388,7 +214,7 @@ class BandedNewton:
         ``tolerance`` (error-controlled runs) the iteration also stops once the
         position part of an update is small against the local error tolerance,
         and the positions are then projected onto the length constraint
-        (:func:`project_length`; module docstring).
+        (:func:`project_length`; :mod:`.stopping`).
         """
         age = 1                      # solves since the factorisation was made
         # a changed pressure (a ramped load) keeps the factorisation: the Jacobian
@@ -416,13 +242,13 @@ class BandedNewton:
             else:
                 slow = rate > NEWTON_RATE
             if slow:
-                if err <= NEWTON_STALL_RTOL and rate >= 0.5:
+                if err <= NEWTON_STALL_RTOL and rate >= NEWTON_STALL_RATE:
                     self.stats.stalled += 1
                     return True, z, k + 1, ""          # stalled at the rounding floor
                 if age > 0:
                     self.factor(z, a_coef, pressure)
                     age = 0
-                elif rate > 1.0:
+                elif rate > NEWTON_DIVERGE_RATE:
                     return False, z, k + 1, "Newton diverged"
             r_prev = err
             znew = self.update(z, R)
@@ -431,9 +257,9 @@ class BandedNewton:
                 dx = update_rms(z, znew)
                 theta = dx / dx_prev
                 # the iteration error left after this update, eta |dz| (Hairer & Wanner);
-                # before a rate is known, eta = 1 (a contraction of 1/2 assumed)
+                # before a rate is known, NEWTON_FIRST_ETA (a contraction of 1/2 assumed)
                 if k == 0:
-                    eta = 1.0 if self._lu_coef == a_coef else np.inf
+                    eta = first_eta(self._lu_coef == a_coef)
                 else:
                     eta = theta / (1.0 - theta) if theta < 1.0 else np.inf
                 if eta * dx <= tol:
