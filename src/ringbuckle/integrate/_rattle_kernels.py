@@ -214,7 +214,7 @@ def rattle_steps(q, v, lam, pressures, h, ds, tol, maxiter):
 
 @njit(cache=True)
 def chain_fields(q, v, pressure, ds, theta_ref, z):
-    """The (6, N) nodal fields of :func:`ringbuckle.integrate.rattle.chain_fields` into z."""
+    """The (6, N) nodal fields of :func:`ringbuckle.integrate.chain.chain_fields` into z."""
     n = q.shape[1]
     ex = np.empty(n)
     ey = np.empty(n)

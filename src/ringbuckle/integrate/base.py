@@ -225,7 +225,7 @@ class TimeStepper:
         step lands exactly on ``t_target`` when it reaches it.
         """
         rejected = False
-        self.newton.tolerance = ctl.norm               # Newton stops at the run's tolerance (newton.py)
+        self.newton.tolerance = ctl.norm               # Newton stops at the run's tolerance (stopping.py)
         for _ in range(control.MAX_REJECTIONS):
             remaining = t_target - self.t
             # onto the save time within LAND_GROW of the last step if the error allows growth

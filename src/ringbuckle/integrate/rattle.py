@@ -83,7 +83,7 @@ class ShakeError(RuntimeError):
 
 
 class RattleStepper(TimeStepper):
-    """RATTLE (symplectic, reversible, constraints exact) on the chord chain; see the module doc.
+    """RATTLE (symplectic, reversible, constraints exact) on the chord chain (:mod:`.chain`); module docstring.
 
     Same constructor as the other schemes; ``dt`` is the macro step (the run's
     cadence), split into :attr:`substeps` equal inner steps of at most
