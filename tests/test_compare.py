@@ -243,7 +243,7 @@ def test_metadata_declares_every_table_of_the_pipeline():
     from ringbuckle import pipeline
 
     meta = columns.default()
-    assert set(meta.tables()) == set(pipeline.TABLES)  # no table missing, none stale
+    assert set(meta.tables()) == set(pipeline.TABLES) | set(pipeline.OPT_IN_TABLES)  # no table missing, none stale
 
 
 @pytest.mark.parametrize("folder", _declared_folders(), ids=lambda p: p.parent.name + "/" + p.name)

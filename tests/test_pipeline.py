@@ -59,8 +59,8 @@ def test_lint_is_clean():
 
 def test_rule_names_are_verb_noun_and_every_rule_logs():
     text = "".join(p.read_text() for p in (ROOT / "workflow/rules").glob("*.smk"))
-    # `verify` only collects targets (like `all`): no verb_noun name, no log
-    named = [r for r in re.findall(r"^rule (\w+):", text, flags=re.M) if r != "verify"]
+    # `verify` and `geometric` only collect targets (like `all`): no verb_noun name, no log
+    named = [r for r in re.findall(r"^rule (\w+):", text, flags=re.M) if r not in ("verify", "geometric")]
     generated = ([r.rule for r in pipeline.TABLE_RULES] + [f.rule for f in pipeline.FIGURE_RULES]
                  + [a.rule for a in pipeline.ANIMATION_RULES]
                  + [f"simulate_ring_{job}" for job in pipeline.batches(pipeline.plan(PAPER), 20000)])

@@ -404,6 +404,41 @@ tables:
       t_last: ~
       n_observed_main: {kind: count}
 
+  mode_schemes.csv:
+    columns:
+      P: ~
+      seed: ~
+      n_star: ~
+      n_bdf2: {kind: count, why: "lobe count at first visibility, BDF2 (Fig. 4's)"}
+      n_rattle: {kind: count, why: "lobe count at first visibility, RATTLE, same noise seed"}
+      agreement: {kind: category, why: "equal / different"}
+      t_visible_bdf2: {kind: float, tol: run, factor: 2, digits: 3, why: "as t_visible; the BDF2 run's rtol"}
+      t_visible_rattle: {kind: float, tol: 1.0e-6, digits: 3, why: "a fixed-step run (fixed_step_rtol)"}
+      p_ensemble_bdf2: {kind: float, tol: exact, digits: 2, why: "a ratio of counts"}
+      p_ensemble_rattle: {kind: float, tol: exact, digits: 2, why: "a ratio of counts"}
+      p_ensemble_n_star: {kind: float, tol: exact, digits: 2, why: "a ratio of counts"}
+      ensemble_runs: {kind: count}
+      rattle_count_in_ensemble: {kind: verdict}
+      run_bdf2: {kind: key}
+      status_bdf2: {kind: category}
+      run_rattle: {kind: key}
+      status_rattle: {kind: category}
+
+  mode_schemes_summary.csv:
+    columns:
+      scope: {kind: key, why: "P=<value>, or all"}
+      P: {kind: float, tol: exact, digits: ~, why: "an input (empty on the all row)"}
+      equal: {kind: count}
+      compared: {kind: count}
+      rattle_n_star: {kind: count}
+      rattle_frac_n_star: {kind: float, tol: exact, digits: 2, why: "a ratio of counts"}
+      rattle_frac_lo: {kind: float, tol: 1.0e-9, digits: 2, why: "Wilson interval of counts"}
+      rattle_frac_hi: {kind: float, tol: 1.0e-9, digits: 2, why: "Wilson interval of counts"}
+      ensemble_frac_n_star: {kind: float, tol: exact, digits: 2, why: "a ratio of counts"}
+      ensemble_runs: {kind: count}
+      expected_n_star: {kind: float, tol: 1.0e-9, digits: 3, why: "sums of counts times ratios"}
+      within_binomial: {kind: verdict}
+
   mode_statistics_summary.csv:
     columns:
       agreement_grid: {kind: float, tol: exact, digits: 2}

@@ -21,6 +21,7 @@ resolution:               # grid and time step of every run unless a section say
 
 noise:                    # the noisy initial circle, eq:Init_Conditions
   eps: 5.0e-3             # epsilon, as in the caption of Fig. 3
+  scheme: bdf2            # time scheme of the Fig. 3 and 4 runs: bdf2 (the paper's) or rattle (geometric, fixed steps)
 
 zoology:                  # Fig. 3: ring profiles coloured by time, one panel per pressure
   pressures: [8, 16, 32, 64, 128, 256]  # mode 2 up to mode 11; includes the paper's P = 256 panel

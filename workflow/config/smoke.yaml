@@ -22,6 +22,7 @@ resolution:               # coarse grid and step
 
 noise:                    # eq:Init_Conditions
   eps: 5.0e-3             # as in the paper
+  scheme: bdf2            # time scheme of the Fig. 3 and 4 runs: bdf2 (the paper's) or rattle (geometric, fixed steps)
 
 zoology:                  # Fig. 3
   pressures: [8, 32, 128] # three panels (shared with Fig. 10a)

@@ -5,7 +5,7 @@
 # The config sections are params: changing one reruns exactly the rules that read it.
 
 
-for _spec in pipeline.TABLE_RULES:
+for _spec in pipeline.TABLE_RULES + pipeline.OPT_IN_TABLE_RULES:
 
     rule:
         name:
@@ -48,3 +48,10 @@ rule write_provenance:
         config=config,
     script:
         "../scripts/tabulate.py"
+
+
+# RATTLE's lobe counts beside BDF2's (analysis.schemes): outside `all` (60 more runs at paper
+# resolution, ~30 s of solver time): `snakemake -j2 geometric`
+rule geometric:
+    input:
+        [LAYOUT.result(name) for name in pipeline.OPT_IN_TABLES],

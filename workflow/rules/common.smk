@@ -9,7 +9,11 @@ ENV = "../envs/ringbuckle.yaml"  # for --use-conda; see the file
 LAYOUT = pipeline.Layout(config["root"])
 GROUPS = pipeline.plan(config)
 RUNS = pipeline.all_runs(GROUPS)
-JOBS = pipeline.batches(GROUPS, config["solver"]["steps_per_job"])
+# the plan groups outside `all` (snakemake geometric), after the default groups: their jobs come last
+OPT_IN = pipeline.opt_in_groups(config)
+PLAN = {**GROUPS, **OPT_IN}
+SPECS = {**RUNS, **pipeline.all_runs(OPT_IN)}
+JOBS = pipeline.batches(PLAN, config["solver"]["steps_per_job"])
 # `--unlock` while a build runs, then a second build: refused while a run file is being written
 # (its output lock is held by a live process); checked in the main snakemake process only
 if workflow.is_main_process:
@@ -21,12 +25,12 @@ SOLVER = {k: v for k, v in config["solver"].items() if k not in ("steps_per_job"
 
 def runs_of(group):
     """Run files of one group of the plan, in plan order."""
-    return [LAYOUT.run(rid) for rid, _ in GROUPS[group]]
+    return [LAYOUT.run(rid) for rid, _ in PLAN[group]]
 
 
 def specs_of(group):
     """(run id, spec) pairs of one group, for the analysis scripts."""
-    return [[rid, spec] for rid, spec in GROUPS[group]]
+    return [[rid, spec] for rid, spec in PLAN[group]]
 
 
 def figure_pair(stem):

@@ -17,10 +17,10 @@ for _job, _rids in JOBS.items():
         benchmark:
             LAYOUT.benchmark("simulate_ring", _job),
         params:
-            specs=[RUNS[rid] for rid in _rids],
+            specs=[SPECS[rid] for rid in _rids],
             solver=SOLVER,
         threads: 1
         resources:
-            runtime=pipeline.job_runtime_minutes([RUNS[rid] for rid in _rids]),
+            runtime=pipeline.job_runtime_minutes([SPECS[rid] for rid in _rids]),
         script:
             "../scripts/simulate_ring.py"

@@ -148,6 +148,15 @@ properties:
         maximum: 0.5
         default: 0.005
         description: amplitude of the uniform noise on the radius (eq:Init_Conditions)
+      scheme:
+        type: string
+        enum: [bdf2, rattle]
+        default: bdf2
+        description: >
+          time scheme of the noise runs of Figs 3 and 4 (zoology, mode_selection):
+          bdf2 (the paper's, error-controlled with solver.stepping adaptive) or rattle
+          (the geometric integrator, ringbuckle.integrate.rattle; fixed steps at
+          resolution.dt, its inner step below its stability limit Delta s^2 / 2)
 
   zoology:
     type: object

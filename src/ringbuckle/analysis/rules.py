@@ -23,6 +23,7 @@ from .coarsening import TABLE_BUILDERS as _COARSENING_TABLES
 from .loading_rate import TABLE_BUILDERS as _LOADING_RATE_TABLES
 from .long_time import TABLE_BUILDERS as _LONG_TIME_TABLES
 from .mode_statistics import TABLE_BUILDERS as _STATISTICS_TABLES
+from .schemes import TABLE_BUILDERS as _SCHEME_TABLES
 from .verification import TABLE_BUILDERS as _VERIFICATION_TABLES
 
 #: rule name -> table builder, over every module of builders (one line per study module)
@@ -31,7 +32,8 @@ TABLE_BUILDERS = {**_PAPER_TABLES,
                   **_STATISTICS_TABLES,
                   **_COARSENING_TABLES,
                   **_LOADING_RATE_TABLES,
-                  **_LONG_TIME_TABLES}
+                  **_LONG_TIME_TABLES,
+                  **_SCHEME_TABLES}
 
 FLOAT_FORMAT = "%.10g"
 #: tables written with every digit (claims are measured from them at that precision)

@@ -11,13 +11,15 @@ The names the Snakefile and the workflow scripts use are re-exported here.
 
 from .config import check_finite, parse_config_strings
 from .execute import kept_path, logged, partial_path, simulate, simulate_batch, timing
-from .layout import (ANIMATION_RULES, FIGURE_RULES, FIGURES, TABLE_RULES, TABLES, Layout, animation_run,
+from .layout import (ANIMATION_RULES, FIGURE_RULES, FIGURES, OPT_IN_TABLE_RULES, OPT_IN_TABLES, TABLE_RULES, TABLES,
+                     Layout, animation_run,
                      config_sections, table_key)
 from .plan import (SPEC_KEYS, all_runs, batches, check_config, experiment_pressure, job_runtime_minutes, mode_spec,
                    noise_spec, plan, run_id, simulate_argv)
+from .specs import opt_in_groups
 
-__all__ = ["ANIMATION_RULES", "FIGURES", "FIGURE_RULES", "SPEC_KEYS", "TABLES", "TABLE_RULES", "Layout", "all_runs",
+__all__ = ["ANIMATION_RULES", "FIGURES", "FIGURE_RULES", "OPT_IN_TABLES", "OPT_IN_TABLE_RULES", "SPEC_KEYS", "TABLES", "TABLE_RULES", "Layout", "all_runs",
            "animation_run", "batches", "check_config", "check_finite", "config_sections", "experiment_pressure",
            "parse_config_strings",
-           "job_runtime_minutes", "kept_path", "logged", "mode_spec", "noise_spec", "partial_path", "plan", "run_id", "simulate",
+           "job_runtime_minutes", "kept_path", "logged", "mode_spec", "noise_spec", "opt_in_groups", "partial_path", "plan", "run_id", "simulate",
            "simulate_argv", "simulate_batch", "table_key", "timing"]

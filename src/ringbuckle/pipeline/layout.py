@@ -110,6 +110,15 @@ TABLE_RULES = (
               captions=("claims",), reads_tables=True),
 )
 
+#: table rules outside ``all``, each built by its target (``snakemake geometric``); their runs are
+#: the plan groups of :func:`~ringbuckle.pipeline.specs.opt_in_groups`
+OPT_IN_TABLE_RULES = (
+    # -- RATTLE's lobe counts beside BDF2's, seed by seed (analysis.schemes) --
+    TableRule("tabulate_schemes", (("mode_schemes", "mode_schemes.csv"),
+                                   ("mode_schemes_summary", "mode_schemes_summary.csv")),
+              groups=("geometric",), config=("mode_selection",)),
+)
+
 FIGURE_RULES = (
     FigureRule("plot_fig01", "fig01_schematic"),
     FigureRule("plot_fig02", "fig02_experiment", (("experiment", "experiment.csv"), ("shapes", "shapes_experiment.csv"),
@@ -172,6 +181,7 @@ def animation_run(groups: dict, spec: AnimationRule) -> str:
 #: the figures and tables (csv) a build makes, derived from the rules
 FIGURES = tuple(f.stem for f in FIGURE_RULES)
 TABLES = tuple(name for r in TABLE_RULES for _, name in r.outputs if name.endswith(".csv"))
+OPT_IN_TABLES = tuple(name for r in OPT_IN_TABLE_RULES for _, name in r.outputs)
 
 
 def config_sections(config: dict, sections) -> dict:

@@ -16,7 +16,7 @@ import math
 
 from ..theory import linear, units
 from .config import check_finite, check_keys
-from .specs import SPEC_KEYS, check_runs, run_id, simulate_argv
+from .specs import SPEC_KEYS, check_runs, noise_scheme, run_id, simulate_argv, with_scheme
 
 __all__ = ["SPEC_KEYS", "run_id", "simulate_argv", "plan", "check_config", "all_runs", "batches"]
 
@@ -126,10 +126,11 @@ def plan(cfg) -> dict:
     check_keys(cfg)
     groups = {}
     z = cfg["zoology"]
-    groups["zoology"] = [zoology_spec(cfg, p) for p in z["pressures"]]
+    sch = noise_scheme(cfg)          # noise.scheme: the time scheme of Figs 3 and 4
+    groups["zoology"] = [with_scheme(zoology_spec(cfg, p), sch) for p in z["pressures"]]
     m = cfg["mode_selection"]
-    groups["mode_selection"] = [noise_spec(cfg, p, s, sigma_t_end=m["sigma_t_end"],
-                                           snapshots=m["snapshots"])
+    groups["mode_selection"] = [with_scheme(noise_spec(cfg, p, s, sigma_t_end=m["sigma_t_end"],
+                                                       snapshots=m["snapshots"]), sch)
                                 for p in m["pressures"] for s in m["seeds"]]
     e = cfg["experiment"]
     experiment = noise_spec(cfg, experiment_pressure(cfg)["P"], e["seed"], sigma_t_end=None,

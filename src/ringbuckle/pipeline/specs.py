@@ -106,6 +106,45 @@ def run_params(spec: dict, cfg_solver: dict | None = None):
     return api.run_params(**kw)
 
 
+def with_scheme(spec: dict, scheme: str) -> dict:
+    """``spec`` run with the time scheme ``scheme`` (the spec itself, unchanged, if it already has it).
+
+    A scheme without an error estimate (RATTLE, :mod:`ringbuckle.integrate.rattle`) runs at
+    fixed steps: the spec's ``rtol`` is dropped and ``dt`` stays, as the macro step (the save
+    and contact-check cadence; the inner step is the scheme's own, below its stability limit
+    h ω_max < 2, ω_max = 4/Δs² of the zigzag bending mode). Frames and run length are the
+    spec's, so the two schemes' runs of one (P, seed) are read at the same instants.
+    """
+    from ..integrate.schemes import SCHEMES
+
+    if spec.get("scheme", "bdf2") == scheme:
+        return spec
+    out = dict(spec, scheme=scheme)
+    if not SCHEMES[scheme].error_estimate:
+        out.pop("rtol", None)
+    return out
+
+
+def noise_scheme(cfg) -> str:
+    """The time scheme of the noise runs of Figs 3 and 4 (``noise.scheme``; ``bdf2`` if unset)."""
+    return cfg.get("noise", {}).get("scheme", "bdf2")
+
+
+def opt_in_groups(cfg) -> dict:
+    """Plan groups outside ``all``, built by a named target only (``group -> [(run_id, spec)]``).
+
+    ``geometric`` (``snakemake geometric``): Fig. 4's noise runs with RATTLE beside BDF2's,
+    and BDF2's ensemble of the same pressures (:func:`ringbuckle.analysis.schemes.geometric_specs`).
+    Kept out of :func:`~ringbuckle.pipeline.plan.plan` so that the default build, its
+    ``runs.csv`` and provenance stay as they are.
+    """
+    from ..analysis.schemes import geometric_specs
+
+    groups = {"geometric": [(run_id(s), s) for s in geometric_specs(cfg)]}
+    check_runs(groups, cfg["solver"])
+    return groups
+
+
 def check_runs(groups, cfg_solver):
     """Validate every run of a plan as ``ringbuckle simulate`` would, before any job starts.
 
