@@ -128,3 +128,38 @@ def test_summary_counts_agreement_and_tests_rattle_against_the_ensemble():
     # |3 - 4.3125| = 1.31 < 1.96 sd = 1.89, within
     assert s.loc["all", "expected_n_star"] == pytest.approx(4.3125, rel=1e-12)
     assert bool(s.loc["all", "within_binomial"]) and s.loc["all", "compared"] == 6
+
+
+# ----------------------------------------------------------------- the orbit claim of RATTLE
+def _long_time(limits, const=(40.0, -60.0), grids=(128, 256)):
+    """long_time rows of the check case with X_N = X_inf (1 + c / N^2) exactly (peak, period) per scheme."""
+    from ringbuckle.analysis.long_time import orbit_theory
+
+    a, T = orbit_theory(2, 3.25, 0.01)
+    rows = []
+    for scheme, (ea, eT), c in zip(("bdf2", "rattle"), limits, const):
+        for N in grids:
+            for orbit in (1, 2):
+                rows.append({"run": f"{scheme}{N}", "scheme": scheme, "n": 2, "delta_pressure": 0.25, "pressure": 3.25,
+                             "nodes": N, "perturb_amplitude": 0.0, "orbit": orbit, "status": "completed",
+                             "alpha_peak": a * (1 + ea) * (1 + c / N**2), "period": T * (1 + eT) * (1 - c / N**2)})
+    return pd.DataFrame(rows)
+
+
+def test_rattle_orbit_claim_holds_on_one_limit_and_fails_on_two():
+    from ringbuckle.analysis.claims import geometric
+
+    cfg = {"long_time": {"cases": [{"n": 2, "delta_pressure": 0.25}], "check_case": 0, "nodes": 128,
+                         "check_nodes": 256, "alpha0": 0.01, "dt": 0.005, "schemes": ["bdf2", "rattle"],
+                         "perturb_amplitudes": None}}
+    # exact N^-2 laws with one limit: Richardson recovers it to round-off, both rows hold
+    same = geometric.claims_geometric({"long_time": _long_time([(-0.066, 0.011)] * 2)}, cfg)
+    assert [r["holds"] for r in same] == [True, True]
+    # the tolerance is the corrections' sum, |X_256 - X_inf| / theory = (1 + e) |c| / 256^2 per scheme
+    corr = sum(abs(c) / 256**2 * (1 + e) for c, e in ((40.0, -0.066), (-60.0, -0.066)))
+    # printed to 3 significant digits: half a unit of the last, 0.5/142 = 3.5e-3 relative
+    assert float(same[0]["tolerance"]) == pytest.approx(corr, rel=3.6e-3)
+    # RATTLE's limit 1 % further from the theory than BDF2's: beyond the 0.15 % spread, both fail
+    apart = geometric.claims_geometric({"long_time": _long_time([(-0.066, 0.011), (-0.076, 0.021)])}, cfg)
+    assert [r["holds"] for r in apart] == [False, False]
+    assert geometric.richardson(1.0 + 1 / 128**2, 1.0 + 1 / 256**2, 128, 256)[0] == pytest.approx(1.0, abs=1e-15)

@@ -17,7 +17,7 @@ import pandas as pd
 
 from ... import columns
 from .. import claims_statistics
-from . import area, lam, loading_rate, long_time, merge, modes, solver, weakly_nonlinear
+from . import area, geometric, lam, loading_rate, long_time, merge, modes, solver, weakly_nonlinear
 
 #: the modules of the paper's claims, in the order of their rows in claims.csv
 PAPER_MODULES = (solver,             # the length constraint, eq:Sigma, Hoppe's frequency, BDF2's order
@@ -29,7 +29,8 @@ PAPER_MODULES = (solver,             # the length constraint, eq:Sigma, Hoppe's 
 #: the modules of the studies beyond the paper, after the paper's rows
 STUDY_MODULES = (claims_statistics,  # mode selection as statistics, coarsening
                  loading_rate,       # the loading-rate study
-                 long_time)          # the long-time study (both time schemes)
+                 long_time,          # the long-time study (both time schemes)
+                 geometric)          # RATTLE's orbit against eq:ampEq and BDF2's (integrate/rattle.py)
 
 #: the paper's claim builders
 CLAIM_BUILDERS = tuple(build for m in PAPER_MODULES for build in m.CLAIM_BUILDERS)
