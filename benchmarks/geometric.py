@@ -1,4 +1,4 @@
-"""Cost per unit simulated time at equal sigma accuracy: RATTLE (``--scheme rattle``) beside BDF2.
+"""Cost per unit simulated time at equal sigma accuracy: RATTLE (``--scheme rattle``) beside BDF2 and PyElastica.
 
 One process, the runs interleaved, CPU time (``process_time``). The answer judged is the
 growth rate sigma of eq:Sigma: a mode-n seed (alpha0 = 1e-4, eqn:WNA_IC) at pressure P,
@@ -8,6 +8,14 @@ discretisations converge as N^-2 (the box scheme of Appendix A for BDF2, the cho
 for RATTLE), so each scheme is run on a ladder of N (and, for BDF2, of dt, fixed or
 error-controlled); for each accuracy target the table then names each scheme's cheapest
 configuration that meets it.
+
+PyElastica (a Cosserat rod, nearly inextensible, position Verlet at its stability limit
+dt = 5e-5; ``benchmarks/_pyelastica_worker.py``, the peer benchmark's worker, on the same
+seeded node positions) runs in the same ladder, interleaved with the other two at every N,
+and its sigma is measured by the same estimator from its sampled node positions; its CPU
+time is the worker's stepping loop (numba compilation excluded, as the others' warm-up).
+PyElastica is no dependency of ringbuckle: the worker runs under this python if it imports
+``elastica``, else under the peer benchmark's venv (``peer_pyelastica.ensure_venv``).
 
 RATTLE's step is set by its stability limit (h <= COURANT ds^2, substeps of the macro
 step ``dt``), not by accuracy: its time error (sigma h)^2/24 is then far below its
@@ -24,7 +32,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -36,6 +46,10 @@ from ringbuckle.analysis import diagnostics as dg  # noqa: E402
 from ringbuckle.integrate.run import RunParams, simulate  # noqa: E402
 from ringbuckle.theory import linear  # noqa: E402
 
+HERE = os.path.dirname(os.path.abspath(__file__))
+#: PyElastica's step: the stability limit of its r = 0.01 a rod (measured: 1e-4 blows up at N = 128;
+#: benchmarks/peer_pyelastica.py PE_DT)
+PE_DT = 5e-5
 CASE = dict(pressure=12.0, mode=3, alpha0=1e-5, t_end=1.2)     # sigma = 5.37: cosh(6.4) = 300, alpha <= 3e-3
 TARGETS = (3e-2, 1e-2, 3e-3, 1e-3)
 
@@ -62,6 +76,52 @@ def sigma_row(scheme, nodes, dt, rtol=None):
     row = dict(case="sigma", scheme=scheme, nodes=nodes, dt=dt, rtol="" if rtol is None else rtol,
                inner_steps=steps, sigma=sig, rel_error=(sig - th) / th, cpu_s=cpu,
                cpu_per_unit_t=cpu / r.meta["t_reached"], status=r.meta["status"])
+    print(row, flush=True)
+    return row
+
+
+def pyelastica_python():
+    """A python that imports ``elastica``: this one, else the peer benchmark's venv (created on first use)."""
+    try:
+        import elastica  # noqa: F401
+        return sys.executable, _version()
+    except ImportError:
+        from peer_pyelastica import ensure_venv
+
+        py, version = ensure_venv()
+        return str(py), version
+
+
+def _version():
+    from importlib.metadata import version
+
+    return version("pyelastica")
+
+
+def pyelastica_row(py, nodes, dt=PE_DT, case=CASE):
+    """PyElastica on CASE's seeded node positions: sigma by the same fit, CPU of its stepping loop."""
+    from ringbuckle.model.initial import initial_state
+    from ringbuckle.model.physics import DiscreteRing
+
+    ring = DiscreteRing(nodes, case["pressure"])
+    z = initial_state(ring, "mode", mode=case["mode"], alpha0=case["alpha0"])
+    env = dict(os.environ, PYTHONPATH="")
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+        env[var] = "1"                          # one thread, as ringbuckle's runs
+    with tempfile.TemporaryDirectory() as tmp:
+        inp, out = os.path.join(tmp, "in.npz"), os.path.join(tmp, "out.npz")
+        np.savez(inp, x0=z[0], y0=z[1], P=case["pressure"], dt=dt, t_end=case["t_end"], sample_dt=0.01)
+        subprocess.run([py, os.path.join(HERE, "_pyelastica_worker.py"), inp, out], check=True, env=env)
+        d = dict(np.load(out))
+    finite = bool(d["finite"])
+    s = 2.0 * np.pi * np.arange(nodes) / nodes
+    a = dg.alpha_num(d["x"], d["y"], s, case["mode"])
+    sig = dg.growth_rate_fit(d["t"], a, window=(0.0, case["t_end"])) if finite else float("nan")
+    th = float(linear.growth_rate(case["mode"], case["pressure"]))
+    cpu = float(d["loop_cpu"])
+    row = dict(case="sigma", scheme="pyelastica", nodes=nodes, dt=dt, rtol="", inner_steps=int(d["steps"]),
+               sigma=sig, rel_error=(sig - th) / th, cpu_s=cpu, cpu_per_unit_t=cpu / case["t_end"],
+               status="completed" if finite else "failed")
     print(row, flush=True)
     return row
 
@@ -129,7 +189,7 @@ def orbit_row(scheme, n, delta_pressure, nodes, dt, orbits, alpha0=0.01, save_dt
 def cheapest(rows):
     out = []
     for tol in TARGETS:
-        for scheme in ("bdf2", "bdf2-adaptive", "rattle"):
+        for scheme in ("bdf2", "bdf2-adaptive", "rattle", "pyelastica"):
             ok = [r for r in rows if r["case"] == "sigma" and abs(r["rel_error"]) <= tol
                   and (r["scheme"] + ("-adaptive" if r["rtol"] != "" else "")) == scheme]
             best = min(ok, key=lambda r: r["cpu_per_unit_t"]) if ok else None
@@ -156,15 +216,19 @@ def main():
     ap.add_argument("--orbits", type=float, default=None,
                     help="orbit periods of the long-time rows (default 100 for n = 2 and 3; --quick: 5)")
     ap.add_argument("--out", default="results/benchmarks/geometric.csv")
+    ap.add_argument("--no-pyelastica", action="store_true", help="leave PyElastica out of the ladder")
     args = ap.parse_args()
     ladder = (32, 64, 128) if args.quick else (32, 64, 128, 256)
     warm_up()
+    pe = None if args.no_pyelastica else pyelastica_python()
     rows = []
     for nodes in ladder:                       # interleaved: every N runs all schemes back to back
         rows.append(sigma_row("rattle", nodes, 5e-3))      # inner steps at the stability limit
         for dt in (4e-3, 1e-3, 2.5e-4):
             rows.append(sigma_row("bdf2", nodes, dt))
         rows.append(sigma_row("bdf2", nodes, 1e-3, rtol=1e-5))
+        if pe is not None:
+            rows.append(pyelastica_row(pe[0], nodes))
     rows += cheapest(rows)
     orbits = args.orbits if args.orbits is not None else (5 if args.quick else 100)
     nodes = 64 if args.quick else 128
@@ -176,7 +240,8 @@ def main():
             "period_theory", "peak_first", "peak_last", "peak_theory", "peaks"]
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     write_table(args.out, rows, keys, f"CPU seconds (process_time), load average {load:.1f}; "
-                f"sigma of mode {CASE['mode']} at P = {CASE['pressure']} against eq:Sigma; orbit rows: "
+                f"sigma of mode {CASE['mode']} at P = {CASE['pressure']} against eq:Sigma; "
+                + (f"PyElastica {pe[1]} (loop CPU of its worker); " if pe else "") + "orbit rows: "
                 "each scheme's own energy, drift = last-orbit mean - first-orbit mean")
 
 
