@@ -1,4 +1,4 @@
-"""noise.scheme: Figs 3 and 4 with RATTLE by one config key; the RATTLE-vs-BDF2 mode table (analysis.schemes)."""
+"""noise.scheme: Figs 3 and 4 with RATTLE by one config key; the RATTLE-vs-BDF2 mode table (analysis.mode_schemes)."""
 
 import copy
 import math
@@ -12,7 +12,7 @@ import yaml
 from snakemake.utils import validate
 
 from ringbuckle import io, pipeline
-from ringbuckle.analysis import schemes
+from ringbuckle.analysis import mode_schemes as schemes
 from ringbuckle.pipeline.specs import opt_in_groups, simulate_argv
 
 ROOT = Path(__file__).resolve().parents[1]

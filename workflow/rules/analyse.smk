@@ -50,7 +50,7 @@ rule write_provenance:
         "../scripts/tabulate.py"
 
 
-# RATTLE's lobe counts beside BDF2's (analysis.schemes): outside `all` (60 more runs at paper
+# RATTLE's lobe counts beside BDF2's (analysis.mode_schemes): outside `all` (60 more runs at paper
 # resolution, ~30 s of solver time): `snakemake -j2 geometric`
 rule geometric:
     input:

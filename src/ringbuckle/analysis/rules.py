@@ -23,7 +23,7 @@ from .coarsening import TABLE_BUILDERS as _COARSENING_TABLES
 from .loading_rate import TABLE_BUILDERS as _LOADING_RATE_TABLES
 from .long_time import TABLE_BUILDERS as _LONG_TIME_TABLES
 from .mode_statistics import TABLE_BUILDERS as _STATISTICS_TABLES
-from .schemes import TABLE_BUILDERS as _SCHEME_TABLES
+from .mode_schemes import TABLE_BUILDERS as _SCHEME_TABLES
 from .verification import TABLE_BUILDERS as _VERIFICATION_TABLES
 
 #: rule name -> table builder, over every module of builders (one line per study module)

@@ -134,11 +134,11 @@ def opt_in_groups(cfg) -> dict:
     """Plan groups outside ``all``, built by a named target only (``group -> [(run_id, spec)]``).
 
     ``geometric`` (``snakemake geometric``): Fig. 4's noise runs with RATTLE beside BDF2's,
-    and BDF2's ensemble of the same pressures (:func:`ringbuckle.analysis.schemes.geometric_specs`).
+    and BDF2's ensemble of the same pressures (:func:`ringbuckle.analysis.mode_schemes.geometric_specs`).
     Kept out of :func:`~ringbuckle.pipeline.plan.plan` so that the default build, its
     ``runs.csv`` and provenance stay as they are.
     """
-    from ..analysis.schemes import geometric_specs
+    from ..analysis.mode_schemes import geometric_specs
 
     groups = {"geometric": [(run_id(s), s) for s in geometric_specs(cfg)]}
     check_runs(groups, cfg["solver"])
