@@ -126,11 +126,10 @@ def plan(cfg) -> dict:
     check_keys(cfg)
     groups = {}
     z = cfg["zoology"]
-    sch = noise_scheme(cfg)          # noise.scheme: the time scheme of Figs 3 and 4
-    groups["zoology"] = [with_scheme(zoology_spec(cfg, p), sch) for p in z["pressures"]]
+    groups["zoology"] = [with_scheme(zoology_spec(cfg, p), noise_scheme(cfg)) for p in z["pressures"]]
     m = cfg["mode_selection"]
     groups["mode_selection"] = [with_scheme(noise_spec(cfg, p, s, sigma_t_end=m["sigma_t_end"],
-                                                       snapshots=m["snapshots"]), sch)
+                                                       snapshots=m["snapshots"]), noise_scheme(cfg))
                                 for p in m["pressures"] for s in m["seeds"]]
     e = cfg["experiment"]
     experiment = noise_spec(cfg, experiment_pressure(cfg)["P"], e["seed"], sigma_t_end=None,
