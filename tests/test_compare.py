@@ -259,6 +259,8 @@ def test_rows_are_matched_on_declared_keys_only(folder):
     # with a tolerance), and every table has at least one (else rows pair by position alone)
     meta = columns.default()
     for table in meta.tables():
+        if table in meta.opt_in_tables and not (folder / table).is_file():
+            continue                  # built by its named target only (snakemake geometric)
         header, rows = compare.read_table(folder / table)
         cols = compare.match_columns(header, meta.columns(table), header)
         assert cols, f"{table}: no key column to match rows on"

@@ -163,3 +163,16 @@ def test_rattle_orbit_claim_holds_on_one_limit_and_fails_on_two():
     apart = geometric.claims_geometric({"long_time": _long_time([(-0.066, 0.011), (-0.076, 0.021)])}, cfg)
     assert [r["holds"] for r in apart] == [False, False]
     assert geometric.richardson(1.0 + 1 / 128**2, 1.0 + 1 / 256**2, 128, 256)[0] == pytest.approx(1.0, abs=1e-15)
+
+
+def test_an_opt_in_table_may_be_absent_but_is_checked_where_present(tmp_path):
+    from ringbuckle import columns
+
+    meta = columns.default()
+    assert set(pipeline.OPT_IN_TABLES) == meta.opt_in_tables
+    absent = columns.check_folder(tmp_path, meta)
+    assert not [p for p in absent if p.startswith("mode_schemes")]          # absent: no problem
+    assert "runs.csv: declared, not in" in " ".join(absent)                  # a default table: one
+    header = list(meta.columns("mode_schemes.csv")) + ["extra"]
+    (tmp_path / "mode_schemes.csv").write_text(",".join(header) + "\n")
+    assert "mode_schemes.csv: column(s) not declared in columns.yaml: extra" in columns.check_folder(tmp_path, meta)

@@ -70,12 +70,15 @@ class Metadata:
         common = data.get("common") or {}
         self._tables: dict[str, dict[str, Column]] = {}
         self.chaotic_tables = set()
+        self.opt_in_tables = set()   # built by a named target only (snakemake geometric): may be absent
         for table, body in data["tables"].items():
             if not isinstance(body, dict) or not isinstance(body.get("columns"), dict):
                 raise ValueError(f"{source}: table {table} has no 'columns' mapping")
             chaotic = bool(body.get("chaotic", False))
             if chaotic:
                 self.chaotic_tables.add(table)
+            if body.get("opt_in", False):
+                self.opt_in_tables.add(table)
             cols = {}
             for name, spec in body["columns"].items():
                 if spec is None:
@@ -207,7 +210,8 @@ def check_folder(folder, meta: Metadata | None = None) -> list:
     for table in meta.tables():
         path = Path(folder) / table
         if not path.is_file():
-            problems.append(f"{table}: declared, not in {folder}")
+            if table not in meta.opt_in_tables:
+                problems.append(f"{table}: declared, not in {folder}")
             continue
         extra, stale = meta.undeclared(table, _header(path))
         if extra:

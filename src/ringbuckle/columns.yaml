@@ -29,6 +29,8 @@
 #            an event by a frame or add/remove one). Judged at its declared tolerance like any
 #            other column, never loosened; compare marks its differences "chaotic by design".
 #   why      the reason for tol/digits, where it is not obvious.
+# Per table: `opt_in: true` for a table only a named target builds (snakemake geometric):
+# a results folder may lack it; where it is present its columns are checked as any other's.
 #
 # `common` gives the spec of columns that mean the same thing in every table; a table lists
 # every one of its columns, with `~` for "as in common" or its own spec.
@@ -405,6 +407,7 @@ tables:
       n_observed_main: {kind: count}
 
   mode_schemes.csv:
+    opt_in: true            # snakemake geometric only: a folder may lack it
     columns:
       P: ~
       seed: ~
@@ -425,6 +428,7 @@ tables:
       status_rattle: {kind: category}
 
   mode_schemes_summary.csv:
+    opt_in: true            # snakemake geometric only
     columns:
       scope: {kind: key, why: "P=<value>, or all"}
       P: {kind: float, tol: exact, digits: ~, why: "an input (empty on the all row)"}
