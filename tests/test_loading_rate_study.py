@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from ringbuckle.analysis import loading_rate as lr
+from ringbuckle.analysis import measure
 from ringbuckle.analysis.claims import loading_rate as loading_rate_claims
 from ringbuckle.integrate.run import RunParams, simulate
 from ringbuckle.theory import linear
@@ -38,7 +39,7 @@ def test_frame_times_are_the_frames_a_run_records():
     p = RunParams(pressure=32.0, nodes=16, dt=1e-3, t_end=0.0237, save_every=5, ramp_time=0.01)
     r = simulate(p, progress=False)
     assert r.status == "completed"
-    assert np.allclose(lr.frame_times(0.0237, 1e-3, 5), r.t, rtol=0, atol=1e-12)
+    assert np.allclose(measure.frame_times(0.0237, 1e-3, 5), r.t, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("medians,first,last", [

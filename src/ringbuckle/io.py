@@ -9,8 +9,7 @@ A run is stored as one ``.npz`` archive holding
     from run files written before they existed, which still load (the
     attributes are then ``None``);
 ``meta``
-    a JSON string: every parameter, ``status`` (``completed``, ``contact``,
-    ``failed``, ``interrupted``), contact time, Newton statistics, wall time,
+    a JSON string: every parameter, ``status`` (:class:`RunStatus`), contact time, Newton statistics, wall time,
     package version, git commit;
 ``state_*``
     (only for resumable runs) the solver's BDF2 history, so that
@@ -29,260 +28,53 @@ one line. **Files without a digest** (written before it existed) are read as
 before, checked by the zip CRC only; the pipeline never restores a kept copy
 without a digest (it recomputes the run instead).
 
-Every file the package writes goes through :func:`atomic_write` (write to a
-temporary name in the same directory, fsync, rename), so a killed process never
-leaves a truncated file under the final name.
+Every file the package writes goes through :func:`~ringbuckle.files.atomic_write`
+(:mod:`ringbuckle.files`: atomic writes, output locks and checks); the code's stamp
+in ``meta`` comes from :mod:`ringbuckle.stamp`. Both are re-exported here, so
+``io.X`` works for every name that was once defined in this module.
 """
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
+import enum
 import hashlib
 import json
-import os
 import re
-import subprocess
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+# the file helpers and the stamp live in their own modules; `io.X` keeps working for each
+from .files import (OutputError, OutputLockedError, RunFileError, atomic_path, atomic_write,  # noqa: F401
+                    check_output, lock_path, output_lock, table_text, write_text_atomic, _temporaries)
+from .model.energy import ENERGY_FIELDS
+from .stamp import SOURCE_PATHS, git_commit, provenance, stable_hash  # noqa: F401
 
 FIELDS = ("x", "y", "theta", "kappa", "Fx", "Fy", "lam")
-#: optional (T,) arrays: the energy of every saved step (older run files lack them)
-ENERGY_FIELDS = ("kinetic", "bending", "area", "energy")
-STATUSES = ("completed", "contact", "failed", "interrupted")
 
 
-class RunFileError(ValueError):
-    """A run file that is missing, truncated or not a ringbuckle run (``path``: the file, if known)."""
+class RunStatus(enum.StrEnum):
+    """How a run ended: ``meta['status']`` of its file and the ``status`` column of every table.
 
-    path = None
+    A ``str`` enum, so a member is its own string (``RunStatus.CONTACT == "contact"``) and
+    run files, JSON and tables hold the same bytes as before the enum existed.
+    """
+
+    COMPLETED = "completed"       # reached t_end
+    CONTACT = "contact"           # stopped at the first self-contact
+    FAILED = "failed"             # Newton did not converge (the run so far is kept)
+    INTERRUPTED = "interrupted"   # SIGINT/SIGTERM or a checkpoint: resumable
+
+
+#: every status a run file may hold
+STATUSES = tuple(RunStatus)
 
 
 #: the meta key of the digest of a run file's arrays (:func:`arrays_digest`)
 DIGEST_KEY = "arrays_sha256"
 _DIGEST_CHUNK = 1 << 20          # bytes per read when streaming a member through the digest
-
-
-class OutputError(OSError):
-    """A file could not be written (full disk, read-only directory, ...): one line naming it."""
-
-    def __str__(self):
-        return self.strerror
-
-
-class OutputLockedError(RunFileError):
-    """Another process holds the lock of the output file."""
-
-
-def _output_error(path, exc) -> OutputError:
-    reason = exc.strerror or exc.__class__.__name__
-    return OutputError(exc.errno, f"cannot write {path}: {reason}", str(path))
-
-
-@contextlib.contextmanager
-def atomic_write(path, mode="wb"):
-    """Open a temporary file beside ``path``; rename it over ``path`` on success.
-
-    On any exception the temporary file is removed and ``path`` is untouched;
-    an ``OSError`` (full disk, read-only directory) becomes an
-    :class:`OutputError` whose message is one line naming ``path``.
-    """
-    path = Path(path)
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as exc:
-        raise _output_error(path, exc) from None
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)            # mkstemp makes 0600; give the usual mode
-    try:
-        with os.fdopen(fd, mode) as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException as exc:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        if isinstance(exc, OSError) and not isinstance(exc, OutputError):
-            raise _output_error(path, exc) from None
-        raise
-
-
-def _temporaries(path: Path):
-    """The temporary files :func:`atomic_write` makes for ``path`` (mkstemp: 8 random characters)."""
-    pattern = re.compile(rf"\.{re.escape(path.name)}\.[A-Za-z0-9_]{{8}}\.tmp")
-    with contextlib.suppress(OSError):
-        for entry in os.scandir(path.parent):
-            if pattern.fullmatch(entry.name):
-                yield Path(entry.path)
-
-
-def lock_path(path) -> Path:
-    """The lock file of an output: ``.NAME.lock`` beside it."""
-    path = Path(path)
-    return path.with_name(f".{path.name}.lock")
-
-
-@contextlib.contextmanager
-def output_lock(path, wait=False, on_wait=None):
-    """Hold an exclusive lock on the output ``path`` (``flock`` on :func:`lock_path`).
-
-    One writer per output: a second process raises :class:`OutputLockedError`
-    (or, with ``wait=True``, blocks until the first is done, calling
-    ``on_wait()`` once). The kernel releases the lock when its holder dies,
-    even by SIGKILL, so a lock is never stale. Under the lock, temporaries of
-    ``path`` left by a killed writer are removed (no live writer can own
-    them). The lock file is removed on release; a waiter that finds it gone
-    or replaced locks the new one.
-    """
-    path = Path(path)
-    lock = lock_path(path)
-    while True:
-        try:
-            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
-        except OSError as exc:
-            raise _output_error(lock, exc) from None
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            if not wait:
-                os.close(fd)
-                raise OutputLockedError(f"{path}: another process is writing it (it holds {lock}); "
-                                        "wait for it to finish or stop it") from None
-            if on_wait is not None:
-                on_wait()
-                on_wait = None
-            fcntl.flock(fd, fcntl.LOCK_EX)
-        try:
-            same = os.stat(lock).st_ino == os.fstat(fd).st_ino
-        except FileNotFoundError:
-            same = False
-        if same:
-            break
-        os.close(fd)                 # the previous holder removed this lock file: take the new one
-    try:
-        for tmp in _temporaries(path):
-            with contextlib.suppress(FileNotFoundError):
-                tmp.unlink()
-        yield lock
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(lock)
-        os.close(fd)
-
-
-def _is_run_file(path) -> bool:
-    """True if ``path`` is an existing ``.npz`` archive holding a ``meta`` array (a run file)."""
-    try:
-        with zipfile.ZipFile(path) as zf:
-            return "meta.npy" in zf.namelist()
-    except (OSError, zipfile.BadZipFile, ValueError):
-        return False
-
-
-def check_output(path, label: str = "--out", inputs=()) -> Path:
-    """The output file ``path`` if it can be written, else ``ValueError`` with one line.
-
-    Refuses a directory (or a name ending in ``/``), a parent that is missing,
-    not a directory or not writable: checked before any computing, so nothing
-    is lost to a bad path. ``label`` names the flag in the message.
-
-    ``inputs``: the files the command reads. For a command that writes a
-    figure or an animation (``inputs`` given), also refuses an output that
-    resolves (symlinks, ``..``) to one of the inputs, to a name ending in
-    ``.npz`` or to an existing run file, so it can never overwrite a run.
-    """
-    text = os.fspath(path)
-    if "\0" in text:
-        raise ValueError(f"{label} {text!r}: a file name cannot contain a NUL character")
-    out = Path(text)
-    if out.name:
-        try:
-            name_max = os.pathconf(out.parent if out.parent.is_dir() else ".", "PC_NAME_MAX")
-        except (OSError, ValueError):
-            name_max = 255
-        room = name_max - len(".") - len(".XXXXXXXX.tmp")     # the temporary file of atomic_write
-        if len(os.fsencode(out.name)) > room:
-            raise ValueError(f"{label} {text[:40]}...: file name too long ({len(os.fsencode(out.name))} bytes; "
-                             f"at most {room} here)")
-    if inputs:
-        real = os.path.realpath(out)
-        for src in inputs:
-            if real == os.path.realpath(src):
-                raise ValueError(f"{label} {text} is the input file {os.fspath(src)}; "
-                                 "give another output name (the input is never overwritten)")
-        if real.lower().endswith(".npz") or _is_run_file(out):
-            raise ValueError(f"{label} {text} is a run file (.npz); give another output name "
-                             "(a run file is never overwritten by a figure)")
-    if text.endswith(("/", os.sep)) or out.is_dir():
-        raise ValueError(f"{label} {text} is a directory; give a file name such as "
-                         f"{text.rstrip('/')}/{'run.npz' if label == '--out' else 'out' + (out.suffix or '')}")
-    parent = out.parent
-    if parent.exists() and not parent.is_dir():
-        raise ValueError(f"{label} {text}: {parent} is not a directory")
-    if not parent.exists():
-        raise ValueError(f"{label} {text}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ValueError(f"{label} {text}: directory {parent} is not writable")
-    return out
-
-
-def write_text_atomic(path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically."""
-    with atomic_write(path, "w") as fh:
-        fh.write(text)
-
-
-#: What a build's numbers depend on: the dirty flag of :func:`git_commit` looks only here, never
-#: at results/ or figures/, which every build rewrites (a tree dirty only there is clean source).
-SOURCE_PATHS = ("src", "workflow", "Snakefile", "environment.txt", "pyproject.toml", "benchmarks")
-
-
-def git_commit(cwd=None) -> str:
-    """The current git commit, with ``-dirty`` if a source path (:data:`SOURCE_PATHS`) differs from it.
-
-    A modified or untracked (not ignored) file below a source path makes the tree dirty;
-    changes to ``results/``, ``figures/`` or ``notes/`` do not.  ``unknown`` outside git.
-    """
-    cwd = cwd or Path(__file__).resolve().parent
-    try:
-        def git(*args):
-            return subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True,
-                                  timeout=5).stdout.strip()
-
-        sha = git("rev-parse", "HEAD")
-        if not sha:
-            return "unknown"
-        top = git("rev-parse", "--show-toplevel")
-        paths = [f":(top){p}" for p in SOURCE_PATHS]
-        dirty = git("-C", top, "status", "--porcelain", "--untracked-files=normal", "--", *paths) \
-            if top else git("status", "--porcelain", "--untracked-files=no")
-        return sha + ("-dirty" if dirty else "")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
-def stable_hash(obj) -> str:
-    """A short (16 hex digits), key-order independent SHA-256 of a JSON-able object.
-
-    The one hash of the project: a run's parameters (``meta['params_hash']``)
-    and a pipeline config (``provenance.json``'s ``config_hash``).
-    """
-    blob = json.dumps(obj, sort_keys=True, default=str).encode()
-    return hashlib.sha256(blob).hexdigest()[:16]
-
-
-def provenance() -> dict:
-    """Package version and git commit of the code that is running, and its floating-point path."""
-    from . import _platform
-    return {"package_version": __version__, "git_commit": git_commit(), "cpu_path": _platform.state()}
 
 
 @dataclass

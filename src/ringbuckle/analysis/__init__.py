@@ -1,6 +1,8 @@
 """Measurements on run files, the tables of ``results/``, the claims, provenance.
 
-* :mod:`~ringbuckle.analysis.diagnostics`: measurements on a run (alpha_num, area, length, lobes, …);
+* :mod:`~ringbuckle.analysis.measure`: measurements on a run's arrays, one definition each (alpha_num,
+  length, lobes, crests, growth rates, frequencies, frame times; area and energy: :mod:`ringbuckle.model.energy`);
+* :mod:`~ringbuckle.analysis.diagnostics`: the former name of ``measure`` (re-exports it);
 * :mod:`~ringbuckle.analysis.runs`: run files paired with the plan's specs;
 * :mod:`~ringbuckle.analysis.tables`: one builder per ``tabulate_*`` rule;
 * :mod:`~ringbuckle.analysis.claims`: every quantitative claim of the paper, measured;

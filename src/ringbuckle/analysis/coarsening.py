@@ -6,11 +6,11 @@ a snap-through of the element between them, and leaves "the time scale of
 this coarsening" open. This module turns that into measurements on the
 saved frames of noise runs run to the first self-contact:
 
-* :func:`crests`: the crests of one shape, the maxima of the *inward*
-  displacement :math:`-d(s)` (d the radial deviation about the centroid,
-  :func:`ringbuckle.analysis.diagnostics.radial_deviation`) whose topographic
-  prominence is at least ``prominence`` x max|d| (periodic in s; positions
-  refined by a parabola through the three nodes). Relative prominence makes
+* :func:`crest_history`: the crests of each shape, the *inward* crests of
+  :func:`ringbuckle.analysis.measure.crest_positions` (maxima of the inward
+  displacement :math:`-d(s)`, d the radial deviation about the centroid) whose
+  topographic prominence is at least ``prominence`` x max|d| (periodic in s;
+  positions refined by a parabola through the three nodes). Relative prominence makes
   the count independent of the amplitude and blind to node-scale ripples;
   crests are counted only once the instability is visible (max|d| >= the
   visibility threshold), before which the count is that of the noise.
@@ -33,9 +33,9 @@ import numpy as np
 import pandas as pd
 
 from ..theory import linear
-from . import diagnostics
+from . import measure
 
-__all__ = ["PROMINENCE", "MAX_JUMP", "MIN_FRAMES", "crests", "crest_history", "track",
+__all__ = ["PROMINENCE", "MAX_JUMP", "MIN_FRAMES", "crest_history", "track",
            "circular_distance", "analyse_run", "tabulate_coarsening", "TABLE_BUILDERS"]
 
 #: default crest prominence, relative to max|d| of the frame
@@ -48,12 +48,12 @@ MIN_FRAMES = 3
 TWO_PI = 2.0 * math.pi
 
 
-
 def _assignment(cost):
     """:func:`scipy.optimize.linear_sum_assignment`, imported on first use (0.3 s per process)."""
     from scipy.optimize import linear_sum_assignment
 
     return linear_sum_assignment(cost)
+
 
 def circular_distance(a, b):
     """Signed-free distance on the circle of circumference 2 pi between arrays ``a`` and ``b``."""
@@ -61,36 +61,12 @@ def circular_distance(a, b):
     return np.minimum(d, TWO_PI - d)
 
 
-def crests(d, prominence=PROMINENCE):
-    r"""Crest positions :math:`s\in[0, 2\pi)` of one radial deviation d (shape (N,)).
-
-    Crests are the maxima of :math:`-d` (inward displacement) of prominence
-    >= ``prominence`` x max|d| (:func:`ringbuckle.analysis.diagnostics.periodic_peaks`),
-    each position refined by the vertex of the parabola through the node and
-    its two neighbours.
-
-    Returns
-    -------
-    ndarray, sorted, possibly empty
-    """
-    v = -np.asarray(d, dtype=float)
-    N = v.size
-    amp = float(np.max(np.abs(v)))
-    if amp == 0.0:
-        return np.empty(0)
-    i = diagnostics.periodic_peaks(v, prominence * amp)
-    left, mid, right = v[(i - 1) % N], v[i], v[(i + 1) % N]
-    den = left - 2.0 * mid + right
-    with np.errstate(divide="ignore", invalid="ignore"):
-        shift = np.where(den != 0, 0.5 * (left - right) / den, 0.0)
-    return np.sort((TWO_PI / N * (i + np.clip(shift, -0.5, 0.5))) % TWO_PI)
-
-
-def crest_history(x, y, threshold=diagnostics.VISIBLE_THRESHOLD, prominence=PROMINENCE):
-    """Crest positions of every frame of a history (shape (T, N)); an empty array before visibility."""
-    d = diagnostics.radial_deviation(x, y)
+def crest_history(x, y, threshold=measure.VISIBLE_THRESHOLD, prominence=PROMINENCE):
+    """Inward crest positions of every frame of a history (shape (T, N)); an empty array before visibility."""
+    d = measure.radial_deviation(x, y)
     D = np.max(np.abs(d), axis=-1)
-    return [crests(dj, prominence) if Dj >= threshold else np.empty(0) for dj, Dj in zip(d, D)]
+    return [measure.crest_positions(dj, prominence, measure.INWARD) if Dj >= threshold else np.empty(0)
+            for dj, Dj in zip(d, D)]
 
 
 def track(positions, max_jump=MAX_JUMP, min_frames=MIN_FRAMES):
@@ -174,7 +150,7 @@ def _event(kind, frame, s, tid, own, other):
             "n_after": len(other) if kind == "merge" else len(own)}
 
 
-def analyse_run(t, x, y, pressure, threshold=diagnostics.VISIBLE_THRESHOLD, prominence=PROMINENCE,
+def analyse_run(t, x, y, pressure, threshold=measure.VISIBLE_THRESHOLD, prominence=PROMINENCE,
                 max_jump=MAX_JUMP, min_frames=MIN_FRAMES):
     """Crest counts, tracks and events of one run, and its summary (times in 1/sigma_max)."""
     t = np.asarray(t, float)
@@ -184,14 +160,14 @@ def analyse_run(t, x, y, pressure, threshold=diagnostics.VISIBLE_THRESHOLD, prom
     counts = np.zeros(t.size, dtype=int)
     for tr in tracks:
         counts[tr["frames"]] += 1
-    tv, nv = diagnostics.visible_time(t, x, y, threshold=threshold)
+    tv, nv = measure.visible_time(t, x, y, threshold=threshold)
     merges = [e for e in events if e["kind"] == "merge"]
     vis = np.nonzero(counts)[0]
     t_merge = float(t[merges[0]["frame"]]) if merges else float("nan")
     summary = {"P": float(pressure), "sigma_max": sig, "n_star": int(linear.most_unstable_mode(pressure)[0]),
                "t_visible": tv, "n_visible": int(nv),
                "crests_visible": int(counts[vis[0]]) if vis.size else 0,
-               "crests_end": int(counts[-1]), "n_fourier_end": int(diagnostics.lobe_count(x[-1], y[-1])),
+               "crests_end": int(counts[-1]), "n_fourier_end": int(measure.lobe_count(x[-1], y[-1])),
                "mergers": len(merges), "splits": sum(e["kind"] == "split" for e in events),
                "t_first_merger": t_merge, "t_end": float(t[-1]),
                "sigma_dt_first_merger": sig * (t_merge - tv),
@@ -251,7 +227,7 @@ def _merger_shapes(run, a, sig, lag=3):
     r = run.result
     e = merges[0]
     out = []
-    d = diagnostics.radial_deviation(r.x, r.y)
+    d = measure.radial_deviation(r.x, r.y)
     for role, j in (("before", e["frame"] - lag), ("last", e["frame"] - 1), ("merged", e["frame"]),
                     ("after", e["frame"] + lag)):
         j = int(min(max(j, 0), r.t.size - 1))

@@ -6,7 +6,7 @@ rate: loaded slower than the growth time :math:`t_*/\sigma_{\max}`, the ring
 selects a lower mode. The sweep runs the noisy circle `eq:Init_Conditions`
 under :math:`P(t) = P_f\min(t/\tau,1)` (``ringbuckle simulate --ramp-time``)
 for :math:`\tau\sigma_{\max}(P_f)` from 1e-2 to 1e2 and reads the lobe count
-at first visibility (:func:`ringbuckle.analysis.diagnostics.visible_time`),
+at first visibility (:func:`ringbuckle.analysis.measure.visible_time`),
 beside the linear prediction of the same seed on the same frames
 (:func:`ringbuckle.analysis.ramp.predict_ramp`).
 
@@ -24,12 +24,18 @@ import math
 import numpy as np
 import pandas as pd
 
+from ..io import RunStatus
 from ..theory import linear
 from ..theory.ramp import quasi_static_mode
+from . import measure
 from . import ramp as ramp_theory
 
-__all__ = ["tau_sigma_grid", "run_length", "frame_times", "grid_crossover", "tabulate_loading_rate",
+__all__ = ["tau_sigma_grid", "run_length", "grid_crossover", "tabulate_loading_rate",
            "tabulate_loading_prediction", "TABLE_BUILDERS"]
+
+
+#: the status of a row whose run never became visible (a table status beside the run statuses)
+NOT_VISIBLE = "not_visible"
 
 
 def _sig(x, digits=6):
@@ -63,15 +69,6 @@ def run_length(p_final, tau_sigma, cfg_lr):
     return tau, t_end, save_every
 
 
-def frame_times(t_end, dt, save_every) -> np.ndarray:
-    """The frames a run records (t = 0, every ``save_every``-th step, the last step), contact ignored."""
-    steps = max(1, int(round(t_end / dt)))
-    j = np.arange(0, steps + 1, save_every)
-    if j[-1] != steps:
-        j = np.append(j, steps)
-    return j * float(dt)
-
-
 def grid_crossover(tau_sigma, medians, which="first"):
     r"""Crossover read on a grid: the :math:`\tau\sigma` where the median has fallen by one.
 
@@ -99,7 +96,6 @@ def grid_crossover(tau_sigma, medians, which="first"):
 # ------------------------------------------------------------------------------- tables
 def tabulate_loading_rate(runs, config):
     """loading_rate.csv: per run (P_f, tau, seed) the observed and predicted lobe count at first visibility."""
-    from . import diagnostics
     from .runs import num
 
     thr = config["mode_selection"]["visible_threshold"]
@@ -108,12 +104,12 @@ def tabulate_loading_rate(runs, config):
         sp, r = run.spec, run.result
         P, tau = sp["pressure"], sp["ramp_time"]
         n_star, sig = linear.most_unstable_mode(P)
-        tv, nv = diagnostics.visible_time(r.t, r.x, r.y, r.s, threshold=thr)
+        tv, nv = measure.visible_time(r.t, r.x, r.y, r.s, threshold=thr)
         # the prediction reads the same seed on the frames the run would record without contact
-        times = frame_times(sp["t_end"], sp["dt"], sp["save_every"])
+        times = measure.frame_times(sp["t_end"], sp["dt"], sp["save_every"])
         n_p, t_p = ramp_theory.predict_ramp(P, tau, sp["nodes"], sp["eps"], sp["seed"], threshold=thr,
                                             times=times)
-        status = r.status if nv > 0 or r.status == "failed" else "not_visible"
+        status = r.status if nv > 0 or r.status == RunStatus.FAILED else NOT_VISIBLE
         rows.append({"P_f": P, "tau": tau, "tau_sigma": tau * float(sig), "seed": sp["seed"],
                      "n_observed": nv if nv > 0 else np.nan, "t_visible": tv,
                      "n_predicted": n_p if n_p > 0 else np.nan, "t_predicted": t_p, "status": status,
@@ -131,7 +127,7 @@ def tabulate_loading_prediction(runs, config):
 
     On ``prediction_points`` values of :math:`\tau\sigma_{\max}` spanning the
     sweep, for seeds ``0 .. prediction_seeds - 1`` at the sweep's N and eps,
-    with the sweep's frames (:func:`run_length`, :func:`frame_times`); plus
+    with the sweep's frames (:func:`run_length`, :func:`~ringbuckle.analysis.measure.frame_times`); plus
     :math:`n_*` and the quasi-static limit.
     """
     lr = config["loading_rate"]
@@ -147,7 +143,7 @@ def tabulate_loading_prediction(runs, config):
         for x in grid:
             tau, t_end, every = run_length(P, x, lr)
             r = ramp_theory.predicted_ramp_modes(P, tau, lr["nodes"], eps, seeds, threshold=thr,
-                                                 times=frame_times(t_end, lr["dt"], every), coeffs=coeffs)
+                                                 times=measure.frame_times(t_end, lr["dt"], every), coeffs=coeffs)
             n = r["n"][r["n"] > 0].astype(float)
             q1, med, q3 = np.percentile(n, [25, 50, 75]) if n.size else (np.nan,) * 3
             rows.append({"P_f": float(P), "tau_sigma": float(x), "tau": tau, "seeds": len(seeds),

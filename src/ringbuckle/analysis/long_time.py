@@ -1,25 +1,18 @@
 r"""Long-time behaviour of the two time schemes: oscillation, damping, energy, the WNA orbit.
 
-Measurements (pure functions on a run's arrays) shared by
-``benchmarks/long_time.py``, the tests and the ``long_time`` pipeline study
-(table ``results/long_time.csv``, Fig. 11; its claims are
-:mod:`ringbuckle.analysis.claims.long_time`):
+The ``long_time`` pipeline study (table ``results/long_time.csv``, Fig. 11; its
+claims are :mod:`ringbuckle.analysis.claims.long_time`) and the predictions its
+measurements are held against. The measurements themselves (signed amplitude,
+zero-crossing frequency, half-cycle peaks, damping, energy drift, orbit peaks)
+are :mod:`ringbuckle.analysis.measure.oscillation`'s; here:
 
-* :func:`signed_amplitude`: the signed projection of u on sin ns (the sine half of
-  `eqn:AlphaNum`), which oscillates as :math:`\alpha_0\cos\omega t` in free vibration;
-* :func:`crossings`, :func:`frequency`: angular frequency from the zero crossings
-  (a least-squares line through the crossing times), to compare with Hoppe's
-  :math:`\omega_n = n(n^2-1)/\sqrt{n^2+1}` (`eq:Sigma` at P = 0, :func:`hoppe`);
-* :func:`amplitude_change`: relative change of the peak amplitude per period (a
-  log-linear fit of the parabola-refined peaks of :math:`|a(t)|`);
-* :func:`bdf2_damping`: the same quantity predicted for BDF2 applied twice
-  (`eq:vxdef` then `eq:z`) to :math:`\ddot x = -\omega^2x`, from the scheme's
-  characteristic roots;
-* :func:`energy_drift`: the secular change of E (per-period means, first vs last);
-* :func:`orbit`: peaks of :math:`\alpha_{\rm num}(t)` and the times between them, for
-  the periodic orbit of the amplitude equation `eq:ampEq` (peak
+* :func:`bdf2_damping`: the relative amplitude change per period predicted for BDF2
+  applied twice (`eq:vxdef` then `eq:z`) to :math:`\ddot x = -\omega^2x`, from the
+  scheme's characteristic roots (:func:`bdf2_roots`), and the two schemes' frequency ratios;
+* :func:`orbit_theory`: the periodic orbit of the amplitude equation `eq:ampEq` (peak
   :math:`\alpha_{\max} = \alpha_0\sqrt{(1-\tilde\mu)/\tilde\mu}`, period
-  :math:`T = \tilde T/\sigma`, :func:`ringbuckle.theory.wna.period_rescaled`).
+  :math:`T = \tilde T/\sigma`, :func:`ringbuckle.theory.wna.period_rescaled`);
+* :func:`tabulate_long_time`: the tables.
 """
 
 from __future__ import annotations
@@ -30,76 +23,7 @@ import numpy as np
 import pandas as pd
 
 from ..theory import linear, wna
-from . import diagnostics
-
-
-def hoppe(n) -> float:
-    r"""Hoppe's frequency of mode n of a free ring, :math:`n(n^2-1)/\sqrt{n^2+1}` (`eq:Sigma`, P = 0)."""
-    return n * (n * n - 1.0) / math.sqrt(n * n + 1.0)
-
-
-def signed_amplitude(x, y, s, n):
-    r""":math:`a(t) = \frac1\pi\int_0^{2\pi}u\sin ns\,ds` (periodic trapezoid), shape (T,)."""
-    u, _ = diagnostics.displacements(x, y, s)
-    ds = 2.0 * np.pi / u.shape[-1]
-    return ds * np.sum(u * np.sin(n * np.asarray(s)), axis=-1) / np.pi
-
-
-def crossings(t, a):
-    """Times where ``a`` changes sign, by linear interpolation between samples."""
-    t = np.asarray(t, dtype=float)
-    a = np.asarray(a, dtype=float)
-    k = np.nonzero(np.signbit(a[1:]) != np.signbit(a[:-1]))[0]
-    return t[k] - a[k] * (t[k + 1] - t[k]) / (a[k + 1] - a[k])
-
-
-def frequency(t, a):
-    r"""Angular frequency from the zero crossings: :math:`t_k = t_0 + k\pi/\omega` fitted.
-
-    Linear interpolation of a crossing has an O(δt²) error that alternates little
-    from crossing to crossing; the fit over many crossings averages it.
-    """
-    tc = crossings(t, a)
-    if tc.size < 3:
-        raise ValueError("need at least 3 zero crossings to measure a frequency")
-    half = np.polyfit(np.arange(tc.size), tc, 1)[0]
-    return math.pi / half
-
-
-def _refined_peaks(t, a, idx):
-    """Parabola through the three samples around each index: (time, value) of the extremum."""
-    idx = idx[(idx > 0) & (idx < len(a) - 1)]
-    y0, y1, y2 = a[idx - 1], a[idx], a[idx + 1]
-    den = y0 - 2 * y1 + y2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = np.where(den != 0, 0.5 * (y0 - y2) / den, 0.0)
-    h = t[idx + 1] - t[idx]
-    return t[idx] + d * h, y1 - 0.25 * (y0 - y2) * d
-
-
-def half_cycle_peaks(t, a):
-    """Refined extrema of |a| between consecutive zero crossings: (times, |a| values)."""
-    t = np.asarray(t, dtype=float)
-    a = np.asarray(a, dtype=float)
-    k = np.nonzero(np.signbit(a[1:]) != np.signbit(a[:-1]))[0]
-    bounds = np.concatenate([[0], k + 1, [a.size]])
-    idx = np.array([lo + int(np.argmax(np.abs(a[lo:hi]))) for lo, hi in zip(bounds[:-1], bounds[1:])
-                    if hi - lo >= 3])
-    tp, ap = _refined_peaks(t, np.abs(a), idx)
-    return tp, ap
-
-
-def amplitude_change(t, a, omega):
-    r"""Relative change of the oscillation amplitude per period :math:`2\pi/\omega`.
-
-    Fits :math:`\log|a|_{\rm peak} = c + \gamma t` over the half-cycle peaks
-    (the first, at t = 0, is left out: it is the initial value, not a refined
-    extremum) and returns :math:`e^{2\pi\gamma/\omega} - 1`.
-    """
-    tp, ap = half_cycle_peaks(t, a)
-    keep = tp > 0.25 * (2 * math.pi / omega)
-    gamma = np.polyfit(tp[keep], np.log(ap[keep]), 1)[0]
-    return math.expm1(2 * math.pi * gamma / omega)
+from . import measure
 
 
 def bdf2_roots(omega_dt):
@@ -131,32 +55,6 @@ def bdf2_frequency_ratio(omega, dt):
 def trapezoidal_frequency_ratio(omega, dt):
     r"""Same for the trapezoidal rule: :math:`|\zeta| = 1`, :math:`\arg\zeta = 2\arctan(\omega\Delta t/2)`."""
     return 2 * math.atan(0.5 * omega * dt) / (omega * dt)
-
-
-def energy_drift(t, e, period):
-    """Secular change of ``e``: mean over the last period minus mean over the first."""
-    t = np.asarray(t, dtype=float)
-    e = np.asarray(e, dtype=float)
-    first = e[t <= t[0] + period]
-    last = e[t >= t[-1] - period]
-    return float(np.mean(last) - np.mean(first))
-
-
-def orbit(t, alpha, period_guess):
-    r"""Peaks of :math:`\alpha_{\rm num}(t)` on the WNA orbit: (peak times, peak values).
-
-    A peak is the largest sample in a window of half the expected period around it
-    (so the small-scale wiggles of the higher modes do not count), refined by a
-    parabola through its neighbours.
-    """
-    from scipy.signal import find_peaks
-
-    t = np.asarray(t, dtype=float)
-    alpha = np.asarray(alpha, dtype=float)
-    dt = float(np.median(np.diff(t)))
-    dist = max(1, int(0.5 * period_guess / dt))
-    idx, _ = find_peaks(alpha, distance=dist)
-    return _refined_peaks(t, alpha, idx)
 
 
 def orbit_theory(n, pressure, alpha0):
@@ -191,7 +89,7 @@ def _perturbation(spec):
 def tabulate_long_time(runs, config):
     r"""long_time.csv (one row per orbit peak) and long_time_series.csv (α(t), E(t) − E(0), theory).
 
-    Per run: the peaks of :math:`\alpha_{\rm num}` (`eqn:AlphaNum`, :func:`orbit`), the time
+    Per run: the peaks of :math:`\alpha_{\rm num}` (`eqn:AlphaNum`, :func:`~ringbuckle.analysis.measure.orbit`), the time
     between peaks (the first is :math:`2t_1`: the orbit starts at its minimum, at rest), the
     amplitude equation's :math:`\alpha_{\max}` and :math:`T = \tilde T/\sigma` (`eq:ampEq`), and
     the energy drift :math:`E(t_k) - E(0)` at each peak (a fixed phase of the orbit, so the
@@ -213,8 +111,8 @@ def tabulate_long_time(runs, config):
         n, P, dp, scheme = _case(run)
         m_seed, a_seed = _perturbation(run.spec)
         amax, T = orbit_theory(n, P, c["alpha0"])
-        alpha = diagnostics.alpha_num(r.x, r.y, r.s, n)
-        tp, ap = orbit(r.t, alpha, T)
+        alpha = measure.alpha_num(r.x, r.y, r.s, n)
+        tp, ap = measure.orbit(r.t, alpha, T)
         energy = r.energy if r.energy is not None else np.full(r.t.shape, np.nan)
         e_peak = np.interp(tp, r.t, energy) - energy[0] if tp.size else np.array([])
         base = {**run.base(), "scheme": scheme, "n": n, "delta_pressure": dp, "pressure": P,
@@ -236,7 +134,7 @@ def tabulate_long_time(runs, config):
                                     "t": tt, "alpha": alpha[::step],
                                     # mode 2's amplitude |d_2| of the radial deviation (the mode that grows
                                     # from its seed on the n = 3 orbit, where it is unstable too)
-                                    "mode2_amplitude": diagnostics.mode_spectrum(r.x[::step], r.y[::step])[:, 2],
+                                    "mode2_amplitude": measure.mode_spectrum(r.x[::step], r.y[::step])[:, 2],
                                     "alpha_theory": wna.amplitude(tt, n, P, c["alpha0"]),
                                     "energy_change": energy[::step] - energy[0]}))
     df = pd.DataFrame(rows)

@@ -4,14 +4,14 @@ The pipeline's mode-selection runs (Fig. ``fig:Results``) start the nonlinear
 solver from the noisy circle `eq:Init_Conditions` with the consistent start
 (:func:`ringbuckle.model.initial.initial_state`: low-pass to :math:`|k|\le\min(N/4,32)`,
 then projection onto the discrete constraints), at rest, and read the lobe
-count and the first-visible time with :func:`ringbuckle.analysis.diagnostics.visible_time`.
+count and the first-visible time with :func:`ringbuckle.analysis.measure.visible_time`.
 This module makes the same measurement on the *linear* evolution of the same
 initial shape, without the nonlinear solver:
 
 1. :func:`initial_modes`: the complex Fourier coefficients
    :math:`\hat d_k(0) = \frac2N\sum_i d_i e^{-\mathrm i k s_i}` of the radial
    deviation of the solver's own initial state (the normalisation of
-   :func:`ringbuckle.analysis.diagnostics.mode_spectrum`);
+   :func:`ringbuckle.analysis.measure.mode_spectrum`);
 2. :func:`evolve`: every mode :math:`k\ge2` released from rest evolves as
    :math:`\hat d_k(t)=\hat d_k(0)\cosh\sigma_k t` if :math:`\sigma_k^2>0` and
    :math:`\hat d_k(0)\cos\omega_k t` otherwise (`eq:Sigma`,
@@ -19,7 +19,7 @@ initial shape, without the nonlinear solver:
    translation) are dropped;
 3. :func:`predict`: the shapes :math:`\bm r_i = (1+d_i)(\sin s_i, -\cos s_i)`
    rebuilt from :math:`d(s,t)` are handed to
-   :func:`ringbuckle.analysis.diagnostics.visible_time` itself. Because :math:`d` has no
+   :func:`ringbuckle.analysis.measure.visible_time` itself. Because :math:`d` has no
    mode 0 or 1, the centroid of these nodes is the origin and their mean radius
    is 1, so the radial deviation measured on them is :math:`d` to rounding:
    the prediction is read with exactly the simulations' definitions.
@@ -42,7 +42,7 @@ import numpy as np
 
 from ..model.initial import lowpass_shape, noise_shape, project_shape
 from ..theory import linear
-from . import diagnostics
+from . import measure
 
 __all__ = [
     "SIGMA_T_END",
@@ -93,8 +93,7 @@ def snapshot_times(pressure, *, sigma_t_end=SIGMA_T_END, snapshots=SNAPSHOTS, dt
     :func:`ringbuckle.pipeline.plan.noise_spec` sets
     :math:`t_{\rm end}` = ``linear.growth_time(sigma_t_end, sigma_max(P))`` and
     ``save_every = max(1, steps // snapshots)`` with ``steps = round(t_end/dt)``;
-    :func:`ringbuckle.integrate.run.simulate` records ``t = 0``, every ``save_every``-th
-    step and the last step. (A run stopped by self-contact has a prefix of these
+    the frames are :func:`ringbuckle.analysis.measure.frame_times`. (A run stopped by self-contact has a prefix of these
     frames; the instability is visible well before contact.)
     """
     P = _check_pressure(pressure)
@@ -103,11 +102,7 @@ def snapshot_times(pressure, *, sigma_t_end=SIGMA_T_END, snapshots=SNAPSHOTS, dt
         raise ValueError(f"the ring is stable at P = {P} (P <= 3): nothing to predict")
     t_end = linear.growth_time(sigma_t_end, sig)
     steps = max(1, int(round(t_end / dt)))
-    every = max(1, steps // int(snapshots))
-    j = np.arange(0, steps + 1, every)
-    if j[-1] != steps:
-        j = np.append(j, steps)
-    return j * float(dt)
+    return measure.frame_times(t_end, dt, max(1, steps // int(snapshots)))
 
 
 def initial_modes(pressure, nodes, eps, seed, noise_nodes=None):
@@ -119,7 +114,7 @@ def initial_modes(pressure, nodes, eps, seed, noise_nodes=None):
     the t = 0 force, so that step is skipped), with the noise drawn on
     ``noise_nodes`` nodes and resampled to ``nodes`` if given (the run parameter
     of the same name). Normalisation as
-    :func:`ringbuckle.analysis.diagnostics.mode_spectrum`:
+    :func:`ringbuckle.analysis.measure.mode_spectrum`:
 
     .. math:: \hat d_k = \frac2N\sum_{i} d_i\,e^{-\mathrm i k s_i},\quad k = 0..N/2,
 
@@ -139,7 +134,7 @@ def initial_modes(pressure, nodes, eps, seed, noise_nodes=None):
         noise_nodes = _check_int("noise_nodes", noise_nodes, 8)
     s = 2.0 * np.pi * np.arange(nodes) / nodes
     x, y, _, _ = project_shape(*lowpass_shape(*noise_shape(s, eps, seed, noise_nodes)))
-    d = diagnostics.radial_deviation(x, y)
+    d = measure.radial_deviation(x, y)
     return 2.0 / nodes * np.fft.rfft(d)
 
 
@@ -194,8 +189,8 @@ def shapes_from_deviation(d):
     return r * np.sin(s), -r * np.cos(s)
 
 
-def predict_from_modes(coeffs_t, t, threshold=diagnostics.VISIBLE_THRESHOLD, nodes=None):
-    r"""(n, t_visible) of an evolved coefficient history, read by :func:`diagnostics.visible_time`.
+def predict_from_modes(coeffs_t, t, threshold=measure.VISIBLE_THRESHOLD, nodes=None):
+    r"""(n, t_visible) of an evolved coefficient history, read by :func:`measure.visible_time`.
 
     ``coeffs_t`` has shape (T, N//2 + 1), as returned by :func:`evolve_coeffs`
     (or by the ramp evolutions of :mod:`ringbuckle.analysis.ramp`).
@@ -203,7 +198,7 @@ def predict_from_modes(coeffs_t, t, threshold=diagnostics.VISIBLE_THRESHOLD, nod
     coeffs_t = np.asarray(coeffs_t)
     nodes = 2 * (coeffs_t.shape[-1] - 1) if nodes is None else int(nodes)
     x, y = shapes_from_deviation(_synthesis(coeffs_t, nodes))
-    t_vis, n = diagnostics.visible_time(np.asarray(t, float), x, y, threshold=threshold)
+    t_vis, n = measure.visible_time(np.asarray(t, float), x, y, threshold=threshold)
     return int(n), float(t_vis)
 
 
@@ -215,7 +210,7 @@ def _first_crossing(D, threshold):
 
 
 def _visible_batch(sub, d, j_lin, threshold, nodes):
-    r""":func:`diagnostics.visible_time` of many seeds at once, on the frames it needs.
+    r""":func:`measure.visible_time` of many seeds at once, on the frames it needs.
 
     ``sub`` (S, W) the frame times of each seed, ``d`` (S, W, N) its linear deviations on
     them, ``j_lin`` the first frame of each seed with max|d| at the threshold (to 1e-12).
@@ -230,7 +225,7 @@ def _visible_batch(sub, d, j_lin, threshold, nodes):
     rows = np.arange(S)
     jm = np.maximum(j_lin - 1, 0)
     x, y = shapes_from_deviation(d[rows[:, None], np.stack([jm, j_lin], axis=1)])      # (S, 2, N)
-    D = np.max(np.abs(diagnostics.radial_deviation(x.reshape(-1, nodes), y.reshape(-1, nodes))),
+    D = np.max(np.abs(measure.radial_deviation(x.reshape(-1, nodes), y.reshape(-1, nodes))),
                axis=-1).reshape(S, 2)
     n_out = np.zeros(S, dtype=int)
     t_out = np.full(S, np.nan)
@@ -242,23 +237,23 @@ def _visible_batch(sub, d, j_lin, threshold, nodes):
     t_out[inner] = sub[r, j - 1] + (threshold - D[inner, 0]) * (sub[r, j] - sub[r, j - 1]) / (D[inner, 1] - D[inner, 0])
     take = first | inner
     if take.any():
-        n_out[take] = diagnostics.lobe_count(x[take, 1], y[take, 1])
+        n_out[take] = measure.lobe_count(x[take, 1], y[take, 1])
     for i in np.nonzero(~take)[0]:          # rare: rounding put the crossing elsewhere
         xs, ys = shapes_from_deviation(d[i])
-        tv, n = diagnostics.visible_time(sub[i], xs, ys, threshold=threshold)
+        tv, n = measure.visible_time(sub[i], xs, ys, threshold=threshold)
         if np.isfinite(tv):
             n_out[i], t_out[i], take[i] = n, tv, True
     return n_out, t_out, take
 
 
-def first_visible(coeffs, growth, times, threshold=diagnostics.VISIBLE_THRESHOLD, nodes=None,
+def first_visible(coeffs, growth, times, threshold=measure.VISIBLE_THRESHOLD, nodes=None,
                   chunk=CHUNK):
     r"""(n, t_visible) of many seeds whose modes evolve as ``coeffs * growth(t)``.
 
     The frames are processed in chunks of ``chunk`` and a seed is dropped once
     its deviation is visible, so a long time grid (slow ramps) costs only up
     to the visible time and growth factors past it are never formed. The
-    numbers are those of :func:`ringbuckle.analysis.diagnostics.visible_time` on the
+    numbers are those of :func:`ringbuckle.analysis.measure.visible_time` on the
     whole grid (the interpolation needs only the frames before and at the first crossing).
 
     Vectorised over seeds: within a chunk, a seed whose bound
@@ -331,7 +326,7 @@ def first_visible(coeffs, growth, times, threshold=diagnostics.VISIBLE_THRESHOLD
     return n_out, t_out
 
 
-def predict(pressure, nodes, eps, seed, times=None, threshold=diagnostics.VISIBLE_THRESHOLD):
+def predict(pressure, nodes, eps, seed, times=None, threshold=measure.VISIBLE_THRESHOLD):
     r"""Predicted lobe count and first-visible time of one seed (linear theory).
 
     Parameters
@@ -356,7 +351,7 @@ def predict(pressure, nodes, eps, seed, times=None, threshold=diagnostics.VISIBL
 
 
 def predicted_distribution(pressure, nodes, eps, seeds, times=None,
-                           threshold=diagnostics.VISIBLE_THRESHOLD):
+                           threshold=measure.VISIBLE_THRESHOLD):
     r"""P(n | P): the predicted lobe counts over many noise seeds.
 
     Returns

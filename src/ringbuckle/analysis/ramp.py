@@ -4,7 +4,7 @@ The growth factors of each mode under the ramp :math:`P(t) = P_f\min(t/\tau,1)`
 (exact Airy form or WKB) are :mod:`ringbuckle.theory.ramp`; this module applies
 them to the noise amplitudes of the solver's own initial state
 (:mod:`ringbuckle.analysis.predict`) and reads the lobe count and first-visible
-time by the simulations' definitions (:func:`ringbuckle.analysis.diagnostics.visible_time`).
+time by the simulations' definitions (:func:`ringbuckle.analysis.measure.visible_time`).
 It gives the selected mode against :math:`\tau\sigma_{\max}(P_f)`, its two
 limits (sudden: the prediction of :mod:`~ringbuckle.analysis.predict`;
 quasi-static: the first mode past threshold) and the crossover.
@@ -18,7 +18,7 @@ import numpy as np
 
 from ..theory import linear
 from ..theory.ramp import _check, quasi_static_mode, ramp_growth, wkb_growth  # noqa: F401
-from . import diagnostics
+from . import measure
 from . import predict as noise_predict
 
 __all__ = ["ramp_times", "predict_ramp", "predicted_ramp_modes", "median_mode", "sudden_limit",
@@ -54,12 +54,12 @@ def _growth_fn(p_final, tau, method, nmodes):
     raise ValueError(f"method must be 'exact' or 'wkb', got {method!r}")
 
 
-def predicted_ramp_modes(p_final, tau, nodes, eps, seeds, threshold=diagnostics.VISIBLE_THRESHOLD,
+def predicted_ramp_modes(p_final, tau, nodes, eps, seeds, threshold=measure.VISIBLE_THRESHOLD,
                          method="exact", times=None, coeffs=None):
     r"""Selected mode and first-visible time of many seeds under the ramp.
 
     Same initial noise amplitudes as :func:`ringbuckle.analysis.predict.initial_modes`
-    and the same visibility definition (:func:`ringbuckle.analysis.diagnostics.visible_time`
+    and the same visibility definition (:func:`ringbuckle.analysis.measure.visible_time`
     through :func:`ringbuckle.analysis.predict.first_visible`).
     ``coeffs`` (S, N//2+1) may be passed to reuse the initial modes.
 
@@ -77,7 +77,7 @@ def predicted_ramp_modes(p_final, tau, nodes, eps, seeds, threshold=diagnostics.
     return noise_predict.summarize(np.asarray(seeds), n, tv, P)
 
 
-def predict_ramp(p_final, tau, nodes, eps, seed, threshold=diagnostics.VISIBLE_THRESHOLD,
+def predict_ramp(p_final, tau, nodes, eps, seed, threshold=measure.VISIBLE_THRESHOLD,
                  method="exact", times=None):
     r"""Selected mode and first-visible time of one seed under the ramp :math:`P_f\min(t/\tau,1)`.
 
@@ -102,7 +102,7 @@ def predict_ramp(p_final, tau, nodes, eps, seed, threshold=diagnostics.VISIBLE_T
     return int(r["n"][0]), float(r["t_visible"][0])
 
 
-def sudden_limit(p_final, nodes, eps, seed, threshold=diagnostics.VISIBLE_THRESHOLD):
+def sudden_limit(p_final, nodes, eps, seed, threshold=measure.VISIBLE_THRESHOLD):
     r"""The :math:`\tau\to0` limit: the sudden-load prediction of :mod:`ringbuckle.analysis.predict`."""
     return noise_predict.predict(p_final, nodes, eps, seed, threshold=threshold)
 

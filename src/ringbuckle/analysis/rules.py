@@ -46,12 +46,7 @@ def write_table(df: pd.DataFrame, path, exact: bool = False) -> None:
 
 def read_table(path) -> pd.DataFrame:
     """A table of ``results/``, skipping leading ``#`` lines (the commit stamp of verification.csv)."""
-    with open(path) as fh:
-        lines = fh.readlines()
-    k = 0
-    while k < len(lines) and lines[k].startswith("#"):
-        k += 1
-    return pd.read_csv(io_.StringIO("".join(lines[k:])))
+    return pd.read_csv(io_.StringIO(io.table_text(path)))
 
 
 def _load_runs(specs, paths):
@@ -85,7 +80,7 @@ def run_rule(rule, inputs, outputs, specs, config):
         return
     else:
         runs = _load_runs(specs, as_list(inputs.get("runs", [])))
-        bad = [r.rid for r in runs if r.status == "failed"]
+        bad = [r.rid for r in runs if r.status == io.RunStatus.FAILED]
         if bad:
             print(f"analysis: {len(bad)} failed run(s) kept with status 'failed': {bad}", file=sys.stderr)
         if rule not in TABLE_BUILDERS:

@@ -65,18 +65,6 @@ def as_list(x):
     return [x] if isinstance(x, str) else list(x)
 
 
-def circle_area(nodes):
-    r"""Area of the regular N-gon of perimeter 2π, the discrete circle.
-
-    .. math:: A_\circ = \frac{\pi^2}{N\tan(\pi/N)} = \pi\,[1 - \pi^2/(3N^2) + \dots]
-
-    The reference area of ΔA/A(0): the paper's A(0) = π is the continuous
-    circle (`eqn:DeltaAPredMSA`); using the N-gon removes an O(N⁻²) offset
-    (5e-5 at N = 256) that would otherwise dominate the error of Fig. 8c.
-    """
-    return math.pi ** 2 / (nodes * math.tan(math.pi / nodes))
-
-
 def alpha_wna(run, t):
     """Amplitude-equation prediction `eq:ampEq` for a seeded run at times t."""
     s = run.spec

@@ -11,7 +11,7 @@ dropped (the pipeline's status policy, :mod:`ringbuckle.pipeline.execute`).
 Tables hold no wall times or dates, so the same config gives bit-identical
 tables; those go to ``provenance.json``.
 
-Measurements come from :mod:`ringbuckle.analysis.diagnostics`, theory from
+Measurements come from :mod:`ringbuckle.analysis.measure` (area: :mod:`ringbuckle.model.energy`), theory from
 :mod:`ringbuckle.theory.linear` and :mod:`ringbuckle.theory.wna`.
 """
 
@@ -21,10 +21,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..model.energy import polygon_area, regular_polygon_area
 from ..theory import linear, units, wna
-from . import diagnostics
+from . import measure
 from .runs import alpha_wna, find_seeded, num
-from .runs import circle_area  # noqa: F401  (part of the tables' definitions)
+
 
 def tabulate_runs(runs, config):
     """runs.csv: every run of the plan, its parameters, status and Newton cost."""
@@ -51,17 +52,17 @@ def tabulate_modes(runs, config):
         r = run.result
         P = run.spec["pressure"]
         n_star, sig = linear.most_unstable_mode(P)
-        tv, nv = diagnostics.visible_time(r.t, r.x, r.y, r.s, threshold=thr)
+        tv, nv = measure.visible_time(r.t, r.x, r.y, r.s, threshold=thr)
         # growth of the observed mode (cosh fit) up to 1/4 of the visible amplitude, where the
         # mode is still linear (the fit returns eq:Sigma's rate within 1-2 % on the paper's runs)
-        growth = (diagnostics.mode_growth_rate(r.t, r.x, r.y, nv, thr / 4) if nv > 0
+        growth = (measure.mode_growth_rate(r.t, r.x, r.y, nv, thr / 4) if nv > 0
                   else float("nan"))
         growth_star = fastest_mode_growth(r.t, r.x, r.y, int(n_star), thr / 4)
         rows.append({"P": P, "seed": run.spec["seed"], "n_observed": nv if nv > 0 else np.nan,
                      "n_star": int(n_star), "n_c": float(linear.continuous_mode(P)),
                      "n_asymptotic": float(linear.asymptotic_mode(P)), "sigma_max": float(sig),
                      "sigma_observed_mode": float(linear.growth_rate(nv, P)) if nv > 0 else np.nan,
-                     "sigma_measured": growth, "sigma_n_star_measured": growth_star, "t_visible": tv, "n_final": int(diagnostics.lobe_count(r.x[-1], r.y[-1])),
+                     "sigma_measured": growth, "sigma_n_star_measured": growth_star, "t_visible": tv, "n_final": int(measure.lobe_count(r.x[-1], r.y[-1])),
                      "N": run.spec["nodes"], "dt": run.spec["dt"], "eps": run.spec["eps"],
                      **run.base()})
     df = pd.DataFrame(rows).sort_values(["P", "seed"], kind="stable")
@@ -72,7 +73,7 @@ def tabulate_modes(runs, config):
 def fastest_mode_growth(t, x, y, n, hi):
     r"""Growth rate of mode ``n`` (the fastest, n* of `eq:Sigma`) in a noise run, whichever mode wins.
 
-    The cosh fit (:func:`~ringbuckle.analysis.diagnostics.growth_rate_fit`) of
+    The cosh fit (:func:`~ringbuckle.analysis.measure.growth_rate_fit`) of
     :math:`|\hat d_n(t)|` from the release up to the first frame at which the whole radial
     deviation :math:`\max_s|d|` exceeds ``hi`` (the end of the linear regime for every mode,
     not only for mode n: the winner's growth ends it for all; a mode's own amplitude would
@@ -84,12 +85,12 @@ def fastest_mode_growth(t, x, y, n, hi):
     if n < 2:
         return float("nan")
     t = np.asarray(t, dtype=float)
-    spec = diagnostics.mode_spectrum(x, y)
-    D = np.abs(diagnostics.radial_deviation(x, y)).max(axis=-1)
+    spec = measure.mode_spectrum(x, y)
+    D = np.abs(measure.radial_deviation(x, y)).max(axis=-1)
     over = np.nonzero(D > max(hi, 2.0 * D[0]))[0]
     end = int(over[0]) if over.size else t.size
     try:
-        return diagnostics.growth_rate_fit(t[:end], spec[:end, n])
+        return measure.growth_rate_fit(t[:end], spec[:end, n])
     except ValueError:
         return float("nan")
 
@@ -116,7 +117,7 @@ def tabulate_zoology(runs, config):
     rows = []
     for run in runs:
         r = run.result
-        tv, nv = diagnostics.visible_time(r.t, r.x, r.y, r.s, threshold=thr)
+        tv, nv = measure.visible_time(r.t, r.x, r.y, r.s, threshold=thr)
         times = np.linspace(0.0, r.t[-1], k)
         rows += _shape_rows(run, times, {"P": run.spec["pressure"],
                                          "n_star": int(linear.most_unstable_mode(run.spec["pressure"])[0]),
@@ -128,15 +129,15 @@ def tabulate_experiment(runs, config):
     """experiment.csv and shapes_experiment.csv: the P ≈ 105 ring of Fig. 2 in mm and ms."""
     (run,) = runs
     e = config["experiment"]
-    phys = experiment_parameters(config)
+    phys = units.experiment_parameters(config["experiment"])
     r = run.result
-    tv, nv = diagnostics.visible_time(r.t, r.x, r.y, r.s,
+    tv, nv = measure.visible_time(r.t, r.x, r.y, r.s,
                                       threshold=config["mode_selection"]["visible_threshold"])
     summary = {k: v for k, v in phys.items() if np.isscalar(v)}
     summary.update(youngs=e["youngs"], density=e["density"], radius=e["radius"],
                    thickness=e["thickness"], section=e["section"], tension=e["tension"],
                    t_end=e["t_end"], t_visible=tv, n_visible=nv,
-                   n_final=int(diagnostics.lobe_count(r.x[-1], r.y[-1])),
+                   n_final=int(measure.lobe_count(r.x[-1], r.y[-1])),
                    N=run.spec["nodes"], dt=run.spec["dt"], eps=run.spec["eps"], **run.base())
     times = np.linspace(0.0, e["t_end"], e["frames"])
     shapes = pd.DataFrame(_shape_rows(run, times, {"P": run.spec["pressure"]}))
@@ -158,14 +159,14 @@ def area_growth_rate(t, x, y, alpha, nodes, alpha_max=GROWTH_AREA_ALPHA_MAX):
 
     :math:`\Delta A/A(0) = (n^2-1)\alpha^2/2` (`eqn:DeltaAPredMSA`) with
     :math:`\alpha=\alpha_0\cosh\sigma t` grows as :math:`\exp(2\sigma t)`; its square root
-    is fitted by :func:`~ringbuckle.analysis.diagnostics.growth_rate_fit` on the samples
+    is fitted by :func:`~ringbuckle.analysis.measure.growth_rate_fit` on the samples
     with ``alpha <= alpha_max``. Returns ``(rate, samples)``, rate ``nan`` if the fit fails.
     """
-    dA = 1.0 - diagnostics.area(x, y) / circle_area(nodes)
+    dA = 1.0 - polygon_area(x, y) / regular_polygon_area(nodes)
     keep = (np.asarray(alpha) <= alpha_max) & (dA > 0)
     k = int(keep.sum())
     try:
-        return 2.0 * diagnostics.growth_rate_fit(np.asarray(t)[keep], np.sqrt(dA[keep])), k
+        return 2.0 * measure.growth_rate_fit(np.asarray(t)[keep], np.sqrt(dA[keep])), k
     except ValueError:
         return float("nan"), k
 
@@ -176,10 +177,10 @@ def tabulate_growth(runs, config):
     for run in runs:
         r = run.result
         n, P = run.spec["mode"], run.spec["pressure"]
-        alpha = diagnostics.alpha_num(r.x, r.y, r.s, n)
+        alpha = measure.alpha_num(r.x, r.y, r.s, n)
         theory = float(linear.growth_rate(n, P))
         try:
-            measured = diagnostics.growth_rate_fit(r.t, alpha)
+            measured = measure.growth_rate_fit(r.t, alpha)
         except ValueError:
             measured = float("nan")
         area_rate, area_samples = area_growth_rate(r.t, r.x, r.y, alpha, int(run.spec["nodes"]))
@@ -197,7 +198,7 @@ def tabulate_amplitude(runs, config):
     for run in runs:
         r = run.result
         n, P = run.spec["mode"], run.spec["pressure"]
-        alpha = diagnostics.alpha_num(r.x, r.y, r.s, n)
+        alpha = measure.alpha_num(r.x, r.y, r.s, n)
         a_wna = alpha_wna(run, r.t)
         base = run.base()
         for t, a, aw in zip(r.t, alpha, a_wna):
@@ -212,9 +213,9 @@ def tabulate_area(runs, config):
     for run in runs:
         r = run.result
         n, P = run.spec["mode"], run.spec["pressure"]
-        alpha = diagnostics.alpha_num(r.x, r.y, r.s, n)
-        dA = 1.0 - diagnostics.area(r.x, r.y) / circle_area(run.spec["nodes"])
-        radius = diagnostics.mean_radius(r.x, r.y)  # u2 uniform: shrinkage ~ alpha^2 (eq:U2)
+        alpha = measure.alpha_num(r.x, r.y, r.s, n)
+        dA = 1.0 - polygon_area(r.x, r.y) / regular_polygon_area(run.spec["nodes"])
+        radius = measure.mean_radius(r.x, r.y)  # u2 uniform: shrinkage ~ alpha^2 (eq:U2)
         law = (n * n - 1) / 2.0 * alpha ** 2
         above = np.nonzero(dA >= 0.01)[0]
         t1 = float(r.t[above[0]]) if above.size else float("nan")
@@ -245,7 +246,7 @@ def tabulate_lambda(runs, config):
             continue
         aw = float(alpha_wna(run, [r.t[j]])[0])
         lam_w = wna.fields(r.s, aw, n, P)["lam"]
-        a_num = float(diagnostics.alpha_num(r.x[j], r.y[j], r.s, n))
+        a_num = float(measure.alpha_num(r.x[j], r.y[j], r.s, n))
         for i, s in enumerate(r.s):
             rows.append({"n": n, "P": P, "t": float(r.t[j]), "s": float(s),
                          "lam_num": float(r.lam[j, i]), "lam_wna": float(lam_w[i]),
@@ -293,7 +294,7 @@ def tabulate_length(runs, config):
             continue
         seen.add(run.rid)
         r = run.result
-        err = diagnostics.length_error(r.x, r.y)
+        err = measure.length_error(r.x, r.y)
         base = run.base()
         for t, e in zip(r.t, err):
             rows.append({"P": run.spec["pressure"], "N": run.spec["nodes"], "dt": run.spec["dt"],
@@ -317,13 +318,6 @@ def tabulate_amplitude_equation(runs, config):
                          "period": float(wna.period_rescaled(m)),
                          "alpha_max": float(np.sqrt((1 - m) / m))})
     return {"amplitude_equation": pd.DataFrame(rows)}
-
-
-def experiment_parameters(config) -> dict:
-    """P and t* of the paper's physical ring (Fig. 2), from :mod:`ringbuckle.theory.units`."""
-    e = config["experiment"]
-    return units.ring_parameters(youngs=e["youngs"], density=e["density"], radius=e["radius"],
-                                 section=e["section"], thickness=e["thickness"], tension=e["tension"])
 
 
 #: rule name -> builder (the workflow's ``tabulate_*`` rules)

@@ -19,9 +19,9 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
-from ..io import git_commit
+from ..stamp import git_commit
 from ..theory import linear
-from . import diagnostics as dg
+from . import measure
 
 
 def _run(**kw):
@@ -32,18 +32,13 @@ def _run(**kw):
 
 def _growth(P, n, N):
     r = _run(pressure=P, nodes=N, dt=1e-3, t_end=2.0, init="mode", mode=n, alpha0=1e-4)
-    return dg.growth_rate_fit(r.t, dg.alpha_num(r.x, r.y, r.s, n), window=(0.0, 2.0))
+    return measure.growth_rate_fit(r.t, measure.alpha_num(r.x, r.y, r.s, n), window=(0.0, 2.0))
 
 
 def _frequency(P, N, n=2, t_end=6.0):
-    """Angular frequency of mode n from the zero crossings of its sin ns amplitude."""
+    """Angular frequency of mode n: :func:`~ringbuckle.analysis.measure.frequency` of its sin ns amplitude."""
     r = _run(pressure=P, nodes=N, dt=1e-3, t_end=t_end, init="mode", mode=n, alpha0=1e-3)
-    u, _ = dg.displacements(r.x, r.y, r.s)
-    c = np.mean(u * np.sin(n * r.s), axis=1)
-    c = c - 0.5 * (c.max() + c.min())
-    i = np.nonzero(np.sign(c[:-1]) != np.sign(c[1:]))[0]
-    tz = r.t[i] - c[i] * (r.t[i + 1] - r.t[i]) / (c[i + 1] - c[i])
-    return np.pi / np.mean(np.diff(tz))
+    return measure.frequency(r.t, measure.signed_amplitude(r.x, r.y, r.s, n))
 
 
 def verification_rows(log=None) -> list:
@@ -76,7 +71,7 @@ def verification_rows(log=None) -> list:
     a = []
     for dt in dts:
         r = _run(pressure=8.7, nodes=32, dt=dt, t_end=1.0, init="mode", mode=3, alpha0=1e-2)
-        a.append(dg.alpha_num(r.x[-1], r.y[-1], r.s, 3))
+        a.append(measure.alpha_num(r.x[-1], r.y[-1], r.s, 3))
     errs = np.abs(np.array(a[:-1]) - a[-1])
     slope = np.polyfit(np.log(dts[:-1]), np.log(errs), 1)[0]
     add("time order of BDF2 (N = 32, P = 8.7, n = 3)", "App. A: BDF2, 'accurate at O(dt^2)'; "
@@ -85,7 +80,7 @@ def verification_rows(log=None) -> list:
     worst = 0.0
     for P, t_end in ((8.0, 1.5), (32.0, 0.6), (128.0, 0.3)):
         r = _run(pressure=P, nodes=256, dt=1e-3, t_end=t_end, eps=5e-3, seed=0)
-        worst = max(worst, float(np.max(dg.length_error(r.x, r.y))))
+        worst = max(worst, float(np.max(measure.length_error(r.x, r.y))))
     add("inextensibility, noise at P = 8, 32, 128 (N = 256, dt = 1e-3)", "App. A: < 1e-12",
         "< 1e-12", f"{worst:.2g}", "max over every step of |l - 2pi|/2pi (eq:elltj)")
 
@@ -103,7 +98,7 @@ def verification_rows(log=None) -> list:
     counts = []
     for seed in range(10):
         r = _run(pressure=32.0, nodes=256, dt=1e-3, t_end=0.6, eps=5e-3, seed=seed, save_every=5)
-        counts.append(dg.visible_time(r.t, r.x, r.y)[1])
+        counts.append(measure.visible_time(r.t, r.x, r.y)[1])
     top, c = majority(counts)
     add("lobes from noise at P = 32 (N = 256, seeds 0-9)", "n* = 4 (eq:Sigma); Fig. 3's P = 32 panel", "4",
         f"{top} in {c} of 10 seeds" if top is not None else "no majority",

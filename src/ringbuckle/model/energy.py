@@ -56,9 +56,11 @@ oscillation energy, an O(Δs²) exchange between the two terms).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-#: the energy arrays of a run file (the same tuple as :data:`ringbuckle.io.ENERGY_FIELDS`, tested)
+#: the energy arrays of a run file, in its order (:mod:`ringbuckle.io` imports it: one tuple)
 ENERGY_FIELDS = ("kinetic", "bending", "area", "energy")
 
 
@@ -88,10 +90,16 @@ def polygon_area(x, y):
 
 
 def regular_polygon_area(nodes: int) -> float:
-    r"""Area of the discrete circle: the regular N-gon with sides :math:`\Delta s = 2\pi/N`."""
-    ds = 2.0 * np.pi / nodes
-    radius = ds / (2.0 * np.sin(0.5 * ds))
-    return 0.5 * nodes * radius**2 * np.sin(ds)
+    r"""Area of the discrete circle: the regular N-gon with sides :math:`\Delta s = 2\pi/N`.
+
+    .. math:: A_\circ = \tfrac N2 R_N^2\sin\Delta s = \frac{\pi^2}{N\tan(\pi/N)}
+              = \pi\,[1 - \pi^2/(3N^2) + \dots],
+
+    evaluated in the second form. The reference area of ΔA/A(0) in the tables: the
+    paper's A(0) = π is the continuous circle (`eqn:DeltaAPredMSA`); the N-gon
+    removes an O(N⁻²) offset (5e-5 at N = 256) that would dominate the error of Fig. 8c.
+    """
+    return math.pi ** 2 / (nodes * math.tan(math.pi / nodes))
 
 
 def circle_energy(nodes: int, pressure: float) -> float:

@@ -19,7 +19,7 @@ import math
 
 from . import linear
 
-__all__ = ["ring_parameters", "section_properties", "SECTIONS"]
+__all__ = ["ring_parameters", "experiment_parameters", "section_properties", "SECTIONS"]
 
 SECTIONS = ("square", "circle")
 
@@ -130,3 +130,12 @@ def ring_parameters(youngs, density, radius, section, thickness, tension=None, p
         "sigma_asymptotic_per_s": 0.5 * line_load * a / math.sqrt(rho * A * B),
         "eta": h**2 / (12.0 * (2.0 * math.pi * a) ** 2),
     }
+
+
+def experiment_parameters(experiment: dict) -> dict:
+    """:func:`ring_parameters` of the paper's physical ring (Fig. ``fig:ExptTimeSeries``), from the
+    ``experiment`` section of a pipeline config (``youngs``, ``density``, ``radius``, ``section``,
+    ``thickness``, ``tension``): the one source of its P and t* for the plan and the tables."""
+    e = experiment
+    return ring_parameters(youngs=e["youngs"], density=e["density"], radius=e["radius"],
+                           section=e["section"], thickness=e["thickness"], tension=e["tension"])

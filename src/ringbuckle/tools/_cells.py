@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..files import table_text
+
 ID_COLUMNS = ("run", "claim", "check", "source")
 COORD_COLUMNS = ("t", "t_tilde", "s")
 # exact inputs, never computed values: a key that differs in its 10th digit would turn a
@@ -28,17 +30,13 @@ def _matches(name, patterns):
 
 
 def read_table(path):
-    """(header, rows) of a CSV, skipping leading ``#`` lines."""
+    """(header, rows) of a CSV, skipping leading ``#`` lines (:func:`ringbuckle.files.table_text`)."""
     try:
-        text = Path(path).read_text()
+        text = table_text(path)
     except (OSError, UnicodeDecodeError) as exc:
         raise CompareError(f"cannot read {path}: {exc}") from None
-    lines = text.splitlines(keepends=True)
-    k = 0
-    while k < len(lines) and lines[k].startswith("#"):
-        k += 1
     try:
-        rows = list(csv.reader(_io.StringIO("".join(lines[k:]))))
+        rows = list(csv.reader(_io.StringIO(text)))
     except csv.Error as exc:
         raise CompareError(f"cannot parse {path}: {exc}") from None
     if not rows:
