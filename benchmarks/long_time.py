@@ -27,9 +27,11 @@ import numpy as np
 import pandas as pd
 
 from ringbuckle.analysis import long_time as lt
+from ringbuckle.analysis import measure
 from ringbuckle.integrate.run import RunParams, simulate
 from ringbuckle.integrate.trapezoidal import lam_midpoint
 from ringbuckle.model.energy import circle_energy
+from ringbuckle.theory import linear
 
 OUT = Path(__file__).resolve().parent.parent / "results" / "benchmarks"
 SCHEMES = ("bdf2", "nondissipative")
@@ -37,7 +39,7 @@ NODES, ALPHA0, DT, PERIODS = 128, 0.01, 5e-3, 100
 
 
 def run(n, scheme, dt, periods, nodes=NODES, pressure=0.0):
-    period = 2 * math.pi / lt.hoppe(n)
+    period = 2 * math.pi / float(linear.frequency(n, 0.0))
     p = RunParams(pressure=pressure, nodes=nodes, dt=dt, t_end=periods * period, init="mode", mode=n,
                   alpha0=ALPHA0, scheme=scheme)
     t0 = time.perf_counter()
@@ -54,14 +56,14 @@ def alternating(lam):
 def free_vibration(rows):
     print(f"1. free vibration, P = 0, N = {NODES}, alpha0 = {ALPHA0}, dt = {DT}, {PERIODS} periods")
     for n in (2, 3):
-        w_h = lt.hoppe(n)
+        w_h = float(linear.frequency(n, 0.0))
         for scheme in SCHEMES:
             r, wall = run(n, scheme, DT, PERIODS)
-            a = lt.signed_amplitude(r.x, r.y, r.s, n)
-            om = lt.frequency(r.t, a)
-            damp = lt.amplitude_change(r.t, a, om)
+            a = measure.signed_amplitude(r.x, r.y, r.s, n)
+            om = measure.frequency(r.t, a)
+            damp = measure.amplitude_change(r.t, a, om)
             e_osc = r.energy - circle_energy(NODES, 0.0)
-            drift = lt.energy_drift(r.t, e_osc, 2 * math.pi / om)
+            drift = measure.energy_drift(r.t, e_osc, 2 * math.pi / om)
             dev = float(np.max(np.abs(e_osc - e_osc[0])))
             leave = np.nonzero(np.abs(e_osc - e_osc[0]) > 1e-6)[0]
             t_leave = float(r.t[leave[0]]) if leave.size else float("nan")
@@ -85,11 +87,11 @@ def convergence(rows):
     print(f"2. frequency vs dt, mode {n}, N = {NODES}, {periods} periods, reference dt = 0.00125")
     for scheme in SCHEMES:
         ref, _ = run(n, scheme, 0.00125, periods)
-        w_ref = lt.frequency(ref.t, lt.signed_amplitude(ref.x, ref.y, ref.s, n))
+        w_ref = measure.frequency(ref.t, measure.signed_amplitude(ref.x, ref.y, ref.s, n))
         errs = []
         for dt in dts:
             r, wall = run(n, scheme, dt, periods)
-            om = lt.frequency(r.t, lt.signed_amplitude(r.x, r.y, r.s, n))
+            om = measure.frequency(r.t, measure.signed_amplitude(r.x, r.y, r.s, n))
             errs.append(om - w_ref)
             theory = (lt.trapezoidal_frequency_ratio(w_ref, dt) if scheme != "bdf2"
                       else lt.bdf2_frequency_ratio(w_ref, dt)) - 1

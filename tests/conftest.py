@@ -70,13 +70,13 @@ def interrupt_and_resume(params, at_step, out, monkeypatch):
     from ringbuckle.integrate.run import resume, simulate
 
     ref = simulate(params, progress=False)
-    update = run_mod._Progress.update
+    update = run_mod.ProgressBar.update
 
     def kill_at(self, done, t):
         if done == at_step:
             os.kill(os.getpid(), signal.SIGINT)
         return update(self, done, t)
-    monkeypatch.setattr(run_mod._Progress, "update", kill_at)
+    monkeypatch.setattr(run_mod.ProgressBar, "update", kill_at)
     cut = simulate(params, out=out, progress=False)
-    monkeypatch.setattr(run_mod._Progress, "update", update)
+    monkeypatch.setattr(run_mod.ProgressBar, "update", update)
     return ref, cut, resume(out, progress=False)

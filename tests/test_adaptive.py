@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ringbuckle import pipeline
-from ringbuckle.analysis import diagnostics as dg
+from ringbuckle.analysis import measure as dg
 from ringbuckle.cli import main as cli_main
 from ringbuckle.integrate import base, control, run as run_mod
 from ringbuckle.integrate.newton import BandedNewton

@@ -11,7 +11,8 @@ from pathlib import Path
 from ringbuckle import io, pipeline
 from ringbuckle.analysis import claims, rules, tables
 from ringbuckle.analysis import runs as runfiles
-from ringbuckle.analysis import diagnostics
+from ringbuckle.analysis import measure
+from ringbuckle.model import energy
 from ringbuckle.theory import wna
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,7 +39,7 @@ def test_circle_area_is_the_discrete_circle():
     N = 64
     s = np.arange(N) * 2 * np.pi / N
     R = (2 * np.pi / N) / (2 * np.sin(np.pi / N))  # circumradius of the N-gon of perimeter 2 pi
-    assert diagnostics.area(R * np.sin(s), -R * np.cos(s)) == pytest.approx(runfiles.circle_area(N), rel=1e-13)
+    assert energy.polygon_area(R * np.sin(s), -R * np.cos(s)) == pytest.approx(energy.regular_polygon_area(N), rel=1e-13)
 
 
 def test_amplitude_of_a_perfect_run_matches_the_amplitude_equation(tmp_path):
@@ -214,13 +215,13 @@ def test_growth_rate_fit_raises_when_least_squares_fails(monkeypatch):
     import scipy.optimize
     from scipy.optimize import least_squares as real
 
-    # diagnostics imports it on first use, from scipy.optimize: patch it there
+    # measure.growth imports it on first use, from scipy.optimize: patch it there
     monkeypatch.setattr(scipy.optimize, "least_squares", lambda *a, **k: real(*a, **{**k, "max_nfev": 1}))
     t = np.linspace(0, 2, 50)
-    with pytest.raises(diagnostics.FitError, match="did not converge"):
-        diagnostics.growth_rate_fit(t, 1e-3 * np.cosh(2.0 * t))
+    with pytest.raises(measure.FitError, match="did not converge"):
+        measure.growth_rate_fit(t, 1e-3 * np.cosh(2.0 * t))
     # a FitError is a ValueError, so the tables turn it into nan like every other bad fit
-    assert issubclass(diagnostics.FitError, ValueError)
+    assert issubclass(measure.FitError, ValueError)
 
 
 def _git(repo, *args):
@@ -256,7 +257,24 @@ def test_crest_count_counts_the_bumps_of_a_folded_shape(n):
     s = np.linspace(0, 2 * np.pi, 1024, endpoint=False)
     for r in (1 + 0.05 * np.cos(n * s), 1 + 0.02 * np.exp(3 * np.cos(n * s)),
               1 + 0.05 * np.cos(n * s) + 0.002 * np.cos(37 * s)):
-        assert diagnostics.crest_count(r * np.sin(s), -r * np.cos(s)) == n
+        assert measure.crest_count(r * np.sin(s), -r * np.cos(s)) == n
+
+
+def test_crest_sign_is_explicit():
+    # sharp outward bumps, wide flat troughs: 5 outward crests; the inward crests of the same shape
+    # are the 5 trough centres, where -d peaks (d the radial deviation), half a spacing away
+    n = 5
+    s = np.linspace(0, 2 * np.pi, 1024, endpoint=False)
+    r = 1 + 0.02 * np.exp(3 * np.cos(n * s))
+    x, y = r * np.sin(s), -r * np.cos(s)
+    assert measure.crest_count(x, y, sign=measure.OUTWARD) == measure.crest_count(x, y, sign=measure.INWARD) == n
+    inward = measure.crest_positions(measure.radial_deviation(x, y), 0.1, measure.INWARD)
+    outward = measure.crest_positions(measure.radial_deviation(x, y), 0.1, measure.OUTWARD)
+    # cos(n s) peaks at s = 2 pi k / n, its troughs at (2k + 1) pi / n: exact to the parabola's error
+    assert np.max(np.abs(outward - 2 * np.pi * np.arange(n) / n)) < 1e-3
+    assert np.max(np.abs(inward - (2 * np.arange(n) + 1) * np.pi / n)) < 1e-3
+    with pytest.raises(ValueError):
+        measure.crest_nodes(r, 0.5, 0.1)
 
 
 def test_length_table_holds_a_shared_run_once(tmp_path):

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from ringbuckle import io, pipeline
+from ringbuckle import io, pipeline, stamp
 from ringbuckle.pipeline.plan import run_cost
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -80,8 +80,14 @@ def test_runtime_limit_covers_ten_ms_per_step():
 @pytest.fixture
 def clean_commit(monkeypatch):
     """A clean commit stamp, so that finished runs are kept (a dirty tree keeps none)."""
-    monkeypatch.setattr(io, "git_commit", lambda cwd=None: "0" * 40)
+    _commit(monkeypatch, "0" * 40)
     return "0" * 40
+
+
+def _commit(monkeypatch, sha):
+    """The commit the pipeline compares (io.git_commit) and the one a run records (stamp.provenance)."""
+    monkeypatch.setattr(io, "git_commit", lambda cwd=None: sha)
+    monkeypatch.setattr(stamp, "git_commit", lambda cwd=None: sha)
 
 
 def _tiny(seed):
@@ -120,14 +126,14 @@ def test_a_kept_copy_of_other_parameters_or_commit_is_not_restored(tmp_path, cle
     assert pipeline.simulate_batch([_tiny(0), dict(_tiny(1), nodes=3)], outs + [tmp_path / "b.npz"],
                                    {"quiet": True}, log=sys.stderr) != 0
     outs[0].unlink()
-    monkeypatch.setattr(io, "git_commit", lambda cwd=None: "1" * 40)
+    _commit(monkeypatch, "1" * 40)
     with open(log, "w") as fh:
         assert pipeline.simulate_batch([_tiny(0)], outs, {"quiet": True}, log=fh) == 0
     assert "restored" not in log.read_text()
 
 
 def test_a_dirty_tree_keeps_nothing(tmp_path, monkeypatch):
-    monkeypatch.setattr(io, "git_commit", lambda cwd=None: "0" * 40 + "-dirty")
+    _commit(monkeypatch, "0" * 40 + "-dirty")
     out = tmp_path / "a.npz"
     assert pipeline.simulate_batch([_tiny(0), dict(_tiny(1), nodes=3)], [out, tmp_path / "b.npz"],
                                    {"quiet": True}, log=sys.stderr) != 0

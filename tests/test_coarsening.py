@@ -5,7 +5,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from ringbuckle.analysis import claims_statistics, coarsening as co, predict
+from ringbuckle.analysis import claims_statistics, coarsening as co, measure, predict
 from ringbuckle.analysis.runs import Run
 
 N = 256
@@ -18,7 +18,7 @@ def test_crests_of_a_pure_mode(n, phase):
     # d = -A cos(n (s - phase)): inward displacement maxima at s = phase + 2 pi k / n exactly.
     # The parabolic vertex through 3 nodes of a cosine is off by O((n ds)^2 ds) < 0.05 ds here
     d = -0.05 * np.cos(n * (S - phase))
-    c = co.crests(d)
+    c = measure.crest_positions(d, co.PROMINENCE, measure.INWARD)
     expected = np.sort((phase + 2 * np.pi * np.arange(n) / n) % (2 * np.pi))
     assert c.size == n
     assert np.max(co.circular_distance(c, expected)) < 0.05 * DS
@@ -28,8 +28,8 @@ def test_crests_ignore_small_ripples():
     # 7 lobes plus node-scale ripples of 5 % of the amplitude (below the 10 % prominence) and
     # a smooth mode-14 harmonic of 5 %: still 7 crests; at prominence 0.01 the ripples count too
     d = -0.05 * np.cos(7 * S) + 0.0025 * np.cos(60 * S) + 0.0025 * np.cos(14 * S)
-    assert co.crests(d, prominence=0.1).size == 7
-    assert co.crests(d, prominence=0.01).size > 7
+    assert measure.crest_positions(d, 0.1, measure.INWARD).size == 7
+    assert measure.crest_positions(d, 0.01, measure.INWARD).size > 7
 
 
 AMP, LOW = 0.05, 0.9    # bump height; the merging pair's second bump is 0.9 of it (no exact tie)
@@ -72,7 +72,7 @@ def test_constructed_merger():
     fixed = [0.3, 0.9, 1.5, 4.2, 4.9, 5.6]
     deltas = np.linspace(0.25, 0.0, 60)
     d = [_gaussians(fixed + [np.pi - dl, np.pi + dl], w) for dl in deltas]
-    pos = [co.crests(dj) for dj in d]
+    pos = [measure.crest_positions(dj, co.PROMINENCE, measure.INWARD) for dj in d]
     expected = _expected_merger(deltas, w, d)
     # the nodes (spacing 0.025) sample the dip of the continuous pair: the count may switch one
     # frame (delta step 0.004) away from the continuous reference, never more
@@ -90,7 +90,7 @@ def test_constructed_merger():
 def test_rotating_pattern_has_no_events_and_flicker_is_dropped():
     # 9 crests rotating by 0.02 rad per frame (well under half a spacing, 0.35): one track each,
     # no event. A small extra crest present in one frame only is a 1-frame track: dropped.
-    pos = [co.crests(-0.05 * np.cos(9 * (S - 0.02 * j))) for j in range(40)]
+    pos = [measure.crest_positions(-0.05 * np.cos(9 * (S - 0.02 * j)), co.PROMINENCE, measure.INWARD) for j in range(40)]
     tracks, events = co.track(pos)
     assert len(tracks) == 9 and events == []
     assert all(len(tr["frames"]) == 40 for tr in tracks)

@@ -9,7 +9,7 @@ nonlinear solver on the same grids.
 import numpy as np
 import pytest
 
-from ringbuckle.analysis import diagnostics as dg
+from ringbuckle.analysis import measure as dg
 from ringbuckle.integrate.run import RunParams, simulate
 from ringbuckle.model.physics import DiscreteRing
 from ringbuckle.model import dispersion as discrete

@@ -84,7 +84,7 @@ def test_run_file_carries_the_energy_of_every_saved_step(tmp_path):
 
 
 def test_energy_fields_agree_between_model_and_io():
-    assert energy.ENERGY_FIELDS == ENERGY_FIELDS
+    assert ENERGY_FIELDS is energy.ENERGY_FIELDS     # one tuple: io imports the model's
 
 
 def test_old_run_files_without_energy_still_load(tmp_path):

@@ -9,8 +9,7 @@ import pytest
 
 import ringbuckle
 
-from ringbuckle.analysis import diagnostics
-from ringbuckle.analysis import long_time as lt
+from ringbuckle.analysis import measure
 from ringbuckle.integrate import _rattle_kernels as kernels
 from ringbuckle.integrate import rattle
 from ringbuckle.integrate.run import SCHEMES, RunParams, simulate
@@ -41,7 +40,7 @@ def rate(n, pressure, nodes, h, t_end, every=1, alpha0=1e-4):
         st.step()
         X.append(st.z[0].copy())
         Y.append(st.z[1].copy())
-    a = lt.signed_amplitude(np.array(X), np.array(Y), st.ring.s, n)
+    a = measure.signed_amplitude(np.array(X), np.array(Y), st.ring.s, n)
     c = np.sum(a[1:-1] * (a[2:] + a[:-2])) / (2.0 * np.sum(a[1:-1] ** 2))
     return (math.acos(c) if c < 1 else -math.acosh(c)) / st.dt
 
@@ -186,7 +185,7 @@ def test_energy_bounded_mode2_100_periods():
     # mode-2 free vibration, P = 0, N = 32, alpha0 = 0.01 (oscillation energy 1.4e-3):
     # |dE| = 3.3e-7 at h = 0.3 ds^2, with no drift
     ds2 = (2 * math.pi / 32) ** 2
-    T = 2 * math.pi / lt.hoppe(2)
+    T = 2 * math.pi / float(linear.frequency(2, 0.0))
     runs = [energy_run(2, 0.0, 32, c * ds2, 100, T, 10, 0.01)[0] for c in (0.3, 0.15)]
     assert_bounded_second_order(runs)
     assert np.abs(runs[0]).max() < 1e-3 * 1.378e-3           # 0.1 % of the oscillation energy
@@ -229,7 +228,7 @@ def alternating_tension(periods, nodes=64, probes=10):
     """
     ds2 = (2 * math.pi / nodes) ** 2
     h = 0.3 * ds2
-    T = 2 * math.pi / lt.hoppe(3)
+    T = 2 * math.pi / float(linear.frequency(3, 0.0))
     chunk = periods * T / probes
     st = stepper(3, 0.0, nodes, h, every=max(1, int(chunk / h / 40)), alpha0=0.01)
     out = []
@@ -273,7 +272,7 @@ def test_noisy_start_survives_to_visibility_and_contact(pressure):
     t_end = (8.0 if pressure < 4 else 30.0) / sm
     r = simulate(RunParams(pressure=pressure, nodes=64, dt=2e-3, t_end=t_end, scheme="rattle",
                            save_every=5), progress=False)
-    tv, lobes = diagnostics.visible_time(r.t, r.x, r.y)
+    tv, lobes = measure.visible_time(r.t, r.x, r.y)
     assert np.isfinite(tv) and lobes >= 2
     assert r.meta["status"] == ("completed" if pressure < 4 else "contact")
     assert np.all(np.isfinite(r.lam))
@@ -289,7 +288,7 @@ def test_noisy_start_lobes_as_bdf2(pressure):
     for scheme, dt in (("rattle", 2e-3), ("bdf2", 1e-3)):
         r = simulate(RunParams(pressure=pressure, nodes=64, dt=dt, t_end=20 / linear.sigma_max(pressure),
                                scheme=scheme, save_every=2 if scheme == "rattle" else 4), progress=False)
-        res[scheme] = diagnostics.visible_time(r.t, r.x, r.y)
+        res[scheme] = measure.visible_time(r.t, r.x, r.y)
     assert res["rattle"][1] == res["bdf2"][1]
     assert abs(res["rattle"][0] / res["bdf2"][0] - 1.0) < 0.10, res
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from ringbuckle.analysis import diagnostics as dg
+from ringbuckle.analysis import measure as dg
 from ringbuckle.integrate import _kernels, newton
 from ringbuckle.integrate.bdf2 import BDF2Stepper
 from ringbuckle.integrate.control import ErrorControl

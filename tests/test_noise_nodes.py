@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from ringbuckle.analysis import diagnostics, predict
+from ringbuckle.analysis import measure, predict
 from ringbuckle.integrate.run import RunParams
 from ringbuckle.model import initial
 from ringbuckle.model.physics import DiscreteRing
@@ -108,8 +108,8 @@ def test_consistent_start_is_the_same_function_of_s_on_both_grids(seed):
     assert np.abs(_radius(own) / circ[128] - r256).max() > 0.5 * EPS
     # 3. the radial deviation (what the lobe count and the prediction read) to 1 % of its maximum
     #    (measured 0.31 % at N = 128 against 256, 0.08 % at 256 against 512: O(eps ds^2))
-    d128 = diagnostics.radial_deviation(z128[0], z128[1])
-    d256 = diagnostics.radial_deviation(z256[0], z256[1])[::2]
+    d128 = measure.radial_deviation(z128[0], z128[1])
+    d256 = measure.radial_deviation(z256[0], z256[1])[::2]
     assert np.abs(d128 - d256).max() < 0.01 * np.abs(d256).max()
     # and the linear prediction's initial modes k <= 32 are those of the N = 128 run itself
     c = predict.initial_modes(32.0, 128, EPS, seed, noise_nodes=M)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ringbuckle import pipeline
-from ringbuckle.analysis import diagnostics
+from ringbuckle.analysis import measure
 from ringbuckle.analysis import predict as npd
 from ringbuckle.model.initial import initial_state
 from ringbuckle.model.physics import DiscreteRing
@@ -28,8 +28,8 @@ def test_initial_modes_are_those_of_the_solver_initial_state():
     N, P, eps, seed = 128, 32.0, 5e-3, 7
     z = initial_state(DiscreteRing(N, P), "noise", eps=eps, seed=seed, start="consistent")
     c = npd.initial_modes(P, N, eps, seed)
-    assert np.abs(c) == pytest.approx(diagnostics.mode_spectrum(z[0], z[1]), abs=1e-15)
-    d = diagnostics.radial_deviation(z[0], z[1])
+    assert np.abs(c) == pytest.approx(measure.mode_spectrum(z[0], z[1]), abs=1e-15)
+    d = measure.radial_deviation(z[0], z[1])
     assert np.fft.irfft(0.5 * N * c, n=N) == pytest.approx(d, abs=1e-15)
     # the consistent start's low-pass: nothing above min(N/4, 32) beyond the projection's O(eps^2)
     assert np.max(np.abs(c[33:])) < 1e-2 * np.max(np.abs(c[2:33]))
@@ -69,14 +69,14 @@ def test_evolve_drops_rigid_modes():
 
 
 def test_rebuilt_shapes_have_radial_deviation_d(rng):
-    # The prediction hands (1+d)(sin s, -cos s) to diagnostics.visible_time; with no mode 0 or 1 in d
+    # The prediction hands (1+d)(sin s, -cos s) to measure.visible_time; with no mode 0 or 1 in d
     # the centroid is the origin and the mean radius 1, so the measured deviation is d itself
     # (to rounding: 1e-15 on d ~ 1e-2).
     N = 256
     c = (rng.standard_normal(N // 2 + 1) + 1j * rng.standard_normal(N // 2 + 1)) * 1e-3
     d = npd.evolve(c, [0.0, 0.02, 0.05], 105.0)
     x, y = npd.shapes_from_deviation(d)
-    assert diagnostics.radial_deviation(x, y) == pytest.approx(d, abs=1e-15)
+    assert measure.radial_deviation(x, y) == pytest.approx(d, abs=1e-15)
 
 
 @pytest.mark.parametrize("n,P", [(2, 8.0), (4, 32.0), (7, 105.0)])
@@ -136,7 +136,7 @@ def test_prediction_agrees_with_short_nonlinear_runs():
     for seed in range(4):
         res = simulate(RunParams(pressure=P, nodes=N, dt=npd.DT, t_end=float(t[-1]), eps=eps,
                                  seed=seed, save_every=every), progress=False)
-        t_sim, n_sim = diagnostics.visible_time(res.t, res.x, res.y)
+        t_sim, n_sim = measure.visible_time(res.t, res.x, res.y)
         n_pred, t_pred = npd.predict(P, N, eps, seed)
         agree += n_sim == n_pred
         assert t_pred == pytest.approx(t_sim, rel=0.10)
@@ -145,7 +145,7 @@ def test_prediction_agrees_with_short_nonlinear_runs():
 
 @pytest.mark.parametrize("chunk", [1, 7, 1000])
 def test_chunked_search_equals_visible_time_on_the_whole_grid(chunk):
-    # first_visible stops early; its numbers must be those of diagnostics.visible_time on the full
+    # first_visible stops early; its numbers must be those of measure.visible_time on the full
     # history (exact equality: the same frames enter the same interpolation).
     P, N = 105.0, 128
     t = npd.snapshot_times(P)
@@ -165,7 +165,7 @@ def test_never_visible_gives_nan_and_zero():
 @pytest.mark.parametrize("P,threshold,frames", [(105.0, 0.02, 155), (12.0, 0.02, 214), (256.0, 0.05, 64),
                                                 (32.0, 1e-4, 50), (32.0, 0.02, 72)])
 def test_vectorised_search_is_bit_identical_to_the_per_seed_reading(P, threshold, frames):
-    # the batched search (bound, windows, two-frame reading) against diagnostics.visible_time on
+    # the batched search (bound, windows, two-frame reading) against measure.visible_time on
     # each seed's whole history, exactly: at 1e-4
     # all 40 are visible at t = 0 (the noise itself); with 72 frames of P = 32 about half never are
     # (n = 0, NaN: the visible ones cross at frames 61-97)

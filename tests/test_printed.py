@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import elliprf, ellipkinc
 
-from ringbuckle.analysis import diagnostics
+from ringbuckle.analysis import measure
 from ringbuckle.theory import printed, wna
 
 
@@ -68,7 +68,7 @@ def test_mean_radius_of_the_second_order_shape(n):
 
     def dr(a):
         x, y = wna.shape(s, a, n)
-        return diagnostics.mean_radius(x, y) - 1.0
+        return measure.mean_radius(x, y) - 1.0
 
     a = 1e-2
     k2 = (4 * dr(a) / a**2 - dr(2 * a) / (2 * a) ** 2) / 3

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from ringbuckle.analysis import diagnostics
+from ringbuckle.analysis import measure
 from ringbuckle.integrate import run as run_mod
 from ringbuckle.integrate.run import RunParams, resume, simulate
 from ringbuckle.io import load_run
@@ -53,7 +53,7 @@ def test_t0_force_is_the_rest_force_under_P0():
 
 def _sine_amplitude(r, n):
     """Signed amplitude of sin(ns) in u (eqn:AlphaNum's sine integral; the WNA seed is a sine mode)."""
-    u, _ = diagnostics.displacements(r.x, r.y, r.s)
+    u, _ = measure.displacements(r.x, r.y, r.s)
     return (r.s[1] - r.s[0]) * np.sum(u * np.sin(n * r.s), axis=-1) / np.pi
 
 
@@ -84,18 +84,18 @@ def test_resume_with_a_ramp_is_bit_identical(tmp_path, monkeypatch):
     kw = dict(pressure=32.0, nodes=32, dt=1e-3, t_end=0.12, seed=1, save_every=7, ramp_time=0.1)
     ref = simulate(RunParams(**kw), progress=False)
     cut_at = 40                                    # mid-ramp: P = 0.4 P_f at the cut
-    update = run_mod._Progress.update
+    update = run_mod.ProgressBar.update
 
     def interrupt(self, done, t):
         if done == cut_at:
             os.kill(os.getpid(), signal.SIGINT)    # the run's own handler: stop after this step
         return update(self, done, t)
 
-    monkeypatch.setattr(run_mod._Progress, "update", interrupt)
+    monkeypatch.setattr(run_mod.ProgressBar, "update", interrupt)
     part = tmp_path / "part.npz"
     cut = simulate(RunParams(**kw), out=part, progress=False)
     assert cut.status == "interrupted" and cut.meta["steps_done"] == cut_at
-    monkeypatch.setattr(run_mod._Progress, "update", update)
+    monkeypatch.setattr(run_mod.ProgressBar, "update", update)
     resumed = resume(part, progress=False)
     assert resumed.status == ref.status == "completed"
     assert resumed.meta["load"] == ref.meta["load"]

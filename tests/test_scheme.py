@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from conftest import interrupt_and_resume
-from ringbuckle.analysis import diagnostics
+from ringbuckle.analysis import measure
 from ringbuckle.analysis import long_time as lt
+from ringbuckle.theory import linear
 from ringbuckle.integrate.run import RunParams, simulate
 from ringbuckle.io import load_run
 from ringbuckle.model.energy import circle_energy
@@ -20,10 +21,10 @@ FIELDS = ("x", "y", "theta", "kappa", "Fx", "Fy", "lam", "kinetic", "bending", "
 
 
 def free(n, scheme, dt, periods, nodes=32, alpha0=0.01, pressure=0.0):
-    p = RunParams(pressure=pressure, nodes=nodes, dt=dt, t_end=periods * 2 * math.pi / lt.hoppe(n),
+    p = RunParams(pressure=pressure, nodes=nodes, dt=dt, t_end=periods * 2 * math.pi / float(linear.frequency(n, 0.0)),
                   init="mode", mode=n, alpha0=alpha0, scheme=scheme)
     r = simulate(p, progress=False)
-    return r, lt.signed_amplitude(r.x, r.y, r.s, n)
+    return r, measure.signed_amplitude(r.x, r.y, r.s, n)
 
 
 # -- bad input ----------------------------------------------------------------------------
@@ -85,7 +86,7 @@ def test_length_exact_and_recorded_in_meta():
                   scheme="nondissipative", save_every=4)
     r = simulate(p, progress=False)
     assert r.status == "completed"
-    assert np.max(diagnostics.length_error(r.x, r.y)) < 1e-12
+    assert np.max(measure.length_error(r.x, r.y)) < 1e-12
     assert r.meta["scheme"] == "nondissipative" and r.meta["params"]["scheme"] == "nondissipative"
 
 
@@ -112,7 +113,7 @@ def test_hoppe_frequency():
     # and is 10x below the spacing of neighbouring modes' frequencies
     for n in (2, 3):
         r, a = free(n, "nondissipative", 1e-2, 3, nodes=128)
-        assert abs(lt.frequency(r.t, a) / lt.hoppe(n) - 1) < 4e-3
+        assert abs(measure.frequency(r.t, a) / float(linear.frequency(n, 0.0)) - 1) < 4e-3
 
 
 def test_frequency_error_falls_as_dt_squared_and_matches_the_trapezoidal_phase_lag():
@@ -122,7 +123,7 @@ def test_frequency_error_falls_as_dt_squared_and_matches_the_trapezoidal_phase_l
     w = []
     for dt in dts + (0.005,):
         r, a = free(2, "nondissipative", dt, 4)
-        w.append(lt.frequency(r.t, a))
+        w.append(measure.frequency(r.t, a))
     ref = w[-1]
     err = np.abs(np.array(w[:-1]) - ref)
     slope = np.polyfit(np.log(dts), np.log(err), 1)[0]
@@ -137,11 +138,11 @@ def test_bdf2_damps_as_its_characteristic_roots_say_and_the_new_scheme_does_not(
     # the loss ~ 2.4e-4 per period); the trapezoidal rule's must be below 1 % of BDF2's
     dt = 0.02
     r, a = free(2, "bdf2", dt, 10)
-    om = lt.frequency(r.t, a)
-    loss = lt.amplitude_change(r.t, a, om)
+    om = measure.frequency(r.t, a)
+    loss = measure.amplitude_change(r.t, a, om)
     assert loss == pytest.approx(lt.bdf2_damping(om, dt), rel=0.10)
     r2, a2 = free(2, "nondissipative", dt, 10)
-    assert abs(lt.amplitude_change(r2.t, a2, lt.frequency(r2.t, a2))) < 1e-2 * abs(loss)
+    assert abs(measure.amplitude_change(r2.t, a2, measure.frequency(r2.t, a2))) < 1e-2 * abs(loss)
 
 
 def test_energy_conservation_bound_vs_bdf2():
@@ -165,7 +166,7 @@ def test_100_periods_energy_within_1e4():
     r, a = free(2, "nondissipative", 5e-3, 100, nodes=128)
     e = r.energy - circle_energy(128, 0.0)
     assert np.max(np.abs(e - e[0])) < 1e-4
-    assert abs(lt.amplitude_change(r.t, a, lt.frequency(r.t, a))) < 1e-7   # BDF2: -3.8e-6
+    assert abs(measure.amplitude_change(r.t, a, measure.frequency(r.t, a))) < 1e-7   # BDF2: -3.8e-6
 
 
 # -- resume, contact -----------------------------------------------------------------------

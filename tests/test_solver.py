@@ -7,7 +7,7 @@ compiled kernels, so they run in the default suite.
 import numpy as np
 import pytest
 
-from ringbuckle.analysis import diagnostics as dg
+from ringbuckle.analysis import measure as ms
 from ringbuckle.theory import linear
 from ringbuckle.integrate.run import RunParams, simulate
 
@@ -18,32 +18,27 @@ def run(**kw):
 
 def fitted_growth(P, n, N, t_end=2.0, alpha0=1e-4):
     r = run(pressure=P, nodes=N, dt=1e-3, t_end=t_end, init="mode", mode=n, alpha0=alpha0)
-    a = dg.alpha_num(r.x, r.y, r.s, n)
-    return dg.growth_rate_fit(r.t, a, window=(0.0, t_end))
+    a = ms.alpha_num(r.x, r.y, r.s, n)
+    return ms.growth_rate_fit(r.t, a, window=(0.0, t_end))
 
 
 def oscillation_frequency(P, N, dt=1e-3, t_end=6.0, n=2):
     r = run(pressure=P, nodes=N, dt=dt, t_end=t_end, init="mode", mode=n, alpha0=1e-3)
-    u, _ = dg.displacements(r.x, r.y, r.s)
-    c = np.mean(u * np.sin(n * r.s), axis=1)           # signed mode amplitude
-    c = c - 0.5 * (c.max() + c.min())
-    i = np.nonzero(np.sign(c[:-1]) != np.sign(c[1:]))[0]
-    tz = r.t[i] - c[i] * (r.t[i + 1] - r.t[i]) / (c[i + 1] - c[i])
-    return np.pi / np.mean(np.diff(tz))
+    return ms.frequency(r.t, ms.signed_amplitude(r.x, r.y, r.s, n))   # the package's one estimator
 
 
 # -- inextensibility (Appendix A: |l - 2 pi| / 2 pi < 1e-12 throughout) ------------------
 
 def test_length_is_conserved_fast():
     r = run(pressure=32.0, nodes=64, dt=1e-3, t_end=0.3, eps=5e-3, seed=1)
-    assert np.max(dg.length_error(r.x, r.y)) <= 1e-12
+    assert np.max(ms.length_error(r.x, r.y)) <= 1e-12
 
 
 @pytest.mark.parametrize("P,t_end", [(8.0, 1.5), (32.0, 0.6), (128.0, 0.3)])
 def test_length_error_below_paper_bound(P, t_end):
     r = run(pressure=P, nodes=256, dt=1e-3, t_end=t_end, eps=5e-3, seed=0)
     # the paper's claim (Fig. 10): below 1e-12 at N = 256, dt = 1e-3
-    assert np.max(dg.length_error(r.x, r.y)) <= 1e-12
+    assert np.max(ms.length_error(r.x, r.y)) <= 1e-12
 
 
 # -- linear growth rate (eq:Sigma) and its N^-2 convergence ----------------------------
@@ -95,7 +90,7 @@ def test_bdf2_is_second_order_in_time():
     # N = 32 fixes the spatial error; self-convergence in dt isolates the time error.
     def alpha_end(dt):
         r = run(pressure=8.7, nodes=32, dt=dt, t_end=1.0, init="mode", mode=3, alpha0=1e-2, save_every=1)
-        return dg.alpha_num(r.x[-1], r.y[-1], r.s, 3)
+        return ms.alpha_num(r.x[-1], r.y[-1], r.s, 3)
 
     dts = [0.02, 0.01, 0.005, 0.0025]
     a = np.array([alpha_end(dt) for dt in dts])
@@ -127,7 +122,7 @@ def test_consistent_start_satisfies_discrete_constraints():
     z = initial_state(ring, "noise", eps=5e-3, seed=3)
     res = ring.residual(z, 1.0, np.zeros(128), np.zeros(128))
     assert np.max(np.abs(res[:3])) < 1e-11          # eq:a-eq:c to rounding (entries ~1/ds)
-    assert abs(dg.length(z[0], z[1]) - 2 * np.pi) < 1e-12
+    assert abs(ms.length(z[0], z[1]) - 2 * np.pi) < 1e-12
 
 
 # -- mode selection from noise ---------------------------------------------------------
@@ -141,7 +136,7 @@ def test_noise_at_P32_selects_most_unstable_mode():
     counts = []
     for seed in range(10):
         r = run(pressure=32.0, nodes=256, dt=1e-3, t_end=0.6, eps=5e-3, seed=seed, save_every=5)
-        t_vis, n_obs = dg.visible_time(r.t, r.x, r.y)
+        t_vis, n_obs = ms.visible_time(r.t, r.x, r.y)
         assert np.isfinite(t_vis)
         counts.append(n_obs)
     from ringbuckle.analysis.claims import majority

@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from ..io import RunStatus
 from .control import ErrorControl
 from .newton import ConvergenceError
 from .trackers import FinishRun, RedoStep
@@ -136,9 +137,9 @@ class Controller:
         self.snap = self.hit = False
         self.t_start = time.perf_counter()
 
-    def run(self, trackers, status="completed", message=""):
+    def run(self, trackers, status=RunStatus.COMPLETED, message=""):
         """The loop; ``status`` other than ``completed`` (contact at t = 0) runs no step."""
-        if status != "completed":
+        if status != RunStatus.COMPLETED:
             return status, message
         wants = [0.0] * len(trackers)
         try:
@@ -154,7 +155,7 @@ class Controller:
         except FinishRun as stop:
             return stop.status, stop.message
         except ConvergenceError as exc:
-            return "failed", str(exc)
+            return RunStatus.FAILED, str(exc)
         return status, message
 
     def meta(self, status, message):
@@ -174,7 +175,7 @@ class Controller:
     def result(self, status, message):
         """The final :class:`~ringbuckle.io.RunResult` (an interrupted one shows its last state)."""
         st = self.stepper
-        if status == "interrupted":
+        if status == RunStatus.INTERRUPTED:
             extra = self.rec.t[-1] != st.t       # show the last state; dropped again on resume
             if extra:
                 self.rec.add(st.t, st.z, st.v, self.work.value(st.t, st.z[0], st.z[1]), st)
@@ -182,6 +183,6 @@ class Controller:
             result.state["extra_snapshot"] = np.array(extra)
             return result
         result = self.rec.result(self.ring, self.meta(status, message))
-        if status == "completed" and self.contact_time is not None:
+        if status == RunStatus.COMPLETED and self.contact_time is not None:
             result.meta["message"] = f"ran on after self-contact at t={self.contact_time:.6g}"
         return result

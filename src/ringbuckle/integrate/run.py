@@ -21,18 +21,21 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import OutputError, RunResult, load_run, output_lock, provenance, stable_hash
+from ..io import OutputError, RunResult, RunStatus, load_run, output_lock, provenance, stable_hash
 from ..model import contact as contact_mod
 from ..model import energy as energy_mod
 from ..model.initial import equilibrium_force, initial_state
 from ..model.physics import DiscreteRing
+from ..progress import ProgressBar
 from . import schemes
 from .checks import check_resources
 from .controller import AdaptiveStepping, Controller, FixedStepping
 from .params import RunParams
 from .trackers import (CheckpointTracker, ContactStop, ContactTracker, ProgressTracker, RecorderTracker,
-                       SignalTracker, _Interrupt, _Progress, _Recorder)
+                       SignalTracker, _Interrupt, _Recorder)
 
+#: seconds before a run shows its progress line (a short run shows none)
+PROGRESS_DELAY = 3.0
 #: ``--scheme`` name -> stepper class (the registry, :mod:`.schemes`)
 SCHEMES = schemes.SCHEMES
 __all__ = ["RunParams", "check_resources", "check_writable", "resume", "simulate", "SCHEMES"]
@@ -87,10 +90,10 @@ def _simulate(params, out, progress, _resume, extra_meta=None, log=None):
     base_meta["stepping"] = stepping.describe
     ctl = Controller(stepper, stepping, work, rec, ring, j0=j0, contact_time=contact_time, base_meta=base_meta,
                      wall_before=wall_before)
-    status, message = "completed", ""
+    status, message = RunStatus.COMPLETED, ""
     if contact_time == 0.0 and j0 == 0 and not params.continue_after_contact:
-        status, message = "contact", "self-contact at t=0 (the initial shape)"
-    bar = _Progress(stepping.total, enabled=progress, stream=log)
+        status, message = RunStatus.CONTACT, "self-contact at t=0 (the initial shape)"
+    bar = ProgressBar(stepping.total, enabled=progress, stream=log, delay=PROGRESS_DELAY)
     # the handlers stay installed through the final save: a signal there only sets the flag
     with _Interrupt() as intr:
         trackers = [ContactTracker(params.contact_distance), RecorderTracker(),
@@ -104,7 +107,7 @@ def _simulate(params, out, progress, _resume, extra_meta=None, log=None):
         result = ctl.result(status, message)
         if out is not None:
             result.save(out)
-        if intr.signal is not None and status != "interrupted":
+        if intr.signal is not None and status != RunStatus.INTERRUPTED:
             print(f"ringbuckle: {intr.signal} received after the run ended; it was saved first", file=log)
     return result
 
@@ -172,7 +175,7 @@ def resume(path, progress=True, log=None) -> RunResult:
     check_writable(path)
     with output_lock(path):
         prev = load_run(path)
-        if prev.status != "interrupted":
+        if prev.status != RunStatus.INTERRUPTED:
             raise ValueError(f"{path}: status is {prev.status!r}; only interrupted runs can be resumed")
         if "step" not in prev.state:
             raise ValueError(f"{path}: an interrupted run without the solver history (state_* arrays) "

@@ -13,19 +13,18 @@ load work), contact stop, progress, signals, checkpoints.
 from __future__ import annotations
 
 import signal
-import sys
 import time
 
 import numpy as np
 
-from ..io import OutputError, RunResult
+from ..io import OutputError, RunResult, RunStatus
 from ..model import contact as contact_mod
 from ..model import energy as energy_mod
 from ..model.physics import DiscreteRing
 
 
 class FinishRun(StopIteration):
-    """Raised by a tracker to end the run with ``status`` and ``message``."""
+    """Raised by a tracker to end the run with ``status`` (a :class:`~ringbuckle.io.RunStatus`) and ``message``."""
 
     def __init__(self, status, message):
         super().__init__(message)
@@ -85,18 +84,18 @@ class ContactStop(Tracker):
 
     def handle(self, ctl):
         if ctl.hit and not self.go_on:
-            raise FinishRun("contact", f"self-contact at t={ctl.contact_time:.6g}")
+            raise FinishRun(RunStatus.CONTACT, f"self-contact at t={ctl.contact_time:.6g}")
         return ctl.stepper.t
 
 
 class ProgressTracker(Tracker):
-    """The progress line (:class:`_Progress`)."""
+    """The progress line (:class:`~ringbuckle.progress.ProgressBar`), ``t=`` the time reached."""
 
     def __init__(self, bar):
         self.bar = bar
 
     def handle(self, ctl):
-        self.bar.update(ctl.stepping.progress_done(ctl.j), ctl.stepper.t)
+        self.bar.update(ctl.stepping.progress_done(ctl.j), f"t={ctl.stepper.t:.4g}")
         return ctl.stepper.t
 
 
@@ -108,7 +107,7 @@ class SignalTracker(Tracker):
 
     def handle(self, ctl):
         if self.intr.signal is not None:
-            raise FinishRun("interrupted", f"stopped by {self.intr.signal} at t={ctl.stepper.t:.6g}")
+            raise FinishRun(RunStatus.INTERRUPTED, f"stopped by {self.intr.signal} at t={ctl.stepper.t:.6g}")
         return ctl.stepper.t
 
 
@@ -122,7 +121,7 @@ class CheckpointTracker(Tracker):
     def handle(self, ctl):
         if time.perf_counter() - self.last > self.seconds:
             try:
-                ctl.partial("interrupted", f"checkpoint at t={ctl.stepper.t:.6g} (run in progress)").save(self.out)
+                ctl.partial(RunStatus.INTERRUPTED, f"checkpoint at t={ctl.stepper.t:.6g} (run in progress)").save(self.out)
             except OutputError as exc:
                 print(f"ringbuckle: warning: checkpoint not written: {exc}", file=self.log)
             self.last = time.perf_counter()
@@ -150,37 +149,6 @@ class _Interrupt:
     def __exit__(self, *exc):
         for sig, old in self._old.items():
             signal.signal(sig, old)
-
-
-class _Progress:
-    """A progress line on stderr for runs longer than a few seconds."""
-
-    def __init__(self, total, enabled=True, delay=3.0, stream=None):
-        self.total, self.enabled, self.delay = total, enabled, delay
-        self.stream = sys.stderr if stream is None else stream
-        self.t0 = time.perf_counter()
-        self.last = 0.0
-        self.tty = self.stream.isatty()
-        self.shown = False
-
-    def update(self, done, t):
-        if not self.enabled:
-            return
-        now = time.perf_counter() - self.t0
-        interval = 0.5 if self.tty else 10.0
-        if now < self.delay or now - self.last < interval:
-            return
-        self.last = now
-        frac = done / self.total
-        eta = now / frac - now if frac > 0 else float("nan")
-        bar = "#" * int(30 * frac)
-        msg = f"[{bar:<30}] {100 * frac:5.1f}%  t={t:.4g}  {now:.0f}s elapsed, ~{eta:.0f}s left"
-        print(("\r" if self.tty else "") + msg, end="" if self.tty else "\n", file=self.stream, flush=True)
-        self.shown = True
-
-    def close(self):
-        if self.shown and self.tty:
-            print(file=self.stream)
 
 
 class _Recorder:

@@ -14,24 +14,22 @@ Memory stays flat in the number of frames:
   frame is still encoded by Pillow.)  MP4 goes through matplotlib's
   ``FFMpegWriter``, which pipes frames to ``ffmpeg``.
 
-Output is written atomically: to a temporary file in the same directory,
-renamed over the target only when the last frame is written, removed on any
-error or Ctrl-C.
+Output is written atomically (:func:`ringbuckle.files.atomic_write`, and
+:func:`~ringbuckle.files.atomic_path` for ffmpeg, which opens the file itself): to
+a temporary file in the same directory, renamed over the target only when the
+last frame is written, removed on any error or Ctrl-C. The progress line is
+:class:`ringbuckle.progress.ProgressBar`, on a terminal only.
 """
 
 from __future__ import annotations
 
-import contextlib
-import os
 import shutil
-import sys
-import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
-from ..io import check_output
+from ..io import RunStatus, atomic_path, atomic_write, check_output
+from ..progress import ProgressBar
 from .gifwriter import StreamingGifWriter
 from .style import dark_viridis
 from .runreader import LazyRun, RowReader, open_run_lazy  # noqa: F401 (the module's API, re-exported)
@@ -76,49 +74,6 @@ def frame_indices(n_snapshots, every=1, max_frames=None):
             every += 1
             idx = build(every)
     return idx, every
-
-
-class _Bar:
-    """A progress bar on stderr, only when stderr is a terminal."""
-
-    def __init__(self, total, enabled=True):
-        self.total = total
-        self.on = enabled and sys.stderr.isatty()
-        self.t0 = time.perf_counter()
-        self.last = -1.0
-
-    def update(self, done):
-        if not self.on:
-            return
-        now = time.perf_counter() - self.t0
-        if now - self.last < 0.2 and done < self.total:
-            return
-        self.last = now
-        frac = done / self.total
-        print(f"\r[{'#' * int(30 * frac):<30}] {done}/{self.total} frames  {now:.0f}s",
-              end="", file=sys.stderr, flush=True)
-
-    def close(self):
-        if self.on:
-            print(file=sys.stderr)
-
-
-@contextlib.contextmanager
-def _atomic_path(path):
-    """A temporary path beside ``path`` (same suffix, for ffmpeg); renamed over it on success."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".tmp" + path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        yield tmp
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
 
 
 def scales(run, units):
@@ -180,7 +135,7 @@ def animate(path, out, fps=20.0, color="time", units="dimensionless", every=1, m
     fig, draw, moving, pixel = _frame_figure(run, field, units, size, dpi)
     if skip_static:
         idx = idx[static_frames(run, idx, pixel):]
-    bar = _Bar(idx.size, progress)
+    bar = ProgressBar(idx.size, enabled=progress, terminal_only=True)
     try:
         if suffix == ".gif":
             _write_gif(fig, draw, moving, idx, out, px, fps, bar)
@@ -285,7 +240,7 @@ def _frame_figure(run, field, units, size, dpi):
         title.set_text(head + time_label(float(run.t[k]), t_ms))
         if last:
             status_text.set_text(_status_line(run.meta, t_ms))
-            if run.status == "contact":          # the last snapshot is the contact instant
+            if run.status == RunStatus.CONTACT:          # the last snapshot is the contact instant
                 from ..model.contact import DEFAULT_CONTACT_DISTANCE, min_separation
 
                 d = run.meta.get("params", {}).get("contact_distance", DEFAULT_CONTACT_DISTANCE)
@@ -298,8 +253,6 @@ def _frame_figure(run, field, units, size, dpi):
 
 
 def _write_gif(fig, draw, moving, idx, out, px, fps, bar):
-    from ..io import atomic_write
-
     # blitting: axes, ticks and colour bar are drawn once; per frame only the moving
     # artists are redrawn over a copy of that background (ticks cost ~3/4 of a full draw)
     for a in moving:
@@ -315,20 +268,20 @@ def _write_gif(fig, draw, moving, idx, out, px, fps, bar):
             for a in moving:
                 fig.draw_artist(a)
             gif.add(np.asarray(canvas.buffer_rgba())[..., :3])
-            bar.update(n + 1)
+            bar.update(n + 1, f"{n + 1}/{idx.size} frames")
         gif.close()
 
 
 def _write_mp4(fig, draw, idx, out, fps, dpi, bar):
     from matplotlib.animation import FFMpegWriter
 
-    with _atomic_path(out) as tmp:
+    with atomic_path(out) as tmp:
         writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
         with writer.saving(fig, tmp, dpi):
             for n, k in enumerate(idx):
                 draw(int(k), n == idx.size - 1)
                 writer.grab_frame()
-                bar.update(n + 1)
+                bar.update(n + 1, f"{n + 1}/{idx.size} frames")
 
 
 def _status_line(meta, t_ms=None):
@@ -337,14 +290,14 @@ def _status_line(meta, t_ms=None):
     status = meta.get("status", "unknown")
     ct = meta.get("contact_time")
     when = "" if ct is None else f"t = {ct:.4g}" + (f" ({ct * t_ms:.4g} ms)" if t_ms is not None else "")
-    if status == "contact":
+    if status == RunStatus.CONTACT:
         return f"stopped at self-contact, {when}"
     t_end = meta.get("params", {}).get("t_end")
-    if status == "completed":
+    if status == RunStatus.COMPLETED:
         return "run completed: reached " + (f"t_end = {t_end:.4g}" if t_end is not None else "its end") + (
             f"; contact at {when}" if when else ", no self-contact")
     message = meta.get("message") or ""
-    return {"failed": "run FAILED", "interrupted": "run interrupted"}.get(status, status) + (
+    return {RunStatus.FAILED: "run FAILED", RunStatus.INTERRUPTED: "run interrupted"}.get(status, status) + (
         f": {message}" if message else "") + (f"; contact at {when}" if when else "")
 
 

@@ -6,7 +6,6 @@ import csv
 import fnmatch
 import io as _io
 import math
-from pathlib import Path
 
 import numpy as np
 

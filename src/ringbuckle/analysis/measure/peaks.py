@@ -39,6 +39,7 @@ def parabolic_vertex(left, mid, right):
     ``delta = 0`` where the three are collinear. Returns ``(delta, f(delta))``
     (arrays broadcast); ``delta`` is in units of the spacing, from the middle sample.
     """
+    left, mid, right = (np.asarray(v, dtype=float) for v in (left, mid, right))
     den = left - 2.0 * mid + right
     with np.errstate(divide="ignore", invalid="ignore"):
         shift = np.where(den != 0, 0.5 * (left - right) / den, 0.0)
