@@ -8,13 +8,14 @@ Subpackages, bottom layer first (each imports only the layers before it):
 theory      the paper's analysis as formulas: linear stability, weakly nonlinear theory, units
 model       the discrete ring of Appendix A: physics, compiled kernels, loads, initial states, contact
 integrate   time schemes (BDF2), Newton on the banded LU, run control (snapshots, resume)
-analysis    diagnostics on run files, table builders, claims, provenance
+analysis    measurements on run files, table builders, claims, provenance
 plotting    the figures
 cli         the ``ringbuckle`` command, one module per sub-command
 pipeline    config -> runs, file layout, running a job of the Snakemake workflow
 
-``io`` (the run file, atomic writes, the project's one hash) and ``_numba``
-(the numba shim) are utilities every layer may use; ``api`` is the Python API
+``io`` (the run file; it re-exports ``files``: atomic writes, locks, and
+``stamp``: the commit and the project's one hash), ``progress`` (the one progress
+bar) and ``_numba`` (the numba shim) are utilities every layer may use; ``api`` is the Python API
 (:func:`simulate`, :func:`load_run`), the command's options as keywords.
 """
 

@@ -209,4 +209,6 @@ def _report(result, out, log=None) -> int:
     if m.get("message"):
         line += f"\n  {m['message']}"
     print(line, file=sys.stderr if log is None else log)
-    return {"completed": 0, "contact": 0, "interrupted": 130, "failed": 1}[m["status"]]
+    from ..io import RunStatus
+
+    return {RunStatus.COMPLETED: 0, RunStatus.CONTACT: 0, RunStatus.INTERRUPTED: 130, RunStatus.FAILED: 1}[m["status"]]

@@ -19,6 +19,7 @@ import string
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..io import RunStatus
 from ..theory import linear
 from .style import BLUE, GOLD, PAGE, STATUS_MARK, label, power_of_ten
 
@@ -77,7 +78,7 @@ def fig11(tables, config):
             tag = SCHEME_NAME.get(scheme, scheme)
             ax.plot(gs["t"], gs["alpha"], label=tag, **SCHEME_STYLE.get(scheme, {}))
             ae.plot(gs["t"], gs["energy_change"] / 10.0 ** scale, label=tag, **SCHEME_STYLE.get(scheme, {}))
-            if status != "completed":
+            if status != RunStatus.COMPLETED:
                 ax.plot(gs["t"].iloc[-1], gs["alpha"].iloc[-1], "x", color=SCHEME_STYLE[scheme]["color"], ms=4)
         ends = sorted({STATUS_MARK.get(s, s).strip(" ()") for s in g["status"]} - {""})
         P = n * n - 1 + dp

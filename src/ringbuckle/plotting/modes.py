@@ -9,7 +9,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import colors as mcolors
 
-from ..analysis import diagnostics
+from ..analysis import measure
+from ..io import RunStatus
 from ..theory import linear
 from .style import BLUE, COLUMN, PAGE, dark_viridis, ring_axes, status_note, step_control
 
@@ -93,13 +94,13 @@ def fig03(tables, config):
         r0 = g.iloc[0]
         # lobes counted in the shapes drawn (the last profile), not at first visibility
         last = g[g["t"] == g["t"].max()].sort_values("s")
-        n_last = diagnostics.crest_count(last["x"].to_numpy(), last["y"].to_numpy())
+        n_last = measure.crest_count(last["x"].to_numpy(), last["y"].to_numpy())
         note = status_note(r0["status"], r0["contact_time"])
         # three short lines, so neighbouring titles never collide: P and n*, the lobes drawn, why it ended
-        end = {"contact": "stopped at self-contact", "failed": "run FAILED"}.get(r0["status"], note or " ")
+        end = {RunStatus.CONTACT: "stopped at self-contact", RunStatus.FAILED: "run FAILED"}.get(r0["status"], note or " ")
         ax.set_title(f"P = {P:g} (n* = {int(r0['n_star'])})\n{n_last} lobes at t = {last['t'].iloc[0]:.3g}"
                      f"\n{end}", fontsize=7,
-                     color="#b03030" if r0["status"] == "failed" else "k")
+                     color="#b03030" if r0["status"] == RunStatus.FAILED else "k")
         lim = max(1.12, 1.04 * float(np.max(np.abs(g[["x", "y"]].to_numpy()))))
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
@@ -134,14 +135,15 @@ def fig04(tables, config):
     # every seed, slightly spread in P so coincident points stay visible
     seeds = sorted(df["seed"].unique())
     spread = {s: 1 + SPREAD * (i - (len(seeds) - 1) / 2) for i, s in enumerate(seeds)}
-    for status, marker, face in (("completed", "o", BLUE), ("contact", "o", BLUE), ("failed", "x", "#b03030")):
+    for status, marker, face in ((RunStatus.COMPLETED, "o", BLUE), (RunStatus.CONTACT, "o", BLUE),
+                                 (RunStatus.FAILED, "x", "#b03030")):
         g = seen[seen["status"] == status]
         if len(g):
             ax.scatter(g["P"] * g["seed"].map(spread), g["n_observed"].astype(float), s=22, marker=marker,
                        color=face, alpha=0.55, lw=0.8, zorder=3,
                        label=(f"simulations, {len(seeds)} seeds per P (drawn spread by ±{100 * SPREAD * (len(seeds) - 1) / 2:g} % "
                               "in P, so equal counts do not coincide)"
-                              if status != "failed" else "simulation (failed run)"))
+                              if status != RunStatus.FAILED else "simulation (failed run)"))
     ax.scatter(sorted(df["P"].unique()), [linear.most_unstable_mode(p)[0] for p in sorted(df["P"].unique())],
                s=6, color="#c0392b", zorder=4, label=r"$n^*(P)$: most unstable integer mode (staircase, dots at the simulated P)")
     unseen = df[df["n_observed"].isna()]

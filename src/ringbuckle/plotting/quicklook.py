@@ -4,9 +4,9 @@ Four panels:
 
 (a) profiles ``(x, y)`` at up to ten instants, coloured by time;
 (b) the Fourier amplitudes :math:`|\\hat d_n|(t)` of the radial deviation
-    (:func:`ringbuckle.diagnostics.mode_spectrum`) on a log axis, modes
+    (:func:`ringbuckle.analysis.measure.mode_spectrum`) on a log axis, modes
     ``2 .. min(N/4, 24)``, the selected mode (the lobe count at first
-    visibility, :func:`ringbuckle.diagnostics.visible_time`, else at the last
+    visibility, :func:`ringbuckle.analysis.measure.visible_time`, else at the last
     snapshot) highlighted: its growth should be :math:`\\propto\\cosh\\sigma t`
     (`eq:Sigma`);
 (c) the relative length error :math:`|\\ell-2\\pi|/2\\pi` (`eq:elltj`);
@@ -25,6 +25,8 @@ import logging
 from pathlib import Path
 
 import numpy as np
+
+from ..io import RunStatus
 
 __all__ = ["quicklook", "quicklook_figure", "SUFFIXES", "ENERGY_ARRAYS"]
 
@@ -109,7 +111,7 @@ def quicklook(path, out, units="dimensionless"):
 
 def quicklook_figure(path, units="dimensionless"):
     """The quick-look figure of a run file (see :func:`quicklook`); returns ``(fig, info)``."""
-    from ..analysis import diagnostics
+    from ..analysis import measure
     from ..io import load_run
     from ..theory import linear
 
@@ -139,10 +141,10 @@ def quicklook_figure(path, units="dimensionless"):
     N = run.s.size
     P = float(run.params.get("pressure", np.nan))
     n_star = int(linear.most_unstable_mode(P)[0]) if np.isfinite(P) else 0
-    t_vis, n_vis = diagnostics.visible_time(t, run.x, run.y) if t.size > 1 else (np.nan, 0)
+    t_vis, n_vis = measure.visible_time(t, run.x, run.y) if t.size > 1 else (np.nan, 0)
     n_max = min(N // 4, N_MODES_MAX)
-    selected = n_vis if n_vis else diagnostics.lobe_count(run.x[-1], run.y[-1], n_max=n_max)
-    spec = diagnostics.mode_spectrum(run.x, run.y) * L                 # (T, N//2 + 1)
+    selected = n_vis if n_vis else measure.lobe_count(run.x[-1], run.y[-1], n_max=n_max)
+    spec = measure.mode_spectrum(run.x, run.y) * L                 # (T, N//2 + 1)
 
     with plt.rc_context(STYLE):
         fig, axes = plt.subplots(2, 2, figsize=(7.0, 5.6), constrained_layout=True)
@@ -165,15 +167,15 @@ def quicklook_figure(path, units="dimensionless"):
         _modes_panel(ax_b, tt, spec, selected, n_star, n_max, t_vis * T, tu, lu)
 
         # (c) length error
-        _length_panel(ax_c, tt, diagnostics.length_error(run.x, run.y), tu)
+        _length_panel(ax_c, tt, measure.length_error(run.x, run.y), tu)
 
         # (d) energies, if stored; else the visibility measure
         if extra:
             _energy_panel(ax_d, tt, extra)
         else:
-            D = np.max(np.abs(diagnostics.radial_deviation(run.x, run.y)), axis=-1) * L
+            D = np.max(np.abs(measure.radial_deviation(run.x, run.y)), axis=-1) * L
             ax_d.semilogy(tt, np.where(D > 0, D, np.nan), color="k", lw=0.9)
-            ax_d.axhline(diagnostics.VISIBLE_THRESHOLD * L, color="0.4", lw=0.6, ls=":",
+            ax_d.axhline(measure.VISIBLE_THRESHOLD * L, color="0.4", lw=0.6, ls=":",
                          label="visible (2 % of a)")
             ax_d.legend(loc="lower right")
             ax_d.set_ylabel(f"max |d| ({lu})")
@@ -249,10 +251,10 @@ def _title(run, phys, units):
     m = run.meta
     status = m.get("status", "unknown")
     ct = m.get("contact_time")
-    line1 = status if ct is None else ("" if status == "contact" else f"{status}, ") + f"contact at t = {ct:.4g}"
+    line1 = status if ct is None else ("" if status == RunStatus.CONTACT else f"{status}, ") + f"contact at t = {ct:.4g}"
     if ct is not None and phys:
         line1 += f" ({ct * phys['t_star'] * 1e3:.4g} ms)"
-    if m.get("message") and status in ("failed", "interrupted"):
+    if m.get("message") and status in (RunStatus.FAILED, RunStatus.INTERRUPTED):
         line1 += f": {m['message']}"
     init = p.get("init", "?")
     seed = f"eps = {p.get('eps')}, seed = {p.get('seed')}" if init == "noise" else \

@@ -16,7 +16,8 @@ from .. import io  # noqa: E402
 COLUMN = 3.4   # inches, one journal column
 PAGE = 7.0     # inches, two columns
 GOLD, BLUE = "#d9a21b", "#2c5fa8"
-STATUS_MARK = {"completed": "", "contact": " (contact)", "failed": " (FAILED)", "interrupted": " (interrupted)"}
+STATUS_MARK = {io.RunStatus.COMPLETED: "", io.RunStatus.CONTACT: " (contact)", io.RunStatus.FAILED: " (FAILED)",
+               io.RunStatus.INTERRUPTED: " (interrupted)"}
 
 STYLE = {
     "font.size": 8, "axes.labelsize": 8, "axes.titlesize": 8, "legend.fontsize": 6.5,
@@ -39,9 +40,10 @@ def label(ax, letter):
 
 
 def status_note(status, contact_time=None):
-    if status == "contact" and contact_time is not None and np.isfinite(contact_time):
+    if status == io.RunStatus.CONTACT and contact_time is not None and np.isfinite(contact_time):
         return f"contact at t = {contact_time:.3g}"
-    return {"completed": "", "failed": "run FAILED", "interrupted": "interrupted"}.get(status, status)
+    return {io.RunStatus.COMPLETED: "", io.RunStatus.FAILED: "run FAILED",
+            io.RunStatus.INTERRUPTED: "interrupted"}.get(status, status)
 
 
 def ring_axes(ax):
