@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from ringbuckle.analysis import claims, long_time, tables
+from ringbuckle.analysis import claims, long_time, measure
 from ringbuckle.analysis.claims import long_time as long_time_claims
 from ringbuckle.theory import linear, wna
 
@@ -145,8 +145,8 @@ def test_area_growth_rate_is_twice_the_amplitude_rate():
     t = np.linspace(0, 4.0, 400)
     alpha = a0 * np.cosh(sigma * t)
     x, y = wna.shape(s[None, :], alpha[:, None], n)
-    rate, k = tables.area_growth_rate(t, R * x, R * y, alpha, N)
-    assert k == int((alpha <= tables.GROWTH_AREA_ALPHA_MAX).sum())
+    rate, k = measure.area_growth_rate(t, R * x, R * y, alpha, N)
+    assert k == int((alpha <= measure.AREA_ALPHA_MAX).sum())
     assert rate == pytest.approx(2 * sigma, rel=1e-4)
 
 
@@ -159,10 +159,10 @@ def test_fastest_mode_growth_measures_n_star_when_another_mode_wins():
     amps = {5: (1e-4, 30.0), 6: (1e-5, 39.0)}
     r = 1 + sum(a * np.cosh(sig * t)[:, None] * np.cos(k * s)[None, :] for k, (a, sig) in amps.items())
     x, y = r * np.sin(s), -r * np.cos(s)
-    got = tables.fastest_mode_growth(t, x, y, 6, 0.005)
+    got = measure.fastest_mode_growth(t, x, y, 6, 0.005)
     # the radial deviation about the centroid of r(s) is r - mean(r) to O(a^2) = 1e-6 relative
     assert got == pytest.approx(39.0, rel=1e-3)
-    assert math.isnan(tables.fastest_mode_growth(t, x, y, 0, 0.005))
+    assert math.isnan(measure.fastest_mode_growth(t, x, y, 0, 0.005))
 
 
 # ------------------------------------------------------------------ mode selection on ensembles

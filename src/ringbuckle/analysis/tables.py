@@ -57,7 +57,7 @@ def tabulate_modes(runs, config):
         # mode is still linear (the fit returns eq:Sigma's rate within 1-2 % on the paper's runs)
         growth = (measure.mode_growth_rate(r.t, r.x, r.y, nv, thr / 4) if nv > 0
                   else float("nan"))
-        growth_star = fastest_mode_growth(r.t, r.x, r.y, int(n_star), thr / 4)
+        growth_star = measure.fastest_mode_growth(r.t, r.x, r.y, int(n_star), thr / 4)
         rows.append({"P": P, "seed": run.spec["seed"], "n_observed": nv if nv > 0 else np.nan,
                      "n_star": int(n_star), "n_c": float(linear.continuous_mode(P)),
                      "n_asymptotic": float(linear.asymptotic_mode(P)), "sigma_max": float(sig),
@@ -68,31 +68,6 @@ def tabulate_modes(runs, config):
     df = pd.DataFrame(rows).sort_values(["P", "seed"], kind="stable")
     df["n_observed"] = df["n_observed"].astype("Int64")
     return {"mode_selection": df}
-
-
-def fastest_mode_growth(t, x, y, n, hi):
-    r"""Growth rate of mode ``n`` (the fastest, n* of `eq:Sigma`) in a noise run, whichever mode wins.
-
-    The cosh fit (:func:`~ringbuckle.analysis.measure.growth_rate_fit`) of
-    :math:`|\hat d_n(t)|` from the release up to the first frame at which the whole radial
-    deviation :math:`\max_s|d|` exceeds ``hi`` (the end of the linear regime for every mode,
-    not only for mode n: the winner's growth ends it for all; a mode's own amplitude would
-    let a losing mode be fitted into the winner's nonlinear phase, 2-4 % low at n* >= 10),
-    or twice its initial value if the noise alone starts above ``hi`` (coarse grids). This
-    measures `eqn:sigmaDim`'s :math:`\sigma_{\max}` in every run, also where the
-    observed mode is not n*. ``nan`` if n < 2, fewer than 3 frames or the fit fails.
-    """
-    if n < 2:
-        return float("nan")
-    t = np.asarray(t, dtype=float)
-    spec = measure.mode_spectrum(x, y)
-    D = np.abs(measure.radial_deviation(x, y)).max(axis=-1)
-    over = np.nonzero(D > max(hi, 2.0 * D[0]))[0]
-    end = int(over[0]) if over.size else t.size
-    try:
-        return measure.growth_rate_fit(t[:end], spec[:end, n])
-    except ValueError:
-        return float("nan")
 
 
 def _shape_rows(run, times, extra):
@@ -148,29 +123,6 @@ def tabulate_experiment(runs, config):
     return {"experiment": pd.DataFrame([summary]), "shapes_experiment": shapes}
 
 
-#: growth_rates.csv's area fit: samples with alpha <= this (Fig. 8b's "early times" on the small-seed
-#: runs): the O(alpha^2) corrections to dA/A ~ alpha^2 and to alpha ~ cosh(sigma t) are then
-#: <= 2.5e-5 relative, 40 times below the growth rate's N = 256 grid error (1e-3)
-GROWTH_AREA_ALPHA_MAX = 0.005
-
-
-def area_growth_rate(t, x, y, alpha, nodes, alpha_max=GROWTH_AREA_ALPHA_MAX):
-    r"""Rate of :math:`\Delta A/A(0)` (Fig. 8b): twice the cosh rate of :math:`(\Delta A/A(0))^{1/2}`.
-
-    :math:`\Delta A/A(0) = (n^2-1)\alpha^2/2` (`eqn:DeltaAPredMSA`) with
-    :math:`\alpha=\alpha_0\cosh\sigma t` grows as :math:`\exp(2\sigma t)`; its square root
-    is fitted by :func:`~ringbuckle.analysis.measure.growth_rate_fit` on the samples
-    with ``alpha <= alpha_max``. Returns ``(rate, samples)``, rate ``nan`` if the fit fails.
-    """
-    dA = 1.0 - polygon_area(x, y) / regular_polygon_area(nodes)
-    keep = (np.asarray(alpha) <= alpha_max) & (dA > 0)
-    k = int(keep.sum())
-    try:
-        return 2.0 * measure.growth_rate_fit(np.asarray(t)[keep], np.sqrt(dA[keep])), k
-    except ValueError:
-        return float("nan"), k
-
-
 def tabulate_growth(runs, config):
     """growth_rates.csv: cosh fit of αnum(t) of small seeded runs vs `eq:Sigma`, and of ΔA/A(0) (Fig. 8b)."""
     rows = []
@@ -183,12 +135,12 @@ def tabulate_growth(runs, config):
             measured = measure.growth_rate_fit(r.t, alpha)
         except ValueError:
             measured = float("nan")
-        area_rate, area_samples = area_growth_rate(r.t, r.x, r.y, alpha, int(run.spec["nodes"]))
+        area_rate, area_samples = measure.area_growth_rate(r.t, r.x, r.y, alpha, int(run.spec["nodes"]))
         rows.append({"n": n, "P": P, "sigma_measured": measured, "sigma_theory": theory,
                      "rel_error": abs(measured - theory) / theory, "N": run.spec["nodes"],
                      "dt": run.spec["dt"], "alpha0": run.spec["alpha0"],
                      "alpha_end": float(alpha[-1]), "area_rate_measured": area_rate,
-                     "area_alpha_max": GROWTH_AREA_ALPHA_MAX, "area_samples": area_samples, **run.base()})
+                     "area_alpha_max": measure.AREA_ALPHA_MAX, "area_samples": area_samples, **run.base()})
     return {"growth_rates": pd.DataFrame(rows).sort_values(["n", "P", "N", "dt"], kind="stable")}
 
 

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .shape import mode_spectrum
+from ...model.energy import polygon_area, regular_polygon_area
+from .shape import mode_spectrum, radial_deviation
 
-__all__ = ["FitError", "growth_rate_fit", "mode_growth_rate"]
+__all__ = ["FitError", "growth_rate_fit", "mode_growth_rate", "fastest_mode_growth", "area_growth_rate", "AREA_ALPHA_MAX"]
 
 
 class FitError(ValueError):
@@ -86,3 +87,51 @@ def growth_rate_fit(t, alpha, window=None, offset=False, full=False):
         return sigma
     return {"sigma": sigma, "A": float(res.x[1]), "C": float(res.x[2]) if offset else 0.0,
             "rms_rel": float(np.sqrt(np.mean(res.fun**2)))}
+
+
+def fastest_mode_growth(t, x, y, n, hi):
+    r"""Growth rate of mode ``n`` (the fastest, n* of `eq:Sigma`) in a noise run, whichever mode wins.
+
+    The cosh fit (:func:`growth_rate_fit`) of
+    :math:`|\hat d_n(t)|` from the release up to the first frame at which the whole radial
+    deviation :math:`\max_s|d|` exceeds ``hi`` (the end of the linear regime for every mode,
+    not only for mode n: the winner's growth ends it for all; a mode's own amplitude would
+    let a losing mode be fitted into the winner's nonlinear phase, 2-4 % low at n* >= 10),
+    or twice its initial value if the noise alone starts above ``hi`` (coarse grids). This
+    measures `eqn:sigmaDim`'s :math:`\sigma_{\max}` in every run, also where the
+    observed mode is not n*. ``nan`` if n < 2, fewer than 3 frames or the fit fails.
+    """
+    if n < 2:
+        return float("nan")
+    t = np.asarray(t, dtype=float)
+    spec = mode_spectrum(x, y)
+    D = np.abs(radial_deviation(x, y)).max(axis=-1)
+    over = np.nonzero(D > max(hi, 2.0 * D[0]))[0]
+    end = int(over[0]) if over.size else t.size
+    try:
+        return growth_rate_fit(t[:end], spec[:end, n])
+    except ValueError:
+        return float("nan")
+
+
+#: growth_rates.csv's area fit: samples with alpha <= this (Fig. 8b's "early times" on the small-seed
+#: runs): the O(alpha^2) corrections to dA/A ~ alpha^2 and to alpha ~ cosh(sigma t) are then
+#: <= 2.5e-5 relative, 40 times below the growth rate's N = 256 grid error (1e-3)
+AREA_ALPHA_MAX = 0.005
+
+
+def area_growth_rate(t, x, y, alpha, nodes, alpha_max=AREA_ALPHA_MAX):
+    r"""Rate of :math:`\Delta A/A(0)` (Fig. 8b): twice the cosh rate of :math:`(\Delta A/A(0))^{1/2}`.
+
+    :math:`\Delta A/A(0) = (n^2-1)\alpha^2/2` (`eqn:DeltaAPredMSA`) with
+    :math:`\alpha=\alpha_0\cosh\sigma t` grows as :math:`\exp(2\sigma t)`; its square root
+    is fitted by :func:`growth_rate_fit` on the samples
+    with ``alpha <= alpha_max``. Returns ``(rate, samples)``, rate ``nan`` if the fit fails.
+    """
+    dA = 1.0 - polygon_area(x, y) / regular_polygon_area(nodes)
+    keep = (np.asarray(alpha) <= alpha_max) & (dA > 0)
+    k = int(keep.sum())
+    try:
+        return 2.0 * growth_rate_fit(np.asarray(t)[keep], np.sqrt(dA[keep])), k
+    except ValueError:
+        return float("nan"), k
