@@ -23,7 +23,6 @@ MAX_FUNCTION_LINES = 80
 # empties this list after merging their work. Keys: a file as its path under src/, a
 # function as "path::qualified.name".
 ALLOWED = {
-    "ringbuckle/io.py",                                                   # 572 lines
     "ringbuckle/pipeline/plan.py",                                        # 402 lines
     "ringbuckle/pipeline/execute.py",                                     # 405 lines
     "ringbuckle/analysis/mode_statistics.py::tabulate_mode_statistics",   # 94 lines
