@@ -3,7 +3,7 @@
 Two cases, each judged by its physical answer against the fixed-step run:
 
 (a) growth: mode-3 seed alpha0 = 1e-4 at P = 8.7, N = 256, T = 2; the growth rate
-    sigma fitted to alpha(t) (``diagnostics.growth_rate_fit``) must agree to 0.05 %;
+    sigma fitted to alpha(t) (``measure.growth_rate_fit``) must agree to 0.05 %;
     also its error against eq:Sigma.
 (b) noise: P = 32, seed 0, eps = 5e-3, N = 256, to the first self-contact; the lobe
     count at first visibility and at contact must agree and the contact time to 1 %.
@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from ringbuckle.analysis import diagnostics as dg
+from ringbuckle.analysis import measure as dg
 from ringbuckle.integrate.run import RunParams, simulate
 from benchtable import write_table  # benchmarks/benchtable.py (scripts run from benchmarks/)
 from ringbuckle.theory import linear

@@ -2,7 +2,7 @@
 
 One process, the runs interleaved, CPU time (``process_time``). The answer judged is the
 growth rate sigma of eq:Sigma: a mode-n seed (alpha0 = 1e-4, eqn:WNA_IC) at pressure P,
-sigma fitted to alpha(t) over [0, T] by ``diagnostics.growth_rate_fit`` (the cosh from
+sigma fitted to alpha(t) over [0, T] by ``measure.growth_rate_fit`` (the cosh from
 rest), the same estimator for every scheme, compared with eq:Sigma. Both spatial
 discretisations converge as N^-2 (the box scheme of Appendix A for BDF2, the chord chain
 for RATTLE), so each scheme is run on a ladder of N (and, for BDF2, of dt, fixed or
@@ -42,7 +42,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from benchtable import write_table  # noqa: E402  (benchmarks/benchtable.py)
 
-from ringbuckle.analysis import diagnostics as dg  # noqa: E402
+from ringbuckle.analysis import measure as dg  # noqa: E402
 from ringbuckle.integrate.run import RunParams, simulate  # noqa: E402
 from ringbuckle.theory import linear  # noqa: E402
 

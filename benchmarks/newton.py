@@ -31,7 +31,7 @@ import time
 
 import numpy as np
 
-from ringbuckle.analysis import diagnostics as dg
+from ringbuckle.analysis import measure as dg
 from ringbuckle.integrate import newton
 from ringbuckle.integrate.run import RunParams, simulate
 from ringbuckle.theory import linear

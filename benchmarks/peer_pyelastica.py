@@ -5,7 +5,7 @@ to ``T = 2``.  Both codes get the same initial node positions (ringbuckle's seed
 the same diagnostics, computed here with ringbuckle's functions on the sampled node positions
 (one sample every 0.01 time units on both sides):
 
-* ``sigma``: :func:`ringbuckle.analysis.diagnostics.growth_rate_fit` of ``alpha_num(x, y, s, 3)``
+* ``sigma``: :func:`ringbuckle.analysis.measure.growth_rate_fit` of ``alpha_num(x, y, s, 3)``
   (`eqn:AlphaNum`) over the whole run, exactly as ``analysis.tabulate_growth`` does, against
   `eq:Sigma` (``sigma = 2.24499``);
 * the wall seconds of the stepping loop per unit simulated time (each run alone, the fastest
@@ -54,7 +54,7 @@ SRC = ROOT / "src"
 sys.path.insert(0, str(SRC))  # this checkout's ringbuckle, not an installed one
 
 from ringbuckle import __version__  # noqa: E402
-from ringbuckle.analysis import diagnostics  # noqa: E402
+from ringbuckle.analysis import measure  # noqa: E402
 from ringbuckle.theory import linear  # noqa: E402
 from ringbuckle.model.initial import initial_state  # noqa: E402
 from ringbuckle.io import atomic_write, git_commit, load_run  # noqa: E402
@@ -102,13 +102,13 @@ def ensure_venv(venv=VENV, want=PYELASTICA_VERSION):
 
 def _measure(t, x, y):
     s = 2.0 * np.pi * np.arange(x.shape[1]) / x.shape[1]
-    alpha = diagnostics.alpha_num(x, y, s, MODE)
-    fit = diagnostics.growth_rate_fit(t, alpha, full=True)  # whole run, as analysis.tabulate_growth
+    alpha = measure.alpha_num(x, y, s, MODE)
+    fit = measure.growth_rate_fit(t, alpha, full=True)  # whole run, as analysis.tabulate_growth
     sigma = fit["sigma"]
     theory = float(linear.growth_rate(MODE, PRESSURE))
     return dict(sigma_measured=sigma, sigma_theory=theory, rel_error=abs(sigma - theory) / theory,
                 fit_rms_rel=fit["rms_rel"],
-                max_length_error=float(np.max(diagnostics.length_error(x, y))))
+                max_length_error=float(np.max(measure.length_error(x, y))))
 
 
 def run_ringbuckle(N, dt, tmp, rtol=None):

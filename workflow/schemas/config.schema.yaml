@@ -233,7 +233,7 @@ properties:
         description: >
           the instability is "first visible" when the largest radial deviation
           from the mean radius (in units of a) reaches this; the lobes are
-          counted at that instant (ringbuckle.diagnostics.visible_time)
+          counted at that instant (ringbuckle.analysis.measure.visible_time)
 
   experiment:
     type: object

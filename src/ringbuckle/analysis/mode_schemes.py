@@ -9,7 +9,7 @@ mode-statistics ensemble at the same pressures (the runs of ``mode_statistics``,
 Tables (builder :func:`tabulate_schemes`):
 
 * ``mode_schemes.csv``: per (P, seed), the lobe count at first visibility (the count of
-  Fig. 4, :func:`ringbuckle.analysis.diagnostics.visible_time` at
+  Fig. 4, :func:`ringbuckle.analysis.measure.visible_time` at
   ``mode_selection.visible_threshold``) with each scheme, ``agreement`` equal/different,
   and the ensemble frequency of each count (how often BDF2's ensemble of that P shows it);
 * ``mode_schemes_summary.csv``: per pressure and over all (``scope`` "all"): equal of
@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from ..theory import linear
-from . import diagnostics
+from . import measure
 from .mode_statistics import Z95, wilson
 
 __all__ = ["geometric_specs", "observed_count", "tabulate_schemes", "TABLE_BUILDERS"]
@@ -57,7 +57,7 @@ def geometric_specs(cfg) -> list:
 def observed_count(run, threshold):
     """(t_visible, lobe count) of a run at first visibility, as in Fig. 4 (``(nan, 0)`` if never)."""
     r = run.result
-    return diagnostics.visible_time(r.t, r.x, r.y, r.s, threshold=threshold)
+    return measure.visible_time(r.t, r.x, r.y, r.s, threshold=threshold)
 
 
 def _seed_rows(runs, config):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import diagnostics
+from .. import measure
 from .rows import TOL, _claim, above, all_of, at_least, at_most, within
 
 def _area_cases(config):
@@ -51,8 +51,8 @@ def wna_area_truncation(n, alpha, nodes=4096):
     x, y = wna.shape(s, alpha, n)
     k2 = (n * n - 1) / 2.0
     # compare with the polygon of the same nodes at alpha = 0, so the N-gon error cancels
-    A0 = diagnostics.area(np.sin(s), -np.cos(s))
-    return float(((1 - diagnostics.area(x, y) / A0) - k2 * alpha**2) / (k2 * alpha**2))
+    A0 = measure.polygon_area(np.sin(s), -np.cos(s))
+    return float(((1 - measure.polygon_area(x, y) / A0) - k2 * alpha**2) / (k2 * alpha**2))
 
 
 def area_error_exponent(g, lo, hi, exponents=np.arange(2.5, 7.0 + 1e-9, 0.01)):
@@ -148,7 +148,7 @@ def _claim_area_growth(tables, n, P, nodes, status_seeded):
     a0, amax = float(best["alpha0"]), float(best["area_alpha_max"])
     t_end = float(np.arccosh(amax / a0)) / sig
     tt = np.linspace(0.0, t_end, 200)
-    bias = abs(diagnostics.growth_rate_fit(tt, wna.amplitude(tt, n, P, a0)) / sig - 1)
+    bias = abs(measure.growth_rate_fit(tt, wna.amplitude(tt, n, P, a0)) / sig - 1)
     trunc = abs(wna_area_truncation(n, amax))
     tol = grid + bias + trunc
     return _claim(claim, "Fig. 8b, §IV", f"2 sigma = {2 * sig:.4g} (eq:Sigma)",

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import diagnostics
+from .. import measure
 from .rows import TOL, _claim, above, all_of, at_least, at_most
 
 def _n_peaks(values):
     """Number of local maxima of a periodic signal with prominence >= 2 % of its range."""
     v = np.asarray(values, float)
-    return int(diagnostics.periodic_peaks(v, 0.02 * np.ptp(v)).size)
+    return int(measure.periodic_peaks(v, 0.02 * np.ptp(v)).size)
 
 
 def _asymmetry(v, lam0):

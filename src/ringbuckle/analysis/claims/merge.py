@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import diagnostics
+from .. import measure
 from .rows import _claim, at_least, below
 
 def _claims_merge(tables, config):
@@ -21,7 +21,7 @@ def _claims_merge(tables, config):
     for t, h in g[g["t"] >= tv].groupby("t") if np.isfinite(tv) else ():
         h = h.sort_values("s")
         # crests as drawn in Fig. 3 (the dominant Fourier mode misreads folded shapes)
-        counts[float(t)] = diagnostics.crest_count(h["x"].to_numpy(), h["y"].to_numpy())
+        counts[float(t)] = measure.crest_count(h["x"].to_numpy(), h["y"].to_numpy())
     ts = sorted(counts)
     if not ts:
         return [_claim("in the P = 256 run crests merge: lobes progressively disappear", "§III.D, Fig. 3 "
