@@ -57,7 +57,7 @@ ALL_TARGETS = (
 def table_outputs(spec):
     out = {}
     for key, name in spec.outputs:
-        path = LAYOUT.result(name)
+        path = LAYOUT.intermediate(name) if spec.intermediate else LAYOUT.result(name)
         if key in spec.captions:
             path = report(path, caption=f"../report/{name.rsplit('.', 1)[0]}.rst", category="Tables")
         out[key] = path
@@ -65,12 +65,16 @@ def table_outputs(spec):
 
 
 def table_inputs(spec):
+    extra = {key: LAYOUT.intermediate(name) for key, name in spec.inputs}
+    if spec.specs_only:
+        return extra
     if spec.reads_tables:
         own = {name for _, name in spec.outputs}
         return {pipeline.table_key(n): LAYOUT.result(n) for n in pipeline.TABLES if n not in own}
     if spec.groups == ("*",):
-        return {"runs": [LAYOUT.run(rid) for rid in RUNS]}
-    return {"runs": [path for group in spec.groups for path in runs_of(group)]} if spec.groups else {}
+        return {"runs": [LAYOUT.run(rid) for rid in RUNS], **extra}
+    runs = {"runs": [path for group in spec.groups for path in runs_of(group)]} if spec.groups else {}
+    return {**runs, **extra}
 
 
 def table_specs(spec):

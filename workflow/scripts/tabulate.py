@@ -1,9 +1,9 @@
-"""tabulate_* and write_provenance: run files and tables -> tables (ringbuckle.analysis.rules)."""
+"""tabulate_* and write_provenance: run files and tables -> tables (ringbuckle.pipeline.tabulate)."""
 
 from ringbuckle import pipeline
-from ringbuckle.analysis import rules
+from ringbuckle.pipeline import tabulate
 
 with pipeline.logged(snakemake.log[0]) as log:  # noqa: F821 (snakemake is injected)
-    rules.run_rule(snakemake.rule, inputs=dict(snakemake.input.items()),  # noqa: F821
-                   outputs=dict(snakemake.output.items()),  # noqa: F821
-                   specs=snakemake.params.specs, config=snakemake.params.config)  # noqa: F821
+    tabulate.run_rule(snakemake.rule, inputs=dict(snakemake.input.items()),  # noqa: F821
+                      outputs=dict(snakemake.output.items()),  # noqa: F821
+                      specs=snakemake.params.specs, config=snakemake.params.config)  # noqa: F821

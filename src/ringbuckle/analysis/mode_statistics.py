@@ -204,41 +204,92 @@ def summarize_variant(df):
     return rows
 
 
-def tabulate_mode_statistics(runs, config):
-    """mode_statistics.csv, mode_statistics_summary.csv, mode_statistics_distribution.csv."""
-    m = config["mode_statistics"]
+def _thresholds(config):
+    """(main threshold, every threshold) of the ensemble."""
     main_thr = config["mode_selection"]["visible_threshold"]
-    thresholds = sorted(set([main_thr, *m["thresholds"]]))
-    main_nodes = int(config["resolution"]["nodes"])
-    # the linear prediction of every run, batched over the runs that share P, N and frames
-    # (one evolution per batch and threshold instead of one per run)
-    pred = {}
+    return main_thr, sorted(set([main_thr, *config["mode_statistics"]["thresholds"]]))
+
+
+def _is_main_grid(spec, config):
+    """True for a run on the main N and noise amplitude (the threshold rows reread only these)."""
+    return (int(spec["nodes"]) == int(config["resolution"]["nodes"])
+            and float(spec["eps"]) == float(config["noise"]["eps"]))
+
+
+def predict_runs(specs, config) -> list:
+    """``[(run id, threshold, n, t, n_grid, t_grid)]``: the linear prediction of every run's seed.
+
+    A function of the run specs alone (the initial state and the frames the run saves,
+    :func:`spec_frames`), so the pipeline computes it beside the simulations (rule
+    ``tabulate_mode_prediction``). Batched over the runs that share P, N and frames: one
+    evolution per batch and threshold instead of one per run.
+    """
+    main_thr, thresholds = _thresholds(config)
     batches = {}
-    for run in runs:
-        sp = run.spec
+    for rid, sp in specs:
         key = (sp["pressure"], int(sp["nodes"]), sp["eps"], sp.get("noise_nodes"), sp["dt"], sp["t_end"],
                sp["save_every"])
-        batches.setdefault(key, []).append(run)
-    main_eps = float(config["noise"]["eps"])
-
-    def reread(N, eps):         # the threshold rows reread the main runs only
-        return N == main_nodes and float(eps) == main_eps
-
+        batches.setdefault(key, []).append((rid, sp))
+    out = []
     for (P, N, eps, noise_nodes, *_), group in batches.items():
-        frames = spec_frames(group[0].spec)
+        frames = spec_frames(group[0][1])
         # the initial state of the run itself: an N-sensitivity run's noise is resampled from noise_nodes
-        coeffs = np.array([predict.initial_modes(P, N, eps, int(r.spec["seed"]), noise_nodes) for r in group])
-        for thr in (thresholds if reread(N, eps) else [main_thr]):
+        coeffs = np.array([predict.initial_modes(P, N, eps, int(sp["seed"]), noise_nodes) for _, sp in group])
+        for thr in (thresholds if _is_main_grid(group[0][1], config) else [main_thr]):
             n_p, t_p = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs)
             n_g, t_g = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs, grid=True)
-            for r, a, b, ag, bg in zip(group, n_p, t_p, n_g, t_g):
-                pred[(r.rid, thr)] = (int(a), float(b), int(ag), float(bg))
-    rows = []
-    by_key = {}
+            out += [(rid, thr, int(a), float(b), int(ag), float(bg))
+                    for (rid, _), a, b, ag, bg in zip(group, n_p, t_p, n_g, t_g)]
+    return out
+
+
+def predict_distribution(specs, config) -> dict:
+    """``{P: (n, n_grid)}``: the no-solver prediction of ``prediction_seeds`` seeds at each main pressure.
+
+    On the frames of the main run of the highest seed at that P (the frames of
+    mode_statistics_distribution.csv), with `eq:Sigma`'s rates and the grid's.
+    """
+    main_thr, _ = _thresholds(config)
+    N, eps = int(config["resolution"]["nodes"]), float(config["noise"]["eps"])
+    S = int(config["mode_statistics"]["prediction_seeds"])
+    last = {}
+    for _, sp in specs:
+        if _is_main_grid(sp, config) and sp["seed"] >= last.get(sp["pressure"], sp)["seed"]:
+            last[sp["pressure"]] = sp
+    coeffs = np.array([predict.initial_modes(0.0, N, eps, s) for s in range(S)])
+    return {P: tuple(predict_seeds(P, N, eps, range(S), spec_frames(last[P]), main_thr, coeffs=coeffs,
+                                   grid=grid)[0] for grid in (False, True))
+            for P in sorted(last)}
+
+
+def prediction_json(specs, config) -> str:
+    """The text of the ``tabulate_mode_prediction`` rule's output: :func:`predict_runs` and
+    :func:`predict_distribution` (JSON keeps every bit of a float: Python writes the shortest repr)."""
+    import json
+
+    dist = predict_distribution(specs, config)
+    return json.dumps({"runs": predict_runs(specs, config),
+                       "distribution": [[P, a.tolist(), b.tolist()] for P, (a, b) in dist.items()]}) + "\n"
+
+
+def read_prediction(text) -> tuple:
+    """``(runs, distribution)`` as :func:`tabulate_mode_statistics` takes them, from :func:`prediction_json`'s text."""
+    import json
+
+    data = json.loads(text)
+    runs = {(rid, thr): (n, t, ng, tg) for rid, thr, n, t, ng, tg in data["runs"]}
+    return runs, {P: (np.array(a, dtype=int), np.array(b, dtype=int)) for P, a, b in data["distribution"]}
+
+
+def _run_rows(runs, config, pred):
+    """The rows of mode_statistics.csv (before sorting) and the main count of each (P, seed)."""
+    main_thr, thresholds = _thresholds(config)
+    main_nodes, main_eps = int(config["resolution"]["nodes"]), float(config["noise"]["eps"])
+    rows, by_key = [], {}
     for run in runs:
         P, seed, N = run.spec["pressure"], int(run.spec["seed"]), int(run.spec["nodes"])
         eps = float(run.spec["eps"])
-        obs = observe(run, thresholds if reread(N, eps) else [main_thr])
+        obs = observe(run, thresholds if _is_main_grid(run.spec, config) else [main_thr])
         n_star = int(linear.most_unstable_mode(P)[0])
         for thr, (tv, nv) in obs.items():
             npred, tpred, npred_g, tpred_g = pred[(run.rid, thr)]
@@ -256,44 +307,66 @@ def tabulate_mode_statistics(runs, config):
                          "save_every": run.spec["save_every"], **run.base()})
             if variant == "main":
                 by_key[(P, seed)] = nv
+    return rows, by_key
+
+
+def _distribution_rows(P, g, n_pred, n_grid, S):
+    """mode_statistics_distribution.csv rows of one pressure (``g``: its main rows)."""
+    n_star = int(g["n_star"].iloc[0])
+    obs = g[g["n_observed"] > 0]["n_observed"].to_numpy(int)
+    rows = []
+    for n in sorted(set(n_pred[n_pred > 0]) | set(n_grid[n_grid > 0]) | set(obs)):
+        k_obs = int((obs == n).sum())
+        lo, hi = wilson(k_obs, obs.size)
+        rows.append({"P": float(P), "n": int(n), "n_star": n_star, "observed_count": k_obs,
+                     "observed_fraction": k_obs / obs.size if obs.size else np.nan,
+                     "observed_lo": lo, "observed_hi": hi,
+                     "predicted_count": int((n_pred == n).sum()), "predicted_fraction": float(np.mean(n_pred == n)),
+                     "predicted_grid_count": int((n_grid == n).sum()),
+                     "predicted_grid_fraction": float(np.mean(n_grid == n)),
+                     "prediction_seeds": S})
+    return rows
+
+
+def _predicted_summary(P, n_star, n_pred, n_grid, S):
+    """The prediction columns of one main row of mode_statistics_summary.csv."""
+    return {"variant": "main", "P": float(P), "predicted_frac_n_star": float(np.mean(n_pred == n_star)),
+            "predicted_frac_within_1": float(np.mean(np.abs(n_pred - n_star) <= 1)),
+            "predicted_never_visible": int((n_pred == 0).sum()),
+            "predicted_mean_n_minus_n_star": float(np.mean(n_pred[n_pred > 0] - n_star)),
+            "predicted_grid_frac_n_star": float(np.mean(n_grid == n_star)),
+            "predicted_grid_frac_within_1": float(np.mean(np.abs(n_grid - n_star) <= 1)),
+            "predicted_grid_mean_n_minus_n_star": float(np.mean(n_grid[n_grid > 0] - n_star)),
+            "prediction_seeds": S}
+
+
+def tabulate_mode_statistics(runs, config, prediction=None):
+    """mode_statistics.csv, mode_statistics_summary.csv, mode_statistics_distribution.csv and
+    mode_statistics_sensitivity.csv.
+
+    ``prediction``: ``(runs, distribution)`` of :func:`read_prediction` (the pipeline computes it
+    beside the simulations, rule ``tabulate_mode_prediction``); computed here from the runs' specs
+    if not given (:func:`predict_runs`, :func:`predict_distribution`).
+    """
+    if prediction is None:
+        specs = [(run.rid, run.spec) for run in runs]
+        prediction = ({row[:2]: row[2:] for row in predict_runs(specs, config)},
+                      predict_distribution(specs, config))
+    pred, dist_pred = prediction
+    rows, by_key = _run_rows(runs, config, pred)
     df = pd.DataFrame(rows).sort_values(["variant", "P", "seed"], kind="stable").reset_index(drop=True)
     # every row carries the main count of the same (P, seed): the N-sensitivity runs start from the
     # main run's noise (drawn on the main grid, resampled: plan.ensemble_spec), so an N row and its
     # main row differ only by the grid and compare seed by seed
     df["n_observed_main"] = [by_key.get((p, s), 0) for p, s in zip(df["P"], df["seed"])]
-    summary = [r for _, g in df.groupby("variant", sort=True) for r in summarize_variant(g)]
-    summary = pd.DataFrame(summary)
+    summary = pd.DataFrame([r for _, g in df.groupby("variant", sort=True) for r in summarize_variant(g)])
     # the no-solver prediction over many seeds, on the frames of the main ensemble's runs
-    S = int(m["prediction_seeds"])
-    eps = float(config["noise"]["eps"])
-    coeffs = np.array([predict.initial_modes(0.0, main_nodes, eps, s) for s in range(S)])
+    S = int(config["mode_statistics"]["prediction_seeds"])
     dist, pred_cols = [], []
-    main = df[df["variant"] == "main"]
-    for P, g in main.groupby("P", sort=True):
-        run = next(r for r in runs if r.rid == g.sort_values("seed")["run"].iloc[-1])
-        n_pred, _ = predict_seeds(P, main_nodes, eps, range(S), spec_frames(run.spec), main_thr, coeffs=coeffs)
-        n_grid, _ = predict_seeds(P, main_nodes, eps, range(S), spec_frames(run.spec), main_thr, coeffs=coeffs,
-                                  grid=True)
-        n_star = int(g["n_star"].iloc[0])
-        obs = g[g["n_observed"] > 0]["n_observed"].to_numpy(int)
-        for n in sorted(set(n_pred[n_pred > 0]) | set(n_grid[n_grid > 0]) | set(obs)):
-            k_obs = int((obs == n).sum())
-            lo, hi = wilson(k_obs, obs.size)
-            dist.append({"P": float(P), "n": int(n), "n_star": n_star, "observed_count": k_obs,
-                         "observed_fraction": k_obs / obs.size if obs.size else np.nan,
-                         "observed_lo": lo, "observed_hi": hi,
-                         "predicted_count": int((n_pred == n).sum()), "predicted_fraction": float(np.mean(n_pred == n)),
-                         "predicted_grid_count": int((n_grid == n).sum()),
-                         "predicted_grid_fraction": float(np.mean(n_grid == n)),
-                         "prediction_seeds": S})
-        pred_cols.append({"variant": "main", "P": float(P), "predicted_frac_n_star": float(np.mean(n_pred == n_star)),
-                          "predicted_frac_within_1": float(np.mean(np.abs(n_pred - n_star) <= 1)),
-                          "predicted_never_visible": int((n_pred == 0).sum()),
-                          "predicted_mean_n_minus_n_star": float(np.mean(n_pred[n_pred > 0] - n_star)),
-                          "predicted_grid_frac_n_star": float(np.mean(n_grid == n_star)),
-                          "predicted_grid_frac_within_1": float(np.mean(np.abs(n_grid - n_star) <= 1)),
-                          "predicted_grid_mean_n_minus_n_star": float(np.mean(n_grid[n_grid > 0] - n_star)),
-                          "prediction_seeds": S})
+    for P, g in df[df["variant"] == "main"].groupby("P", sort=True):
+        n_pred, n_grid = dist_pred[P]
+        dist += _distribution_rows(P, g, n_pred, n_grid, S)
+        pred_cols.append(_predicted_summary(P, int(g["n_star"].iloc[0]), n_pred, n_grid, S))
     summary = summary.merge(pd.DataFrame(pred_cols), on=["variant", "P"], how="left")
     return {"mode_statistics": df, "mode_statistics_summary": summary,
             "mode_statistics_distribution": pd.DataFrame(dist),

@@ -20,6 +20,10 @@ class Layout:
     def result(self, name: str) -> str:
         return self._p("results", name)
 
+    def intermediate(self, name: str) -> str:
+        """A file one rule writes for another (not a result: ``runs/analysis/NAME``)."""
+        return self._p("runs", "analysis", name)
+
     def animation(self, stem: str) -> str:
         return self._p("figures", f"{stem}.gif")
 
@@ -50,6 +54,9 @@ class TableRule:
     config: tuple = ()            # config sections it reads
     captions: tuple = ()          # output keys shown in the report, caption workflow/report/<stem>.rst
     reads_tables: bool = False    # reads every other table instead of run files (claims)
+    specs_only: bool = False      # gets the specs of its groups but reads no run file (a prediction)
+    intermediate: bool = False    # its outputs are intermediate files (Layout.intermediate), not results
+    inputs: tuple = ()            # ((input key, intermediate file name), ...) written by another rule
 
 
 @dataclass(frozen=True)
@@ -95,12 +102,16 @@ TABLE_RULES = (
               groups=("long_time", "long_time_seed"), config=("long_time",), captions=("long_time",)),
     # --
     # -- mode selection as statistics, and the coarsening --
+    # the linear prediction of every seed needs only the run specs: it runs beside the simulations
+    TableRule("tabulate_mode_prediction", (("prediction", "mode_prediction.json"),), groups=("mode_statistics",),
+              config=("mode_statistics", "mode_selection", "resolution", "noise"), specs_only=True,
+              intermediate=True),
     TableRule("tabulate_mode_statistics", (("mode_statistics", "mode_statistics.csv"),
                                            ("mode_statistics_summary", "mode_statistics_summary.csv"),
                                            ("mode_statistics_distribution", "mode_statistics_distribution.csv"),
                                            ("mode_statistics_sensitivity", "mode_statistics_sensitivity.csv")),
               groups=("mode_statistics",), config=("mode_statistics", "mode_selection", "resolution", "noise"),
-              captions=("mode_statistics_summary",)),
+              captions=("mode_statistics_summary",), inputs=(("prediction", "mode_prediction.json"),)),
     TableRule("tabulate_coarsening", (("coarsening", "coarsening.csv"), ("coarsening_events", "coarsening_events.csv"),
                                       ("coarsening_counts", "coarsening_counts.csv"),
                                       ("coarsening_crests", "coarsening_crests.csv"),
@@ -171,7 +182,7 @@ def animation_run(groups: dict, spec: AnimationRule) -> str:
 
 #: the figures and tables (csv) a build makes, derived from the rules
 FIGURES = tuple(f.stem for f in FIGURE_RULES)
-TABLES = tuple(name for r in TABLE_RULES for _, name in r.outputs if name.endswith(".csv"))
+TABLES = tuple(name for r in TABLE_RULES if not r.intermediate for _, name in r.outputs if name.endswith(".csv"))
 
 
 def config_sections(config: dict, sections) -> dict:
