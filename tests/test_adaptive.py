@@ -268,7 +268,8 @@ def test_adaptive_stepping_spares_the_studies_of_the_time_step():
     groups = pipeline.plan(cfg)
     for name, items in groups.items():
         for rid, spec in items:
-            fixed = name in ("length", "long_time", "long_time_seed") or spec["save_every"] == 1
+            # verification: the checks of verification.csv, fixed steps by design (analysis.verification)
+            fixed = name in ("length", "long_time", "long_time_seed", "verification") or spec["save_every"] == 1
             assert (spec.get("rtol") is None) == fixed, rid
 
 

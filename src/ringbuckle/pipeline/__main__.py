@@ -2,7 +2,7 @@
 
 import sys
 
-from .execute import timing
+from .logs import timing
 
 if __name__ == "__main__":  # pragma: no cover
     if len(sys.argv) >= 2 and sys.argv[1] == "timing":

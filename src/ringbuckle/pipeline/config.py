@@ -69,7 +69,8 @@ GROUP_KEYS = {"zoology": "zoology.*, resolution.*", "mode_selection": "mode_sele
               "experiment": "experiment.*, resolution.*", "seeded": "seeded.modes, seeded.alpha0, resolution.*",
               "area_check": "seeded.area_check_nodes, seeded.modes", "growth": "growth.cases, growth.resolutions",
               "length": "length.*, resolution.*", "long_time": "long_time.*",
-              "long_time_seed": "long_time.cases, long_time.perturb_amplitudes"}
+              "long_time_seed": "long_time.cases, long_time.perturb_amplitudes",
+              "verification": "none: fixed in ringbuckle.analysis.verification"}
 
 
 #: at most this many keys and items in a config (the paper's has about 200): a larger one is refused

@@ -90,8 +90,9 @@ TABLE_RULES = (
     TableRule("tabulate_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),),
               config=("amplitude_equation",)),
     # verification.csv: the solver against its references, made by the pipeline so that a forced
-    # rebuild refreshes it (builder: ringbuckle.analysis.verification; the claims read it)
-    TableRule("verify_solver", (("verification", "verification.csv"),)),
+    # rebuild refreshes it (builder: ringbuckle.analysis.verification; the claims read it); its runs
+    # are planned (group verification) and simulated beside the others
+    TableRule("verify_solver", (("verification", "verification.csv"),), groups=("verification",)),
     # -- loading rate (analysis.loading_rate) --
     TableRule("tabulate_loading_rate", (("loading_rate", "loading_rate.csv"),), groups=("loading_rate",),
               config=("mode_selection",), captions=("loading_rate",)),
