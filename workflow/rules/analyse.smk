@@ -29,9 +29,10 @@ for _spec in pipeline.TABLE_RULES:
             "../scripts/tabulate.py"
 
 
+# every run's meta as tabulate_runs read it (digest checked), not the run files again
 rule write_provenance:
     input:
-        runs=[LAYOUT.run(rid) for rid in RUNS],
+        metas=LAYOUT.intermediate("run_metas.json"),
         tables=[LAYOUT.result(name) for name in pipeline.TABLES],
     output:
         provenance=LAYOUT.result("provenance.json"),

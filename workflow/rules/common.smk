@@ -57,7 +57,7 @@ ALL_TARGETS = (
 def table_outputs(spec):
     out = {}
     for key, name in spec.outputs:
-        path = LAYOUT.intermediate(name) if spec.intermediate else LAYOUT.result(name)
+        path = LAYOUT.intermediate(name) if key in spec.intermediates else LAYOUT.result(name)
         if key in spec.captions:
             path = report(path, caption=f"../report/{name.rsplit('.', 1)[0]}.rst", category="Tables")
         out[key] = path

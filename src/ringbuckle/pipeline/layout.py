@@ -55,7 +55,7 @@ class TableRule:
     captions: tuple = ()          # output keys shown in the report, caption workflow/report/<stem>.rst
     reads_tables: bool = False    # reads every other table instead of run files (claims)
     specs_only: bool = False      # gets the specs of its groups but reads no run file (a prediction)
-    intermediate: bool = False    # its outputs are intermediate files (Layout.intermediate), not results
+    intermediates: tuple = ()     # output keys that are intermediate files (Layout.intermediate), not results
     inputs: tuple = ()            # ((input key, intermediate file name), ...) written by another rule
 
 
@@ -73,7 +73,9 @@ _CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experime
                    "loading_rate", "long_time", "mode_statistics", "coarsening")
 
 TABLE_RULES = (
-    TableRule("tabulate_runs", (("runs", "runs.csv"),), groups=("*",), captions=("runs",)),
+    # runs.csv, and every run's digest-checked meta for write_provenance (pipeline.tabulate)
+    TableRule("tabulate_runs", (("runs", "runs.csv"), ("metas", "run_metas.json")), groups=("*",),
+              captions=("runs",), intermediates=("metas",)),
     TableRule("tabulate_modes", (("mode_selection", "mode_selection.csv"),), groups=("mode_selection",),
               config=("mode_selection",), captions=("mode_selection",)),
     TableRule("tabulate_zoology", (("shapes_zoology", "shapes_zoology.csv"),), groups=("zoology",),
@@ -106,7 +108,7 @@ TABLE_RULES = (
     # the linear prediction of every seed needs only the run specs: it runs beside the simulations
     TableRule("tabulate_mode_prediction", (("prediction", "mode_prediction.json"),), groups=("mode_statistics",),
               config=("mode_statistics", "mode_selection", "resolution", "noise"), specs_only=True,
-              intermediate=True),
+              intermediates=("prediction",)),
     TableRule("tabulate_mode_statistics", (("mode_statistics", "mode_statistics.csv"),
                                            ("mode_statistics_summary", "mode_statistics_summary.csv"),
                                            ("mode_statistics_distribution", "mode_statistics_distribution.csv"),
@@ -183,7 +185,8 @@ def animation_run(groups: dict, spec: AnimationRule) -> str:
 
 #: the figures and tables (csv) a build makes, derived from the rules
 FIGURES = tuple(f.stem for f in FIGURE_RULES)
-TABLES = tuple(name for r in TABLE_RULES if not r.intermediate for _, name in r.outputs if name.endswith(".csv"))
+TABLES = tuple(name for r in TABLE_RULES for key, name in r.outputs
+               if name.endswith(".csv") and key not in r.intermediates)
 
 
 def config_sections(config: dict, sections) -> dict:

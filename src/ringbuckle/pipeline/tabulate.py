@@ -7,17 +7,26 @@ rules here are the ones that make the build's serial tail short:
   seed of the mode-statistics ensemble is a function of the run specs
   (:func:`ringbuckle.analysis.mode_statistics.prediction_json`), so it runs beside the
   simulations and ``tabulate_mode_statistics`` only reads it;
-* ``tabulate_runs`` and ``write_provenance`` need each run's meta and times, not its
-  frames: :func:`read_runs` checks every file as :func:`ringbuckle.io.load_run` does
-  (zip CRC of every member, the SHA-256 digest of the arrays, the meta, the shapes,
-  through :func:`ringbuckle.io.verify_run`, streaming in 1 MiB blocks) and keeps only the
-  meta and ``t``: memory flat instead of every run's frames at once.
+* ``tabulate_runs`` needs each run's meta and times, not its frames: :func:`read_runs`
+  checks every file as :func:`ringbuckle.io.load_run` does (zip CRC of every member, the
+  SHA-256 digest of the arrays, the meta, the shapes: :func:`ringbuckle.io.verify_run`,
+  streaming in 1 MiB blocks) and keeps only the meta and ``t``, so memory stays flat
+  instead of holding every run's frames at once. It also writes the metas it checked
+  (intermediate ``run_metas.json``), which ``write_provenance`` reads instead of opening
+  every run file a second time: Snakemake reruns ``tabulate_runs`` whenever a run file
+  is newer than its outputs, so the metas in provenance.json are always those of a
+  digest-checked read of the current run files.
 """
 
 from __future__ import annotations
 
+import contextlib
+import json
+import os
+import re
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 
 def _write(outputs, result):
@@ -48,8 +57,183 @@ def _mode_statistics(inputs, outputs, specs, config):
     _write(outputs, mode_statistics.tabulate_mode_statistics(runs, config, prediction))
 
 
+_NPY_HEADER = re.compile(r"\{'descr': '([<>|=]?[a-zA-Z]\d*)', 'fortran_order': (True|False), 'shape': \(([\d, ]*)\), \}")
+
+
+def _npy(member):
+    """``(dtype, fortran, shape, data offset)`` of the .npy bytes ``member``; None if not a plain
+    version 1/2 header of a dtype this reader knows (the caller then reads the file the slow way)."""
+    import numpy as np
+
+    if bytes(member[:6]) != b"\x93NUMPY" or member[6] not in (1, 2):
+        return None
+    n = 2 if member[6] == 1 else 4
+    size = int.from_bytes(member[8:8 + n], "little")
+    m = _NPY_HEADER.match(bytes(member[8 + n:8 + n + size]).decode("latin1"))
+    if m is None:
+        return None
+    shape = tuple(int(k) for k in m.group(3).replace(" ", "").split(",") if k)
+    return np.dtype(m.group(1)), m.group(2) == "True", shape, 8 + n + size
+
+
+def checked_meta(path):
+    """``(meta, t)`` of a run file, checked as :func:`ringbuckle.io.load_run` checks it.
+
+    The file is memory-mapped and each array's bytes go once through SHA-256, without a
+    copy: the digest of the arrays (``meta['arrays_sha256']``, :func:`ringbuckle.io.arrays_digest`)
+    is compared, and then the meta and the shapes (:func:`ringbuckle.io._check_run`, the
+    checks of every reader). The zip CRC is checked for ``meta`` (not covered by the digest)
+    and not again for the arrays, whose every byte the SHA-256 digest already covers (a
+    stronger check than a CRC-32 of the same bytes). A file without a digest, compressed or
+    in a layout this reader does not know goes through :func:`ringbuckle.io.verify_run` (every CRC).
+    """
+    import mmap
+    import zipfile
+
+    from .. import io
+
+    path = io._open_checked(path)
+    try:
+        with open(path, "rb") as fh:
+            mm = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+            try:
+                read = _read_mapped(path, zipfile.ZipFile(fh), memoryview(mm))
+            finally:
+                with contextlib.suppress(BufferError):   # views still held by a traceback: freed with it
+                    mm.close()
+    except io.RunFileError:
+        raise
+    except (*io._READ_ERRORS, IndexError) as exc:
+        raise io._unreadable(path, exc) from None
+    if read is None:
+        return _slow(path)
+    meta, digest, shapes, t = read
+    return io._check_run(path, meta, digest, shapes), t
+
+
+def _read_mapped(path, zf, view):
+    """``(meta, digest, shapes, t)`` of a mapped run file, or None where :func:`_slow` must read it."""
+    import hashlib
+    import io as io_
+    import zlib
+    import zipfile
+
+    import numpy as np
+
+    from .. import io
+
+    infos = {i.filename[:-4]: i for i in zf.infolist() if i.filename.endswith(".npy")}
+    io._check_members(path, infos)
+    members = {k: _member(view, i) for k, i in infos.items()}
+    if zlib.crc32(members["meta"]) != infos["meta"].CRC:
+        raise zipfile.BadZipFile("Bad CRC-32 for file 'meta.npy'")
+    meta = json.loads(str(np.lib.format.read_array(io_.BytesIO(bytes(members["meta"])), allow_pickle=False)))
+    heads = {k: _npy(v) for k, v in members.items() if k != "meta"}
+    if (not isinstance(meta, dict) or io.DIGEST_KEY not in meta
+            or any(h is None or (h[1] and len(h[2]) > 1) or h[0].hasobject for h in heads.values())):
+        return None
+    h = hashlib.sha256()
+    for name in sorted(heads):
+        dtype, _, shape, offset = heads[name]
+        io._digest_header(h, name, dtype, shape)
+        h.update(members[name][offset:])
+    dtype, _, shape, offset = heads["t"]
+    t = np.frombuffer(members["t"][offset:], dtype=dtype).copy()
+    shapes = {k: v[2] for k, v in heads.items()}
+    shapes["meta"] = ()
+    return meta, h.hexdigest(), shapes, t
+
+
+def _member(view, info):
+    """The stored (uncompressed) bytes of one zip member, a view into the mapped file."""
+    import zipfile
+
+    if info.compress_type != zipfile.ZIP_STORED:
+        raise NotImplementedError("compressed member")
+    head = view[info.header_offset:info.header_offset + 30]
+    if bytes(head[:4]) != b"PK\x03\x04":
+        raise zipfile.BadZipFile(f"bad local header of {info.filename}")
+    start = info.header_offset + 30 + int.from_bytes(head[26:28], "little") + int.from_bytes(head[28:30], "little")
+    if start + info.file_size > len(view):
+        raise EOFError(f"{info.filename} is truncated")
+    return view[start:start + info.file_size]
+
+
+def _slow(path):
+    """``(meta, t)`` through :func:`ringbuckle.io.verify_run` (every member streamed through its CRC)."""
+    import numpy as np
+
+    from .. import io
+
+    meta = io.verify_run(path)
+    with np.load(path, allow_pickle=False) as data:
+        return meta, data["t"]
+
+
+class MetaRun:
+    """A run as ``tabulate_runs`` reads it: plan id, spec, and ``result`` with only ``meta`` and ``t``
+    (the file checked whole first, :func:`ringbuckle.io.verify_run`)."""
+
+    def __init__(self, rid, spec, path):
+        meta, t = checked_meta(path)
+        self.rid, self.spec, self.path = rid, spec, path
+        self.result = SimpleNamespace(meta=meta, t=t, status=meta.get("status", "unknown"))
+
+    @property
+    def status(self):
+        return self.result.status
+
+    @property
+    def t(self):
+        return self.result.t
+
+
+def read_runs(specs, paths) -> list:
+    """:class:`MetaRun` of every ``(run id, spec)`` and file, as :func:`ringbuckle.analysis.runs.load_runs`
+    pairs them; a corrupt file is moved aside and named as by the other analysis rules."""
+    from .. import io
+
+    if len(specs) != len(paths):
+        raise ValueError(f"{len(specs)} specs but {len(paths)} run files")
+    runs = []
+    for (rid, spec), path in zip(specs, paths):
+        if Path(path).stem != rid:
+            raise ValueError(f"run file {path} does not match plan id {rid}")
+        try:
+            runs.append(MetaRun(rid, spec, path))
+        except io.RunFileError as exc:
+            aside = Path(path).with_name(f".{Path(path).stem}.corrupt.npz")
+            if not Path(path).is_file():
+                raise
+            os.replace(path, aside)
+            raise io.RunFileError(f"{exc} [moved it aside to {aside}; run snakemake again to recompute it]") from None
+    return runs
+
+
+def _tabulate_runs(inputs, outputs, specs, config):
+    from ..analysis.runs import as_list
+    from ..analysis.tables import tabulate_runs
+
+    runs = read_runs(specs, as_list(inputs["runs"]))
+    metas = json.dumps({r.rid: r.result.meta for r in runs}, sort_keys=True) + "\n"
+    _write(outputs, {**tabulate_runs(runs, config), "metas": metas})
+
+
+def _write_provenance(inputs, outputs, specs, config):
+    from .. import io
+    from ..analysis.provenance import write_provenance
+    from ..analysis.runs import as_list
+
+    metas = json.loads(Path(inputs["metas"]).read_text())
+    if sorted(metas) != sorted(rid for rid, _ in specs):
+        raise ValueError(f"{inputs['metas']} does not list the runs of the plan: rerun tabulate_runs")
+    runs = [SimpleNamespace(rid=rid, result=SimpleNamespace(meta=metas[rid])) for rid, _ in specs]
+    io.write_text_atomic(outputs["provenance"], write_provenance(runs, config, as_list(inputs["tables"])))
+
+
 #: rule -> how the workflow runs it, where not :func:`ringbuckle.analysis.rules.run_rule`
-RULES = {"tabulate_mode_prediction": _mode_prediction, "tabulate_mode_statistics": _mode_statistics}
+RULES = {"tabulate_mode_prediction": _mode_prediction, "tabulate_mode_statistics": _mode_statistics,
+         "tabulate_runs": _tabulate_runs, "write_provenance": _write_provenance}
 
 
 def run_rule(rule, inputs, outputs, specs, config):
