@@ -111,6 +111,10 @@ def test_paper_plan_fits_the_time_budget():
     growth times, P = 300). The loading_rate and long_time studies are bounded on their own."""
     groups = pipeline.plan(PAPER)
     groups.pop("loading_rate")
+    # the checks of verification.csv, run inside verify_solver before they were planned: bounded
+    # on their own (their fixed steps, summed by hand from analysis.verification: 28 760)
+    verification = groups.pop("verification")
+    assert sum(s["t_end"] / s["dt"] * s["nodes"] / 256 for _, s in verification) < 2.9e4
     long_time = {rid for rid, _ in groups.pop("long_time")}
     runs = {k: v for k, v in pipeline.all_runs(groups).items() if k not in long_time}
     cut = PAPER["coarsening"]["sigma_t_end"]

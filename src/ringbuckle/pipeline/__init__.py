@@ -11,16 +11,51 @@
 The names the Snakefile and the workflow scripts use are re-exported here.
 """
 
-from .config import check_finite, parse_config_strings
-from .execute import kept_path, partial_path, simulate, simulate_batch
-from .logs import logged, timing
-from .layout import (ANIMATION_RULES, FIGURE_RULES, FIGURES, TABLE_RULES, TABLES, Layout, animation_run,
-                     config_sections, table_key)
-from .plan import (SPEC_KEYS, all_runs, batches, check_config, experiment_pressure, job_runtime_minutes, mode_spec,
-                   noise_spec, plan, run_id, simulate_argv)
+import importlib
+import sys
+import types
 
-__all__ = ["ANIMATION_RULES", "FIGURES", "FIGURE_RULES", "SPEC_KEYS", "TABLES", "TABLE_RULES", "Layout", "all_runs",
-           "animation_run", "batches", "check_config", "check_finite", "config_sections", "experiment_pressure",
-           "parse_config_strings",
-           "job_runtime_minutes", "kept_path", "logged", "mode_spec", "noise_spec", "partial_path", "plan", "run_id", "simulate",
-           "simulate_argv", "simulate_batch", "table_key", "timing"]
+#: where each re-exported name lives; imported on first use (PEP 562), so that a workflow
+#: script that only needs :func:`logged` does not pay for the solver's modules (``execute``
+#: imports the run parameters, and with them numba's kernels and scipy: 0.7 s per job)
+_WHERE = {
+    "check_finite": "config", "parse_config_strings": "config",
+    "kept_path": "execute", "partial_path": "execute", "simulate": "execute", "simulate_batch": "execute",
+    "logged": "logs", "timing": "logs",
+    "ANIMATION_RULES": "layout", "FIGURE_RULES": "layout", "FIGURES": "layout", "TABLE_RULES": "layout",
+    "TABLES": "layout", "Layout": "layout", "animation_run": "layout", "config_sections": "layout",
+    "table_key": "layout",
+    "SPEC_KEYS": "plan", "all_runs": "plan", "batches": "plan", "check_config": "plan",
+    "experiment_pressure": "plan", "job_runtime_minutes": "plan", "mode_spec": "plan", "noise_spec": "plan",
+    "plan": "plan", "run_id": "plan", "simulate_argv": "plan",
+}
+_MODULES = ("config", "execute", "jobs", "layout", "logs", "plan", "specs", "tabulate")
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name):
+    if name in _WHERE:
+        value = getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    if name in _MODULES:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+class _Package(types.ModuleType):
+    """This package; importing its submodule ``plan`` binds the function of that name here, not
+    the module (as the eager ``from .plan import plan`` did; the module: ``importlib.import_module``)."""
+
+    def __setattr__(self, name, value):
+        if name == "plan" and isinstance(value, types.ModuleType):
+            value = value.plan
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_WHERE) | set(_MODULES))
