@@ -18,8 +18,10 @@ the ``simulate_ring_<group>_<i>`` jobs share the ``simulate_ring`` total in prop
 plan's cost estimate, ``pipeline.batches``), list-scheduled on 2 cores: a free core takes the
 ready job of highest priority, ties broken in a random order (Snakemake's order among ready
 jobs of equal priority is not documented), 500 orders with no priority, with ``verify_solver``
-first, and with the longest chain first (a job's priority: the longest path of job time from
-it to the end); prints the wall's minimum, median and maximum.
+first, with the longest chain first (a job's priority: the longest path of job time from
+it to the end, from the measured times) and with the priorities the workflow gives its jobs
+(``ringbuckle.pipeline.priorities``: the same rule on estimated times); prints the wall's
+minimum, median and maximum.
 """
 
 from __future__ import annotations
@@ -109,6 +111,20 @@ def simulate_costs(labels, total):
     return {k: v * norm for k, v in cost.items()}
 
 
+def pipeline_priorities():
+    """The priorities the workflow gives its jobs (:func:`ringbuckle.pipeline.jobs.priorities`), paper config."""
+    from pathlib import Path
+
+    import yaml
+
+    from ringbuckle import pipeline
+
+    cfg = yaml.safe_load(Path(__file__).resolve().parents[1].joinpath("workflow/config/paper.yaml").read_text())
+    groups = pipeline.plan(cfg)
+    jobs = pipeline.batches(groups, cfg["solver"]["steps_per_job"])
+    return pipeline.priorities(groups, jobs, pipeline.TABLE_RULES, pipeline.FIGURE_RULES, pipeline.ANIMATION_RULES)
+
+
 def replay(labels, parents, seconds, priority, cores=2, rng=None):
     """The wall of one list schedule (module docstring)."""
     order = {j: rng.random() for j in labels}
@@ -155,7 +171,7 @@ def main_replay(dag, times, rounds=500):
     chain = {labels[j]: round(lvl(j)) for j in labels}
     print(f"longest chain {max(chain.values())} s")
     for name, prio in (("no priority", {}), ("verify_solver first", {"verify_solver": 1}),
-                       ("longest chain first", chain)):
+                       ("longest chain first", chain), ("pipeline's priorities", pipeline_priorities())):
         rng = random.Random(0)
         walls = sorted(replay(labels, parents, seconds, prio, rng=rng) for _ in range(rounds))
         print(f"{name:>20}: wall min {walls[0]:.0f} s, median {walls[len(walls) // 2]:.0f} s, max {walls[-1]:.0f} s")

@@ -22,6 +22,7 @@ for _spec in pipeline.TABLE_RULES:
             LAYOUT.log(_spec.rule),
         benchmark:
             LAYOUT.benchmark(_spec.rule),
+        priority: PRIORITY[_spec.rule]
         params:
             specs=table_specs(_spec),
             config=pipeline.config_sections(config, _spec.config),
@@ -44,6 +45,7 @@ rule write_provenance:
         LAYOUT.log("write_provenance"),
     benchmark:
         LAYOUT.benchmark("write_provenance"),
+    priority: PRIORITY["write_provenance"]
     params:
         specs=[[rid, spec] for rid, spec in RUNS.items()],
         config=config,

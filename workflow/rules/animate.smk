@@ -19,6 +19,7 @@ for _anim in pipeline.ANIMATION_RULES:
             LAYOUT.log(_anim.rule),
         benchmark:
             LAYOUT.benchmark(_anim.rule),
+        priority: PRIORITY[_anim.rule]
         params:
             options=list(_anim.options),
         shell:

@@ -10,6 +10,8 @@ LAYOUT = pipeline.Layout(config["root"])
 GROUPS = pipeline.plan(config)
 RUNS = pipeline.all_runs(GROUPS)
 JOBS = pipeline.batches(GROUPS, config["solver"]["steps_per_job"])
+# the longest chain first: each job's priority is its estimated path to the end of the build
+PRIORITY = pipeline.priorities(GROUPS, JOBS, pipeline.TABLE_RULES, pipeline.FIGURE_RULES, pipeline.ANIMATION_RULES)
 # `--unlock` while a build runs, then a second build: refused while a run file is being written
 # (its output lock is held by a live process); checked in the main snakemake process only
 if workflow.is_main_process:

@@ -20,6 +20,7 @@ for _fig in pipeline.FIGURE_RULES:
             LAYOUT.log(_fig.rule),
         benchmark:
             LAYOUT.benchmark(_fig.rule),
+        priority: PRIORITY[_fig.rule]
         params:
             config=pipeline.config_sections(config, _fig.config),
         script:

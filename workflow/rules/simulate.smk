@@ -19,6 +19,7 @@ for _job, _rids in JOBS.items():
         params:
             specs=[RUNS[rid] for rid in _rids],
             solver=SOLVER,
+        priority: PRIORITY[f"simulate_ring_{_job}"]
         threads: 1
         resources:
             runtime=pipeline.job_runtime_minutes([RUNS[rid] for rid in _rids]),

@@ -27,7 +27,7 @@ _WHERE = {
     "table_key": "layout",
     "SPEC_KEYS": "plan", "all_runs": "plan", "batches": "plan", "check_config": "plan",
     "experiment_pressure": "plan", "job_runtime_minutes": "plan", "mode_spec": "plan", "noise_spec": "plan",
-    "plan": "plan", "run_id": "plan", "simulate_argv": "plan",
+    "plan": "plan", "run_id": "plan", "simulate_argv": "plan", "priorities": "jobs",
 }
 _MODULES = ("config", "execute", "jobs", "layout", "logs", "plan", "specs", "tabulate")
 

@@ -62,3 +62,60 @@ def job_runtime_minutes(specs, ms_per_step: float = 10.0) -> int:
     """A SLURM time limit for one simulate job: 10 ms per :func:`run_cost` step (about 10x
     this machine's 1 ms at N = 256) plus 5 minutes of start-up and queue slack."""
     return 5 + math.ceil(sum(run_cost(s) for s in specs) * ms_per_step / 1000.0 / 60.0)
+
+
+#: seconds per N = 256-equivalent fixed step of a simulate job (:func:`run_cost`), and the estimates
+#: of the other jobs (this machine: a fresh Python and its imports ~1.5 s, ~10 ms per run file read,
+#: ~20 ms per seed predicted); only for ordering the jobs, never for a result
+SECONDS_PER_STEP = 1e-3
+JOB_START = 1.5
+SECONDS_PER_RUN_READ = 0.01
+SECONDS_PER_SPEC_PREDICTED = 0.02
+PLOT_SECONDS = 2.5
+
+
+def priorities(groups: dict, jobs: dict, table_rules, figure_rules, animation_rules=()) -> dict:
+    """``rule or job name -> priority`` for Snakemake: the longest chain first.
+
+    A job's priority is the length (in estimated seconds, x10) of the longest path of jobs from
+    its start to the end of the build (HLFET list scheduling, as ``benchmarks/schedule.py
+    --replay`` weighs it): so the simulate jobs whose tables and figures take longest, and the
+    prediction that needs no run at all, start first, and the build's serial tail is short.
+    """
+    table_rules, figure_rules = tuple(table_rules), tuple(figure_rules)
+    size = {g: len(items) for g, items in groups.items()}
+    n_runs = len({rid for items in groups.values() for rid, _ in items})
+    level = {"write_provenance": JOB_START}
+    level["tabulate_claims"] = JOB_START + level["write_provenance"]
+    by_table = {}
+    for f in figure_rules:
+        level[f.rule] = PLOT_SECONDS
+        for _, name in f.inputs:
+            by_table.setdefault(name, []).append(level[f.rule])
+    for a in animation_rules:
+        level[a.rule] = PLOT_SECONDS
+    done = {}
+
+    def table_level(rule):
+        if rule.rule not in done:
+            reads = n_runs if rule.groups == ("*",) else sum(size.get(g, 0) for g in rule.groups)
+            own = JOB_START + reads * (SECONDS_PER_SPEC_PREDICTED if rule.specs_only else SECONDS_PER_RUN_READ)
+            after = [level["tabulate_claims"] if name.endswith(".csv") else level["write_provenance"]
+                     for key, name in rule.outputs if key not in rule.intermediates]
+            after += [m for _, name in rule.outputs for m in by_table.get(name, ())]
+            after += [table_level(r) for r in table_rules
+                      if {n for _, n in r.inputs} & {n for _, n in rule.outputs}]
+            done[rule.rule] = own + max(after, default=0.0)
+        return done[rule.rule]
+
+    for rule in table_rules:
+        level[rule.rule] = table_level(rule)
+    for name, rids in jobs.items():
+        mine = set(rids)
+        used = {g for g, items in groups.items() if mine & {rid for rid, _ in items}}
+        specs = {rid: spec for items in groups.values() for rid, spec in items if rid in mine}
+        after = [level[r.rule] for r in table_rules if r.groups == ("*",) or (used & set(r.groups) and not r.specs_only)]
+        after += [level[a.rule] for a in animation_rules if a.group in used]
+        level[f"simulate_ring_{name}"] = (JOB_START + SECONDS_PER_STEP * sum(run_cost(s) for s in specs.values())
+                                          + max(after, default=0.0))
+    return {k: int(round(10 * v)) for k, v in level.items()}
