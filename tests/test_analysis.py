@@ -122,7 +122,7 @@ def test_tolerances_are_not_config_keys():
         assert set(re.findall(r"^\s*(\w*tol\w*):", cfg_text, re.M)) <= {"rtol"}, cfg   # solver.rtol only
     # and no claim code subscripts a key named like a tolerance (config["..."]["peak_tolerance"])
     src = ROOT / "src/ringbuckle/analysis"
-    for m in [*sorted((src / "claims").glob("*.py")), "claims_statistics.py", "long_time.py", "loading_rate.py"]:
+    for m in [*sorted((src / "claims").glob("*.py")), "long_time.py", "loading_rate.py"]:
         hits = re.findall(r"""\[\s*["'](\w*tol\w*)["']\s*\]""", (src / m).read_text())
         assert not hits, (m, hits)
 

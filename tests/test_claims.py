@@ -19,7 +19,7 @@ CFG = yaml.safe_load((ROOT / "workflow/config/smoke.yaml").read_text())
 ANALYSIS = ROOT / "src/ringbuckle/analysis"
 #: every module with claim code: the claims package, and the study modules beside it
 CLAIM_MODULES = tuple(sorted(str(p.relative_to(ANALYSIS)) for p in (ANALYSIS / "claims").glob("*.py"))) + (
-    "claims_statistics.py", "long_time.py", "loading_rate.py")
+    "long_time.py", "loading_rate.py")
 
 
 # ------------------------------------------------------------------ a verdict is never a literal

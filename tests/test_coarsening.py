@@ -5,7 +5,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from ringbuckle.analysis import claims_statistics, coarsening as co, predict
+from ringbuckle.analysis import coarsening as co, predict
+from ringbuckle.analysis.claims import statistics as claims_statistics
 from ringbuckle.analysis.runs import Run
 
 N = 256

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from scipy.stats import binomtest
 
-from ringbuckle.analysis import claims_statistics, mode_statistics as ms, predict
+from ringbuckle.analysis import mode_statistics as ms, predict
+from ringbuckle.analysis.claims import statistics as claims_statistics
 from ringbuckle.analysis.runs import Run
 from ringbuckle.theory import linear
 

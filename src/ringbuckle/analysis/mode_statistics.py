@@ -373,7 +373,7 @@ def tabulate_mode_statistics(runs, config, prediction=None):
             "mode_statistics_sensitivity": sensitivity_table(df)}
 
 
-#: the conclusions the sensitivity table tests at every variant, each read as in claims_statistics:
+#: the conclusions the sensitivity table tests at every variant, each read as in claims.statistics:
 #: within one lobe in >= 95 % (Wilson upper end reaches it), n* in a majority (upper end above 1/2),
 #: a bias towards fewer lobes (Student-t upper end below 0)
 CONCLUSIONS = ("within_1", "majority_n_star", "fewer_lobes")

@@ -4,7 +4,7 @@
 :func:`at_most`, :func:`within`, ...: ``holds`` is computed, never passed);
 :mod:`.registry` lists the modules of builders, one per topic (:mod:`.solver`,
 :mod:`.modes`, :mod:`.weakly_nonlinear`, :mod:`.area`, :mod:`.lam`, :mod:`.merge`,
-:mod:`.loading_rate`, :mod:`.long_time`, and ``analysis.claims_statistics``), and
+:mod:`.loading_rate`, :mod:`.long_time`, :mod:`.statistics`), and
 builds ``claims.csv`` and ``claims.md`` (:func:`tabulate_claims`). This face only
 hands on the names other code uses.
 """

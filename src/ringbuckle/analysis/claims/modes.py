@@ -25,7 +25,7 @@ def _claims_modes(tables, config):
     df = tables["mode_selection"]
     seen = df.dropna(subset=["n_observed"])
     # "within 1 of n*" and "mode 4 at P = 32" are probabilities: measured over seed ensembles,
-    # with intervals, in analysis.claims_statistics (three seeds per pressure cannot decide them)
+    # with intervals, in analysis.claims.statistics (three seeds per pressure cannot decide them)
     out = []
     med = seen.groupby("P").agg(n=("n_observed", "median"), tv=("t_visible", "median"),
                                 n_c=("n_c", "first"))

@@ -16,8 +16,7 @@ from __future__ import annotations
 import pandas as pd
 
 from ... import columns
-from .. import claims_statistics
-from . import area, lam, loading_rate, long_time, merge, modes, solver, weakly_nonlinear
+from . import area, lam, loading_rate, long_time, merge, modes, solver, statistics, weakly_nonlinear
 
 #: the modules of the paper's claims, in the order of their rows in claims.csv
 PAPER_MODULES = (solver,             # the length constraint, eq:Sigma, Hoppe's frequency, BDF2's order
@@ -27,7 +26,7 @@ PAPER_MODULES = (solver,             # the length constraint, eq:Sigma, Hoppe's 
                  lam,                # lambda (Fig. 9)
                  merge)              # the crests of the P = 256 run (Fig. 3)
 #: the modules of the studies beyond the paper, after the paper's rows
-STUDY_MODULES = (claims_statistics,  # mode selection as statistics, coarsening
+STUDY_MODULES = (statistics,         # mode selection as statistics, coarsening
                  loading_rate,       # the loading-rate study
                  long_time)          # the long-time study (both time schemes)
 

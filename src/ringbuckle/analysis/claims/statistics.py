@@ -17,9 +17,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..model.initial import LOWPASS_KMAX
-from ..theory.linear import LARGE_P
-from .mode_statistics import bootstrap_interval, t_interval, wilson
+from ...model.initial import LOWPASS_KMAX
+from ...theory.linear import LARGE_P
+from ..mode_statistics import bootstrap_interval, t_interval, wilson
 
 #: Tolerances fixed with their reasons, never tuned to pass.
 TOL = {
@@ -64,13 +64,13 @@ def _verdicts():
     Every verdict here is computed from a measured number and its bound by these, never
     written as a literal.
     """
-    from .claims import rows
+    from . import rows
 
     return rows
 
 
 def _row(claim, source, expected, measured, tolerance, verdict, note="", why=WHY):
-    from .claims.rows import claim_row
+    from .rows import claim_row
 
     return claim_row(claim, source, expected, measured, tolerance, verdict, why, note)
 
@@ -122,30 +122,40 @@ def claims_mode_statistics(tables, config):
         return []
     df = tables["mode_statistics"]
     main = _main(tables)
-    conv = converged_rows(df)
-    unseen = int(((df["variant"] == "main") & (df["n_observed"] <= 0)).sum())
-    out = []
-    hi = conv[conv["P"] > P_SPLIT]
+    hi = converged_rows(df)
+    hi = hi[hi["P"] > P_SPLIT]
     grids = "; N per P: " + ", ".join(f"{P:g}: " + "/".join(str(int(x)) for x in sorted(set(g["N"])))
                                       for P, g in hi.groupby("P"))
     err = (hi["n_observed"] - hi["n_star"]).to_numpy(int)
+    unseen = int(((df["variant"] == "main") & (df["n_observed"] <= 0)).sum())
+    return ([_within_one(v, hi, err, unseen, grids), _exact_low(v, main), _agreement(v, main)]
+            + _bias_rows(v, tables, main, hi, err, grids))
+
+
+def _within_one(v, hi, err, unseen, grids):
     k, n = int((np.abs(err) <= 1).sum()), int(err.size)
     lo_w, hi_w = wilson(k, n)
-    out.append(_row(f"for large n (P > {P_SPLIT:g}) the observed mode is within 1 of n* (statistics over seeds)",
-                    "§III.A ('an error in n of 1'), Fig. 4", f"fraction |n_obs - n*| <= 1 >= {TOL['within_1']}",
-                    _fmt_p(k, n), TOL["within_1"], v.all_of(v.above(n, 0), v.at_least(hi_w, TOL["within_1"])),
-                    f"95 % Wilson interval; {hi['P'].nunique()} pressures; "
-                    f"{_verdict(lo_w, hi_w, TOL['within_1'])}; never visible (all P, main grid): {unseen}; worst "
-                    f"|n - n*| = {int(np.abs(err).max()) if n else '-'}" + grids))
+    return _row(f"for large n (P > {P_SPLIT:g}) the observed mode is within 1 of n* (statistics over seeds)",
+                "§III.A ('an error in n of 1'), Fig. 4", f"fraction |n_obs - n*| <= 1 >= {TOL['within_1']}",
+                _fmt_p(k, n), TOL["within_1"], v.all_of(v.above(n, 0), v.at_least(hi_w, TOL["within_1"])),
+                f"95 % Wilson interval; {hi['P'].nunique()} pressures; "
+                f"{_verdict(lo_w, hi_w, TOL['within_1'])}; never visible (all P, main grid): {unseen}; worst "
+                f"|n - n*| = {int(np.abs(err).max()) if n else '-'}" + grids)
+
+
+def _exact_low(v, main):
     low = main[main["P"] <= P_SPLIT]
     k0, n0 = int((low["n_observed"] == low["n_star"]).sum()), len(low)
     lo0, hi0 = wilson(k0, n0)
     per = ", ".join(f"{P:g}: {int((g['n_observed'] == g['n_star']).sum())}/{len(g)}"
                     for P, g in low.groupby("P"))
-    out.append(_row(f"for P <= {P_SPLIT:g} the observed mode is n* (statistics over seeds)",
-                    "Fig. 4, Fig. 3 (P = 32 forms mode 4)", f"fraction n_obs = n* > {TOL['exact_low']}",
-                    _fmt_p(k0, n0), TOL["exact_low"], v.all_of(v.above(n0, 0), v.above(hi0, TOL["exact_low"])),
-                    f"95 % Wilson interval, {_verdict(lo0, hi0, TOL['exact_low'])}; per P: {per}"))
+    return _row(f"for P <= {P_SPLIT:g} the observed mode is n* (statistics over seeds)",
+                "Fig. 4, Fig. 3 (P = 32 forms mode 4)", f"fraction n_obs = n* > {TOL['exact_low']}",
+                _fmt_p(k0, n0), TOL["exact_low"], v.all_of(v.above(n0, 0), v.above(hi0, TOL["exact_low"])),
+                f"95 % Wilson interval, {_verdict(lo0, hi0, TOL['exact_low'])}; per P: {per}")
+
+
+def _agreement(v, main):
     both = main[main["n_predicted"] > 0]
     ka, na = int((both["n_observed"] == both["n_predicted"]).sum()), len(both)
     loa, hia = wilson(ka, na)
@@ -156,25 +166,16 @@ def claims_mode_statistics(tables, config):
         bg = main[main["n_predicted_grid"] > 0]
         kg = int((bg["n_observed"] == bg["n_predicted_grid"]).sum())
         grid_note = f"; with the grid's rates sigma_h (model.dispersion): {_fmt_p(kg, len(bg))}"
-    out.append(_row("the linear evolution of the same initial noise predicts each seed's lobe count",
-                    "measured here (not in the paper: eq:Sigma applied per seed, eq:Init_Conditions)",
-                    f"agreement >= {TOL['agreement']}", _fmt_p(ka, na), TOL["agreement"],
-                    v.all_of(v.above(na, 0), v.at_least(hia, TOL["agreement"])),
-                    f"95 % Wilson interval, {_verdict(loa, hia, TOL['agreement'])}; lowest per P: "
-                    + (f"{worst.min():.2f} at P = {worst.idxmin():g}" if len(worst) else "-") + grid_note))
-    m, lo, hi_ = t_interval(err)
-    _, blo, bhi = bootstrap_interval(err)
-    per_p = ", ".join(f"{P:g}: {(g['n_observed'] - g['n_star']).mean():+.2f}" for P, g in hi.groupby("P"))
-    out.append(_row(f"for large n the error in n is below one lobe on average (mean n_obs - n* over P > {P_SPLIT:g})",
-                    "§III.A ('an error in n of 1'), Fig. 4", f"95 % interval inside (-{TOL['bias']}, {TOL['bias']})",
-                    f"{m:+.3f} [{lo:+.3f}, {hi_:+.3f}]", TOL["bias"],
-                    v.all_of(v.above(n, 1), v.above(lo, -TOL["bias"]), v.below(hi_, TOL["bias"])),
-                    f"Student-t 95 % interval over {n} runs (runs treated as independent; P pooled), judged on "
-                    "the interval, not the point estimate: "
-                    + ("inside ±0.5" if max(abs(lo), abs(hi_)) < TOL["bias"] else "it reaches ±0.5, not established")
-                    + f"; per P mean: {per_p}; percentile bootstrap [{blo:+.3f}, {bhi:+.3f}]" + grids))
-    # the paper's "perhaps because one lobe disappears" implies a bias towards fewer lobes: is it
-    # there, and how much of it is already in the linear growth from the noise (continuum, grid)?
+    return _row("the linear evolution of the same initial noise predicts each seed's lobe count",
+                "measured here (not in the paper: eq:Sigma applied per seed, eq:Init_Conditions)",
+                f"agreement >= {TOL['agreement']}", _fmt_p(ka, na), TOL["agreement"],
+                v.all_of(v.above(na, 0), v.at_least(hia, TOL["agreement"])),
+                f"95 % Wilson interval, {_verdict(loa, hia, TOL['agreement'])}; lowest per P: "
+                + (f"{worst.min():.2f} at P = {worst.idxmin():g}" if len(worst) else "-") + grid_note)
+
+
+def _predicted_bias(tables, hi):
+    """The linear theory's mean n - n* of the same seeds (eq:Sigma, sigma_h) and over many seeds (note text)."""
     seen = hi[hi["n_predicted"] > 0]
     pred = float((seen["n_predicted"] - seen["n_star"]).mean()) if len(seen) else float("nan")
     pred_h = float("nan")
@@ -191,6 +192,26 @@ def claims_mode_statistics(tables, config):
         if "predicted_grid_fraction" in dd:
             cg = ((dd["n"] - dd["n_star"]) * dd["predicted_grid_fraction"]).groupby(dd["P"]).sum().mean()
             many += f", grid {cg:+.3f}"
+    return pred, pred_h, many
+
+
+def _bias_rows(v, tables, main, hi, err, grids):
+    """The mean error in n, its sign, and the grid's share of the mismatches."""
+    n = int(err.size)
+    m, lo, hi_ = t_interval(err)
+    _, blo, bhi = bootstrap_interval(err)
+    per_p = ", ".join(f"{P:g}: {(g['n_observed'] - g['n_star']).mean():+.2f}" for P, g in hi.groupby("P"))
+    out = [_row(f"for large n the error in n is below one lobe on average (mean n_obs - n* over P > {P_SPLIT:g})",
+                "§III.A ('an error in n of 1'), Fig. 4", f"95 % interval inside (-{TOL['bias']}, {TOL['bias']})",
+                f"{m:+.3f} [{lo:+.3f}, {hi_:+.3f}]", TOL["bias"],
+                v.all_of(v.above(n, 1), v.above(lo, -TOL["bias"]), v.below(hi_, TOL["bias"])),
+                f"Student-t 95 % interval over {n} runs (runs treated as independent; P pooled), judged on "
+                "the interval, not the point estimate: "
+                + ("inside ±0.5" if max(abs(lo), abs(hi_)) < TOL["bias"] else "it reaches ±0.5, not established")
+                + f"; per P mean: {per_p}; percentile bootstrap [{blo:+.3f}, {bhi:+.3f}]" + grids)]
+    # the paper's "perhaps because one lobe disappears" implies a bias towards fewer lobes: is it
+    # there, and how much of it is already in the linear growth from the noise (continuum, grid)?
+    pred, pred_h, many = _predicted_bias(tables, hi)
 
     def share(x):
         return f"{x / m:.0%}" if np.isfinite(x) and m != 0 else "-"
