@@ -153,3 +153,15 @@ def test_a_workflow_script_imports_no_solver_module():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]", out
     assert callable(pipeline.plan)      # the function, not the submodule of the same name
+
+
+def test_read_runs_moves_a_corrupt_file_aside_as_the_other_rules_do(run_file, tmp_path):
+    bad = tmp_path / "r.npz"
+    with io.zipfile.ZipFile(run_file) as zf:
+        info = zf.getinfo("y.npy")
+    _flip(run_file, bad, info.header_offset + 30 + len(info.filename) + len(info.extra) + 300)
+    with pytest.raises(io.RunFileError, match="moved it aside"):
+        tabulate.read_runs([["r", {}]], [str(bad)])
+    assert not bad.exists() and (tmp_path / ".r.corrupt.npz").is_file()
+    with pytest.raises(ValueError, match="does not match plan id"):
+        tabulate.read_runs([["q", {}]], [str(run_file)])

@@ -28,6 +28,8 @@ import sys
 from pathlib import Path
 from types import SimpleNamespace
 
+from ..analysis.runs import Run
+
 
 def _write(outputs, result):
     from .. import io
@@ -170,44 +172,38 @@ def _slow(path):
         return meta, data["t"]
 
 
-class MetaRun:
+class MetaRun(Run):
     """A run as ``tabulate_runs`` reads it: plan id, spec, and ``result`` with only ``meta`` and ``t``
-    (the file checked whole first, :func:`ringbuckle.io.verify_run`)."""
+    (the whole file checked first, :func:`checked_meta`)."""
 
     def __init__(self, rid, spec, path):
         meta, t = checked_meta(path)
         self.rid, self.spec, self.path = rid, spec, path
         self.result = SimpleNamespace(meta=meta, t=t, status=meta.get("status", "unknown"))
 
-    @property
-    def status(self):
-        return self.result.status
-
-    @property
-    def t(self):
-        return self.result.t
-
 
 def read_runs(specs, paths) -> list:
-    """:class:`MetaRun` of every ``(run id, spec)`` and file, as :func:`ringbuckle.analysis.runs.load_runs`
+    """:class:`MetaRun` of every ``(run id, spec)`` and file, paired as :func:`ringbuckle.analysis.runs.load_runs`
     pairs them; a corrupt file is moved aside and named as by the other analysis rules."""
-    from .. import io
-
     if len(specs) != len(paths):
         raise ValueError(f"{len(specs)} specs but {len(paths)} run files")
-    runs = []
-    for (rid, spec), path in zip(specs, paths):
-        if Path(path).stem != rid:
-            raise ValueError(f"run file {path} does not match plan id {rid}")
-        try:
-            runs.append(MetaRun(rid, spec, path))
-        except io.RunFileError as exc:
-            aside = Path(path).with_name(f".{Path(path).stem}.corrupt.npz")
-            if not Path(path).is_file():
-                raise
-            os.replace(path, aside)
-            raise io.RunFileError(f"{exc} [moved it aside to {aside}; run snakemake again to recompute it]") from None
-    return runs
+    wrong = [(path, rid) for (rid, _), path in zip(specs, paths) if Path(path).stem != rid]
+    if wrong:
+        raise ValueError("run file {} does not match plan id {}".format(*wrong[0]))
+    return [_meta_run(rid, spec, path) for (rid, spec), path in zip(specs, paths)]
+
+
+def _meta_run(rid, spec, path):
+    from .. import io
+
+    try:
+        return MetaRun(rid, spec, path)
+    except io.RunFileError as exc:
+        if not Path(path).is_file():
+            raise
+        aside = Path(path).with_name(f".{Path(path).stem}.corrupt.npz")
+        os.replace(path, aside)
+        raise io.RunFileError(f"{exc} [moved it aside to {aside}; run snakemake again to recompute it]") from None
 
 
 def _tabulate_runs(inputs, outputs, specs, config):
