@@ -22,6 +22,7 @@ for _spec in pipeline.TABLE_RULES + pipeline.OPT_IN_TABLE_RULES:
             LAYOUT.log(_spec.rule),
         benchmark:
             LAYOUT.benchmark(_spec.rule),
+        priority: PRIORITY[_spec.rule]
         params:
             specs=table_specs(_spec),
             config=pipeline.config_sections(config, _spec.config),
@@ -29,9 +30,10 @@ for _spec in pipeline.TABLE_RULES + pipeline.OPT_IN_TABLE_RULES:
             "../scripts/tabulate.py"
 
 
+# every run's meta as tabulate_runs read it (digest checked), not the run files again
 rule write_provenance:
     input:
-        runs=[LAYOUT.run(rid) for rid in RUNS],
+        metas=LAYOUT.intermediate("run_metas.json"),
         tables=[LAYOUT.result(name) for name in pipeline.TABLES],
     output:
         provenance=LAYOUT.result("provenance.json"),
@@ -43,6 +45,7 @@ rule write_provenance:
         LAYOUT.log("write_provenance"),
     benchmark:
         LAYOUT.benchmark("write_provenance"),
+    priority: PRIORITY["write_provenance"]
     params:
         specs=[[rid, spec] for rid, spec in RUNS.items()],
         config=config,

@@ -14,6 +14,15 @@ OPT_IN = pipeline.opt_in_groups(config)
 PLAN = {**GROUPS, **OPT_IN}
 SPECS = {**RUNS, **pipeline.all_runs(OPT_IN)}
 JOBS = pipeline.batches(PLAN, config["solver"]["steps_per_job"])
+# the longest chain first: each job's priority is its estimated path to the end of the build
+# (the default build's from its own groups, so an opt-in group never reorders it)
+_DEFAULT_JOBS = {name: rids for name, rids in JOBS.items() if set(rids) <= set(RUNS)}
+PRIORITY = {
+    **pipeline.priorities(PLAN, JOBS, pipeline.TABLE_RULES + pipeline.OPT_IN_TABLE_RULES,
+                          pipeline.FIGURE_RULES, pipeline.ANIMATION_RULES),
+    **pipeline.priorities(GROUPS, _DEFAULT_JOBS, pipeline.TABLE_RULES, pipeline.FIGURE_RULES,
+                          pipeline.ANIMATION_RULES),
+}
 # `--unlock` while a build runs, then a second build: refused while a run file is being written
 # (its output lock is held by a live process); checked in the main snakemake process only
 if workflow.is_main_process:
@@ -61,7 +70,7 @@ ALL_TARGETS = (
 def table_outputs(spec):
     out = {}
     for key, name in spec.outputs:
-        path = LAYOUT.result(name)
+        path = LAYOUT.intermediate(name) if key in spec.intermediates else LAYOUT.result(name)
         if key in spec.captions:
             path = report(path, caption=f"../report/{name.rsplit('.', 1)[0]}.rst", category="Tables")
         out[key] = path
@@ -69,12 +78,16 @@ def table_outputs(spec):
 
 
 def table_inputs(spec):
+    extra = {key: LAYOUT.intermediate(name) for key, name in spec.inputs}
+    if spec.specs_only:
+        return extra
     if spec.reads_tables:
         own = {name for _, name in spec.outputs}
         return {pipeline.table_key(n): LAYOUT.result(n) for n in pipeline.TABLES if n not in own}
     if spec.groups == ("*",):
-        return {"runs": [LAYOUT.run(rid) for rid in RUNS]}
-    return {"runs": [path for group in spec.groups for path in runs_of(group)]} if spec.groups else {}
+        return {"runs": [LAYOUT.run(rid) for rid in RUNS], **extra}
+    runs = {"runs": [path for group in spec.groups for path in runs_of(group)]} if spec.groups else {}
+    return {**runs, **extra}
 
 
 def table_specs(spec):

@@ -7,7 +7,7 @@ close :math:`\sigma(n^*\pm1)` is to :math:`\sigma(n^*)` and on the noise of
 (plan group ``mode_statistics``) and compares every run with the linear
 prediction of the same seed (:mod:`ringbuckle.analysis.predict`: the same
 initial state, the same frames, the same definitions of first visibility and
-lobe count).
+lobe count; that prediction, a function of the run specs alone, is :mod:`.mode_prediction`).
 
 Tables (:func:`tabulate_mode_statistics`):
 
@@ -56,7 +56,9 @@ import numpy as np
 import pandas as pd
 
 from ..theory import linear
-from . import diagnostics, predict
+from . import diagnostics
+from .mode_prediction import (BATCH, _is_main_grid, _thresholds, predict_distribution, predict_runs,  # noqa: F401
+                              predict_seeds, prediction_json, read_prediction, spec_frames)
 
 __all__ = ["wilson", "t_interval", "bootstrap_interval", "spec_frames", "observe", "predict_seeds",
            "summarize_variant", "tabulate_mode_statistics", "TABLE_BUILDERS", "Z95"]
@@ -64,8 +66,6 @@ __all__ = ["wilson", "t_interval", "bootstrap_interval", "spec_frames", "observe
 #: two-sided 95 % normal quantile, scipy.stats.norm.ppf(0.975) to the last bit (a literal: importing
 #: scipy.stats costs 0.3 s in every analysis job; tests/test_mode_statistics.py checks the value)
 Z95 = 1.959963984540054
-#: seeds evolved at once by the no-solver prediction (memory: BATCH x 128 frames x N doubles)
-BATCH = 250
 
 
 def wilson(k, n, z=Z95):
@@ -112,46 +112,10 @@ def bootstrap_interval(x, level=0.95, resamples=10000, seed=0):
     return float(x.mean()), float(np.quantile(means, a)), float(np.quantile(means, 1 - a))
 
 
-def spec_frames(spec):
-    """The frame times a run of ``spec`` saves (t = 0, every save_every-th step, the last step)."""
-    steps = max(1, int(round(spec["t_end"] / spec["dt"])))
-    j = np.arange(0, steps + 1, int(spec["save_every"]))
-    if j[-1] != steps:
-        j = np.append(j, steps)
-    return j * float(spec["dt"])
-
-
 def observe(run, thresholds):
     """{threshold: (t_visible, n)} of one run, by :func:`diagnostics.visible_time`."""
     r = run.result
     return {thr: diagnostics.visible_time(r.t, r.x, r.y, threshold=thr) for thr in thresholds}
-
-
-def predict_seeds(pressure, nodes, eps, seeds, times, threshold, coeffs=None, grid=False):
-    r"""(n, t_visible) arrays of the linear prediction of many seeds (batched).
-
-    ``coeffs`` (S, N//2+1) may be given (:func:`predict.initial_modes` does not
-    depend on P, so one set serves every pressure). ``grid``: grow the modes at the box
-    scheme's rates :math:`\sigma_h(n, P; N)` (:mod:`ringbuckle.model.dispersion`) instead of
-    `eq:Sigma`'s, the rates the simulation on N nodes actually has.
-    """
-    if coeffs is None:
-        coeffs = np.array([predict.initial_modes(pressure, nodes, eps, s) for s in seeds])
-    k = np.arange(coeffs.shape[1])
-    if grid:
-        from ..model import dispersion as discrete
-
-        def growth(tt):
-            return discrete.growth_from_rest_grid(k, tt, pressure, nodes)
-    else:
-        def growth(tt):
-            return linear.growth_from_rest(k, tt, pressure)
-    n, tv = [], []
-    for b in range(0, coeffs.shape[0], BATCH):
-        nb, tb = predict.first_visible(coeffs[b:b + BATCH], growth, times, threshold=threshold, nodes=nodes)
-        n.append(nb)
-        tv.append(tb)
-    return np.concatenate(n), np.concatenate(tv)
 
 
 def _prop(mask):
@@ -204,41 +168,15 @@ def summarize_variant(df):
     return rows
 
 
-def tabulate_mode_statistics(runs, config):
-    """mode_statistics.csv, mode_statistics_summary.csv, mode_statistics_distribution.csv."""
-    m = config["mode_statistics"]
-    main_thr = config["mode_selection"]["visible_threshold"]
-    thresholds = sorted(set([main_thr, *m["thresholds"]]))
-    main_nodes = int(config["resolution"]["nodes"])
-    # the linear prediction of every run, batched over the runs that share P, N and frames
-    # (one evolution per batch and threshold instead of one per run)
-    pred = {}
-    batches = {}
-    for run in runs:
-        sp = run.spec
-        key = (sp["pressure"], int(sp["nodes"]), sp["eps"], sp.get("noise_nodes"), sp["dt"], sp["t_end"],
-               sp["save_every"])
-        batches.setdefault(key, []).append(run)
-    main_eps = float(config["noise"]["eps"])
-
-    def reread(N, eps):         # the threshold rows reread the main runs only
-        return N == main_nodes and float(eps) == main_eps
-
-    for (P, N, eps, noise_nodes, *_), group in batches.items():
-        frames = spec_frames(group[0].spec)
-        # the initial state of the run itself: an N-sensitivity run's noise is resampled from noise_nodes
-        coeffs = np.array([predict.initial_modes(P, N, eps, int(r.spec["seed"]), noise_nodes) for r in group])
-        for thr in (thresholds if reread(N, eps) else [main_thr]):
-            n_p, t_p = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs)
-            n_g, t_g = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs, grid=True)
-            for r, a, b, ag, bg in zip(group, n_p, t_p, n_g, t_g):
-                pred[(r.rid, thr)] = (int(a), float(b), int(ag), float(bg))
-    rows = []
-    by_key = {}
+def _run_rows(runs, config, pred):
+    """The rows of mode_statistics.csv (before sorting) and the main count of each (P, seed)."""
+    main_thr, thresholds = _thresholds(config)
+    main_nodes, main_eps = int(config["resolution"]["nodes"]), float(config["noise"]["eps"])
+    rows, by_key = [], {}
     for run in runs:
         P, seed, N = run.spec["pressure"], int(run.spec["seed"]), int(run.spec["nodes"])
         eps = float(run.spec["eps"])
-        obs = observe(run, thresholds if reread(N, eps) else [main_thr])
+        obs = observe(run, thresholds if _is_main_grid(run.spec, config) else [main_thr])
         n_star = int(linear.most_unstable_mode(P)[0])
         for thr, (tv, nv) in obs.items():
             npred, tpred, npred_g, tpred_g = pred[(run.rid, thr)]
@@ -256,51 +194,73 @@ def tabulate_mode_statistics(runs, config):
                          "save_every": run.spec["save_every"], **run.base()})
             if variant == "main":
                 by_key[(P, seed)] = nv
+    return rows, by_key
+
+
+def _distribution_rows(P, g, n_pred, n_grid, S):
+    """mode_statistics_distribution.csv rows of one pressure (``g``: its main rows)."""
+    n_star = int(g["n_star"].iloc[0])
+    obs = g[g["n_observed"] > 0]["n_observed"].to_numpy(int)
+    rows = []
+    for n in sorted(set(n_pred[n_pred > 0]) | set(n_grid[n_grid > 0]) | set(obs)):
+        k_obs = int((obs == n).sum())
+        lo, hi = wilson(k_obs, obs.size)
+        rows.append({"P": float(P), "n": int(n), "n_star": n_star, "observed_count": k_obs,
+                     "observed_fraction": k_obs / obs.size if obs.size else np.nan,
+                     "observed_lo": lo, "observed_hi": hi,
+                     "predicted_count": int((n_pred == n).sum()), "predicted_fraction": float(np.mean(n_pred == n)),
+                     "predicted_grid_count": int((n_grid == n).sum()),
+                     "predicted_grid_fraction": float(np.mean(n_grid == n)),
+                     "prediction_seeds": S})
+    return rows
+
+
+def _predicted_summary(P, n_star, n_pred, n_grid, S):
+    """The prediction columns of one main row of mode_statistics_summary.csv."""
+    return {"variant": "main", "P": float(P), "predicted_frac_n_star": float(np.mean(n_pred == n_star)),
+            "predicted_frac_within_1": float(np.mean(np.abs(n_pred - n_star) <= 1)),
+            "predicted_never_visible": int((n_pred == 0).sum()),
+            "predicted_mean_n_minus_n_star": float(np.mean(n_pred[n_pred > 0] - n_star)),
+            "predicted_grid_frac_n_star": float(np.mean(n_grid == n_star)),
+            "predicted_grid_frac_within_1": float(np.mean(np.abs(n_grid - n_star) <= 1)),
+            "predicted_grid_mean_n_minus_n_star": float(np.mean(n_grid[n_grid > 0] - n_star)),
+            "prediction_seeds": S}
+
+
+def tabulate_mode_statistics(runs, config, prediction=None):
+    """mode_statistics.csv, mode_statistics_summary.csv, mode_statistics_distribution.csv and
+    mode_statistics_sensitivity.csv.
+
+    ``prediction``: ``(runs, distribution)`` of :func:`read_prediction` (the pipeline computes it
+    beside the simulations, rule ``tabulate_mode_prediction``); computed here from the runs' specs
+    if not given (:func:`predict_runs`, :func:`predict_distribution`).
+    """
+    if prediction is None:
+        specs = [(run.rid, run.spec) for run in runs]
+        prediction = ({row[:2]: row[2:] for row in predict_runs(specs, config)},
+                      predict_distribution(specs, config))
+    pred, dist_pred = prediction
+    rows, by_key = _run_rows(runs, config, pred)
     df = pd.DataFrame(rows).sort_values(["variant", "P", "seed"], kind="stable").reset_index(drop=True)
     # every row carries the main count of the same (P, seed): the N-sensitivity runs start from the
     # main run's noise (drawn on the main grid, resampled: plan.ensemble_spec), so an N row and its
     # main row differ only by the grid and compare seed by seed
     df["n_observed_main"] = [by_key.get((p, s), 0) for p, s in zip(df["P"], df["seed"])]
-    summary = [r for _, g in df.groupby("variant", sort=True) for r in summarize_variant(g)]
-    summary = pd.DataFrame(summary)
+    summary = pd.DataFrame([r for _, g in df.groupby("variant", sort=True) for r in summarize_variant(g)])
     # the no-solver prediction over many seeds, on the frames of the main ensemble's runs
-    S = int(m["prediction_seeds"])
-    eps = float(config["noise"]["eps"])
-    coeffs = np.array([predict.initial_modes(0.0, main_nodes, eps, s) for s in range(S)])
+    S = int(config["mode_statistics"]["prediction_seeds"])
     dist, pred_cols = [], []
-    main = df[df["variant"] == "main"]
-    for P, g in main.groupby("P", sort=True):
-        run = next(r for r in runs if r.rid == g.sort_values("seed")["run"].iloc[-1])
-        n_pred, _ = predict_seeds(P, main_nodes, eps, range(S), spec_frames(run.spec), main_thr, coeffs=coeffs)
-        n_grid, _ = predict_seeds(P, main_nodes, eps, range(S), spec_frames(run.spec), main_thr, coeffs=coeffs,
-                                  grid=True)
-        n_star = int(g["n_star"].iloc[0])
-        obs = g[g["n_observed"] > 0]["n_observed"].to_numpy(int)
-        for n in sorted(set(n_pred[n_pred > 0]) | set(n_grid[n_grid > 0]) | set(obs)):
-            k_obs = int((obs == n).sum())
-            lo, hi = wilson(k_obs, obs.size)
-            dist.append({"P": float(P), "n": int(n), "n_star": n_star, "observed_count": k_obs,
-                         "observed_fraction": k_obs / obs.size if obs.size else np.nan,
-                         "observed_lo": lo, "observed_hi": hi,
-                         "predicted_count": int((n_pred == n).sum()), "predicted_fraction": float(np.mean(n_pred == n)),
-                         "predicted_grid_count": int((n_grid == n).sum()),
-                         "predicted_grid_fraction": float(np.mean(n_grid == n)),
-                         "prediction_seeds": S})
-        pred_cols.append({"variant": "main", "P": float(P), "predicted_frac_n_star": float(np.mean(n_pred == n_star)),
-                          "predicted_frac_within_1": float(np.mean(np.abs(n_pred - n_star) <= 1)),
-                          "predicted_never_visible": int((n_pred == 0).sum()),
-                          "predicted_mean_n_minus_n_star": float(np.mean(n_pred[n_pred > 0] - n_star)),
-                          "predicted_grid_frac_n_star": float(np.mean(n_grid == n_star)),
-                          "predicted_grid_frac_within_1": float(np.mean(np.abs(n_grid - n_star) <= 1)),
-                          "predicted_grid_mean_n_minus_n_star": float(np.mean(n_grid[n_grid > 0] - n_star)),
-                          "prediction_seeds": S})
+    for P, g in df[df["variant"] == "main"].groupby("P", sort=True):
+        n_pred, n_grid = dist_pred[P]
+        dist += _distribution_rows(P, g, n_pred, n_grid, S)
+        pred_cols.append(_predicted_summary(P, int(g["n_star"].iloc[0]), n_pred, n_grid, S))
     summary = summary.merge(pd.DataFrame(pred_cols), on=["variant", "P"], how="left")
     return {"mode_statistics": df, "mode_statistics_summary": summary,
             "mode_statistics_distribution": pd.DataFrame(dist),
             "mode_statistics_sensitivity": sensitivity_table(df)}
 
 
-#: the conclusions the sensitivity table tests at every variant, each read as in claims_statistics:
+#: the conclusions the sensitivity table tests at every variant, each read as in claims.statistics:
 #: within one lobe in >= 95 % (Wilson upper end reaches it), n* in a majority (upper end above 1/2),
 #: a bias towards fewer lobes (Student-t upper end below 0)
 CONCLUSIONS = ("within_1", "majority_n_star", "fewer_lobes")

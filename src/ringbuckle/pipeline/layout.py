@@ -20,6 +20,10 @@ class Layout:
     def result(self, name: str) -> str:
         return self._p("results", name)
 
+    def intermediate(self, name: str) -> str:
+        """A file one rule writes for another (not a result: ``runs/analysis/NAME``)."""
+        return self._p("runs", "analysis", name)
+
     def animation(self, stem: str) -> str:
         return self._p("figures", f"{stem}.gif")
 
@@ -50,6 +54,9 @@ class TableRule:
     config: tuple = ()            # config sections it reads
     captions: tuple = ()          # output keys shown in the report, caption workflow/report/<stem>.rst
     reads_tables: bool = False    # reads every other table instead of run files (claims)
+    specs_only: bool = False      # gets the specs of its groups but reads no run file (a prediction)
+    intermediates: tuple = ()     # output keys that are intermediate files (Layout.intermediate), not results
+    inputs: tuple = ()            # ((input key, intermediate file name), ...) written by another rule
 
 
 @dataclass(frozen=True)
@@ -66,7 +73,9 @@ _CLAIM_SECTIONS = ("seeded", "resolution", "mode_selection", "length", "experime
                    "loading_rate", "long_time", "mode_statistics", "coarsening")
 
 TABLE_RULES = (
-    TableRule("tabulate_runs", (("runs", "runs.csv"),), groups=("*",), captions=("runs",)),
+    # runs.csv, and every run's digest-checked meta for write_provenance (pipeline.tabulate)
+    TableRule("tabulate_runs", (("runs", "runs.csv"), ("metas", "run_metas.json")), groups=("*",),
+              captions=("runs",), intermediates=("metas",)),
     TableRule("tabulate_modes", (("mode_selection", "mode_selection.csv"),), groups=("mode_selection",),
               config=("mode_selection",), captions=("mode_selection",)),
     TableRule("tabulate_zoology", (("shapes_zoology", "shapes_zoology.csv"),), groups=("zoology",),
@@ -83,8 +92,9 @@ TABLE_RULES = (
     TableRule("tabulate_amplitude_equation", (("amplitude_equation", "amplitude_equation.csv"),),
               config=("amplitude_equation",)),
     # verification.csv: the solver against its references, made by the pipeline so that a forced
-    # rebuild refreshes it (builder: ringbuckle.analysis.verification; the claims read it)
-    TableRule("verify_solver", (("verification", "verification.csv"),)),
+    # rebuild refreshes it (builder: ringbuckle.analysis.verification; the claims read it); its runs
+    # are planned (group verification) and simulated beside the others
+    TableRule("verify_solver", (("verification", "verification.csv"),), groups=("verification",)),
     # -- loading rate (analysis.loading_rate) --
     TableRule("tabulate_loading_rate", (("loading_rate", "loading_rate.csv"),), groups=("loading_rate",),
               config=("mode_selection",), captions=("loading_rate",)),
@@ -95,12 +105,16 @@ TABLE_RULES = (
               groups=("long_time", "long_time_seed"), config=("long_time",), captions=("long_time",)),
     # --
     # -- mode selection as statistics, and the coarsening --
+    # the linear prediction of every seed needs only the run specs: it runs beside the simulations
+    TableRule("tabulate_mode_prediction", (("prediction", "mode_prediction.json"),), groups=("mode_statistics",),
+              config=("mode_statistics", "mode_selection", "resolution", "noise"), specs_only=True,
+              intermediates=("prediction",)),
     TableRule("tabulate_mode_statistics", (("mode_statistics", "mode_statistics.csv"),
                                            ("mode_statistics_summary", "mode_statistics_summary.csv"),
                                            ("mode_statistics_distribution", "mode_statistics_distribution.csv"),
                                            ("mode_statistics_sensitivity", "mode_statistics_sensitivity.csv")),
               groups=("mode_statistics",), config=("mode_statistics", "mode_selection", "resolution", "noise"),
-              captions=("mode_statistics_summary",)),
+              captions=("mode_statistics_summary",), inputs=(("prediction", "mode_prediction.json"),)),
     TableRule("tabulate_coarsening", (("coarsening", "coarsening.csv"), ("coarsening_events", "coarsening_events.csv"),
                                       ("coarsening_counts", "coarsening_counts.csv"),
                                       ("coarsening_crests", "coarsening_crests.csv"),
@@ -180,7 +194,8 @@ def animation_run(groups: dict, spec: AnimationRule) -> str:
 
 #: the figures and tables (csv) a build makes, derived from the rules
 FIGURES = tuple(f.stem for f in FIGURE_RULES)
-TABLES = tuple(name for r in TABLE_RULES for _, name in r.outputs if name.endswith(".csv"))
+TABLES = tuple(name for r in TABLE_RULES for key, name in r.outputs
+               if name.endswith(".csv") and key not in r.intermediates)
 OPT_IN_TABLES = tuple(name for r in OPT_IN_TABLE_RULES for _, name in r.outputs)
 
 
