@@ -22,12 +22,7 @@ MAX_FUNCTION_LINES = 80
 # Known offenders, owned by other helpers of session 5 (issue 20 item 6); the coordinator
 # empties this list after merging their work. Keys: a file as its path under src/, a
 # function as "path::qualified.name".
-ALLOWED = {
-    "ringbuckle/pipeline/plan.py",                                        # 402 lines
-    "ringbuckle/pipeline/execute.py",                                     # 405 lines
-    "ringbuckle/analysis/mode_statistics.py::tabulate_mode_statistics",   # 94 lines
-    "ringbuckle/analysis/claims_statistics.py::claims_mode_statistics",   # 105 lines
-}
+ALLOWED: set[str] = set()   # emptied in session 5: every offender fixed
 
 
 def _functions(tree: ast.AST, prefix: str = ""):

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..theory import linear
-from . import predict
+from . import measure, predict
 
 __all__ = ["BATCH", "spec_frames", "predict_seeds", "predict_runs", "predict_distribution", "prediction_json",
            "read_prediction"]
@@ -23,12 +23,8 @@ BATCH = 250
 
 
 def spec_frames(spec):
-    """The frame times a run of ``spec`` saves (t = 0, every save_every-th step, the last step)."""
-    steps = max(1, int(round(spec["t_end"] / spec["dt"])))
-    j = np.arange(0, steps + 1, int(spec["save_every"]))
-    if j[-1] != steps:
-        j = np.append(j, steps)
-    return j * float(spec["dt"])
+    """The frame times a run of ``spec`` saves (:func:`~ringbuckle.analysis.measure.frame_times`)."""
+    return measure.frame_times(spec["t_end"], spec["dt"], spec["save_every"])
 
 
 def predict_seeds(pressure, nodes, eps, seeds, times, threshold, coeffs=None, grid=False):

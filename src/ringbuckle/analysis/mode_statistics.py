@@ -56,7 +56,7 @@ import numpy as np
 import pandas as pd
 
 from ..theory import linear
-from . import diagnostics
+from . import measure
 from .mode_prediction import (BATCH, _is_main_grid, _thresholds, predict_distribution, predict_runs,  # noqa: F401
                               predict_seeds, prediction_json, read_prediction, spec_frames)
 
@@ -113,9 +113,9 @@ def bootstrap_interval(x, level=0.95, resamples=10000, seed=0):
 
 
 def observe(run, thresholds):
-    """{threshold: (t_visible, n)} of one run, by :func:`diagnostics.visible_time`."""
+    """{threshold: (t_visible, n)} of one run, by :func:`measure.visible_time`."""
     r = run.result
-    return {thr: diagnostics.visible_time(r.t, r.x, r.y, threshold=thr) for thr in thresholds}
+    return {thr: measure.visible_time(r.t, r.x, r.y, threshold=thr) for thr in thresholds}
 
 
 def _prop(mask):

@@ -106,9 +106,7 @@ def loading_rate_specs(cfg) -> list:
 
 def experiment_pressure(cfg) -> dict:
     """P and t* of the paper's physical ring (Fig. 2), from :mod:`ringbuckle.theory.units`."""
-    e = cfg["experiment"]
-    return units.ring_parameters(youngs=e["youngs"], density=e["density"], radius=e["radius"],
-                                 section=e["section"], thickness=e["thickness"], tension=e["tension"])
+    return units.experiment_parameters(cfg["experiment"])
 
 
 def plan(cfg) -> dict:
