@@ -13,7 +13,8 @@ from snakemake.utils import validate
 
 from ringbuckle import io, pipeline
 from ringbuckle.analysis import mode_schemes as schemes
-from ringbuckle.pipeline.specs import opt_in_groups, simulate_argv
+from ringbuckle.pipeline.plan import opt_in_groups
+from ringbuckle.pipeline.specs import simulate_argv
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = str(ROOT / "workflow/schemas/config.schema.yaml")

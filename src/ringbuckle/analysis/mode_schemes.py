@@ -1,7 +1,7 @@
 r"""Mode selection under two time schemes: RATTLE's lobe counts beside BDF2's, seed by seed.
 
 The ``geometric`` study (opt-in target ``snakemake geometric``; its runs are the plan group
-of :func:`ringbuckle.pipeline.specs.opt_in_groups`): every Fig. 4 run (``mode_selection``
+of :func:`ringbuckle.pipeline.plan.opt_in_groups`): every Fig. 4 run (``mode_selection``
 pressures and seeds, the noisy start `eq:Init_Conditions`) again with RATTLE
 (:mod:`ringbuckle.integrate.rattle`, fixed macro steps at the run's ``dt``), and BDF2's
 mode-statistics ensemble at the same pressures (the runs of ``mode_statistics``, shared).
@@ -30,28 +30,11 @@ from ..theory import linear
 from . import measure
 from .mode_statistics import Z95, wilson
 
-__all__ = ["geometric_specs", "observed_count", "tabulate_schemes", "TABLE_BUILDERS"]
+__all__ = ["observed_count", "tabulate_schemes", "TABLE_BUILDERS"]
 
 #: the scheme compared with the paper's BDF2
+#: the scheme set beside BDF2 (:func:`ringbuckle.pipeline.plan.geometric_specs` plans its runs with it)
 SCHEME = "rattle"
-
-
-def geometric_specs(cfg) -> list:
-    """The ``geometric`` group's specs: Fig. 4's BDF2 runs, the same with RATTLE, BDF2's ensemble.
-
-    The BDF2 runs are those of ``mode_selection`` with the default ``noise.scheme`` (shared
-    with Fig. 4 then, and with the ensemble); the ensemble's are those of
-    :func:`~ringbuckle.pipeline.plan.ensemble_spec` (``mode_statistics.seeds`` per pressure).
-    """
-    from ..pipeline.plan import ensemble_spec, noise_spec
-    from ..pipeline.specs import with_scheme
-
-    ms = cfg["mode_selection"]
-    bdf2 = [noise_spec(cfg, p, s, sigma_t_end=ms["sigma_t_end"], snapshots=ms["snapshots"])
-            for p in ms["pressures"] for s in ms["seeds"]]
-    ensemble = [ensemble_spec(cfg, p, s) for p in ms["pressures"]
-                for s in range(cfg["mode_statistics"]["seeds"])]
-    return bdf2 + [with_scheme(sp, SCHEME) for sp in bdf2] + [sp for sp in ensemble if sp not in bdf2]
 
 
 def observed_count(run, threshold):

@@ -25,7 +25,7 @@ _WHERE = {
     "ANIMATION_RULES": "layout", "FIGURE_RULES": "layout", "FIGURES": "layout", "TABLE_RULES": "layout",
     "TABLES": "layout", "Layout": "layout", "animation_run": "layout", "config_sections": "layout",
     "table_key": "layout", "OPT_IN_TABLE_RULES": "layout", "OPT_IN_TABLES": "layout",
-    "opt_in_groups": "specs",
+    "opt_in_groups": "plan",
     "SPEC_KEYS": "plan", "all_runs": "plan", "batches": "plan", "check_config": "plan",
     "experiment_pressure": "plan", "job_runtime_minutes": "plan", "mode_spec": "plan", "noise_spec": "plan",
     "plan": "plan", "run_id": "plan", "simulate_argv": "plan", "priorities": "jobs",

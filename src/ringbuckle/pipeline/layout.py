@@ -125,7 +125,7 @@ TABLE_RULES = (
 )
 
 #: table rules outside ``all``, each built by its target (``snakemake geometric``); their runs are
-#: the plan groups of :func:`~ringbuckle.pipeline.specs.opt_in_groups`
+#: the plan groups of :func:`~ringbuckle.pipeline.plan.opt_in_groups`
 OPT_IN_TABLE_RULES = (
     # -- RATTLE's lobe counts beside BDF2's, seed by seed (analysis.mode_schemes) --
     TableRule("tabulate_schemes", (("mode_schemes", "mode_schemes.csv"),

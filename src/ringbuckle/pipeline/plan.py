@@ -352,3 +352,33 @@ def all_runs(groups: dict) -> dict:
                 raise ValueError(f"run id collision: {rid}")
             out[rid] = spec
     return out
+
+
+def geometric_specs(cfg) -> list:
+    """The ``geometric`` group's specs: Fig. 4's BDF2 runs, the same with RATTLE, BDF2's ensemble.
+
+    The BDF2 runs are those of ``mode_selection`` with the default ``noise.scheme`` (shared
+    with Fig. 4 then, and with the ensemble); the ensemble's are those of
+    :func:`~ringbuckle.pipeline.plan.ensemble_spec` (``mode_statistics.seeds`` per pressure).
+    """
+    from ..analysis.mode_schemes import SCHEME   # the scheme its table sets beside BDF2
+
+    ms = cfg["mode_selection"]
+    bdf2 = [noise_spec(cfg, p, s, sigma_t_end=ms["sigma_t_end"], snapshots=ms["snapshots"])
+            for p in ms["pressures"] for s in ms["seeds"]]
+    ensemble = [ensemble_spec(cfg, p, s) for p in ms["pressures"]
+                for s in range(cfg["mode_statistics"]["seeds"])]
+    return bdf2 + [with_scheme(sp, SCHEME) for sp in bdf2] + [sp for sp in ensemble if sp not in bdf2]
+
+
+def opt_in_groups(cfg) -> dict:
+    """Plan groups outside ``all``, built by a named target only (``group -> [(run_id, spec)]``).
+
+    ``geometric`` (``snakemake geometric``): Fig. 4's noise runs with RATTLE beside BDF2's,
+    and BDF2's ensemble of the same pressures (:func:`geometric_specs`).
+    Kept out of :func:`~ringbuckle.pipeline.plan.plan` so that the default build, its
+    ``runs.csv`` and provenance stay as they are.
+    """
+    groups = {"geometric": [(run_id(s), s) for s in geometric_specs(cfg)]}
+    check_runs(groups, cfg["solver"])
+    return groups

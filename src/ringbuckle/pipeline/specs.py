@@ -130,21 +130,6 @@ def noise_scheme(cfg) -> str:
     return cfg.get("noise", {}).get("scheme", "bdf2")
 
 
-def opt_in_groups(cfg) -> dict:
-    """Plan groups outside ``all``, built by a named target only (``group -> [(run_id, spec)]``).
-
-    ``geometric`` (``snakemake geometric``): Fig. 4's noise runs with RATTLE beside BDF2's,
-    and BDF2's ensemble of the same pressures (:func:`ringbuckle.analysis.mode_schemes.geometric_specs`).
-    Kept out of :func:`~ringbuckle.pipeline.plan.plan` so that the default build, its
-    ``runs.csv`` and provenance stay as they are.
-    """
-    from ..analysis.mode_schemes import geometric_specs
-
-    groups = {"geometric": [(run_id(s), s) for s in geometric_specs(cfg)]}
-    check_runs(groups, cfg["solver"])
-    return groups
-
-
 def check_runs(groups, cfg_solver):
     """Validate every run of a plan as ``ringbuckle simulate`` would, before any job starts.
 
