@@ -98,3 +98,15 @@ def test_the_test_process_itself_is_pinned():
     import numba  # noqa: F401  (so its target is part of the state)
 
     assert _platform.state()["pinned"] is True, _platform.state()
+
+
+def test_a_process_without_numba_records_the_target_numba_would_compile_for():
+    """write_provenance no longer loads numba; its record must still say the pinned target
+    (the reference: NUMBA_CPU_NAME, the variable numba reads at import), never an empty value."""
+    import subprocess
+    import sys
+
+    code = ("import sys, ringbuckle._platform as p; s = p.state(); "
+            "print('numba' in sys.modules, s['numba_generic'], s['pinned'])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "True", "True"], out

@@ -143,10 +143,11 @@ def state() -> dict:
             numpy_ok = not any(__cpu_features__.get(t, False) for t in __cpu_dispatch__)
         except ImportError:  # pragma: no cover - another numpy layout
             numpy_ok = False
-    numba_ok = None
     if "numba" in sys.modules:
         from numba.core import config as numba_config
         numba_ok = str(numba_config.CPU_NAME).lower() == "generic"
+    else:   # numba reads NUMBA_CPU_NAME when it loads: what it would compile for here
+        numba_ok = os.environ.get("NUMBA_CPU_NAME", "").lower() == "generic"
     out.update({
         "numpy_baseline": numpy_ok,
         "numba_generic": numba_ok,
