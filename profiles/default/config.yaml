@@ -11,8 +11,8 @@ latency-wait: 5           # seconds to wait for output files on slow filesystems
 # outputs the first is writing (rerun-incomplete would). After `kill -9` of snakemake, run
 # `snakemake --unlock` once, then the same command again (README, "Behaviour a user can rely on").
 # Greedy job selection, not the default ILP: on 2 cores the ILP scheduler's solves (one per
-# finished job, over ~50 ready jobs with priorities) took a core's worth of CPU from the jobs:
-# the smoke build took 89.5 s with ilp and 59.2 s with greedy, one after the other on this
-# machine (job CPU 98 s vs 89 s, the rest the scheduler). Greedy takes the ready job of highest
+# finished job, over ~50 ready jobs with priorities) take CPU from the jobs. Smoke build,
+# interleaved on this 2-core machine: greedy 74.8 s and 78.5 s, ilp 84.8 s and 100.3 s (the
+# snakemake process's own CPU about 25 s against 40-50 s). Greedy takes the ready job of highest
 # priority (pipeline.priorities: the longest chain first), which is all this build needs.
 scheduler: greedy
