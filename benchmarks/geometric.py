@@ -131,8 +131,8 @@ def orbit_row(scheme, n, delta_pressure, nodes, dt, orbits, alpha0=0.01, save_dt
 
     Energy: RATTLE's :meth:`~ringbuckle.integrate.rattle.RattleStepper.energies`, BDF2's
     :func:`ringbuckle.model.energy.energies` (the box scheme's); drift = mean over the last
-    orbit minus mean over the first (``long_time.energy_drift``); the orbit's peaks and
-    period from ``long_time.orbit`` against eq:ampEq; stops at self-contact.
+    orbit minus mean over the first (``measure.energy_drift``); the orbit's peaks and
+    period from ``measure.orbit`` against eq:ampEq; stops at self-contact.
     """
     from ringbuckle.analysis import long_time as lt
     from ringbuckle.integrate.run import SCHEMES
@@ -173,13 +173,13 @@ def orbit_row(scheme, n, delta_pressure, nodes, dt, orbits, alpha0=0.01, save_dt
     cpu = time.process_time() - t0
     t, E = np.array(t), np.array(E)
     alpha = dg.alpha_num(np.array(X), np.array(Y), ring.s, n)
-    tp, ap = lt.orbit(t, alpha, T_th)
+    tp, ap = dg.orbit(t, alpha, T_th)
     period = float(np.mean(np.diff(tp))) if tp.size > 1 else float("nan")
     row = dict(case=f"orbit n={n} dP={delta_pressure}", scheme=scheme, nodes=nodes, dt=dt, rtol="",
                inner_steps=st.stats.steps, sigma="", rel_error="", cpu_s=cpu, cpu_per_unit_t=cpu / st.t,
                status="contact" if t_contact is not None else "completed",
                t_end=st.t, t_contact=t_contact if t_contact is not None else "",
-               energy_drift=lt.energy_drift(t, E, T_th), energy_max_dev=float(np.abs(E - E[0]).max()),
+               energy_drift=dg.energy_drift(t, E, T_th), energy_max_dev=float(np.abs(E - E[0]).max()),
                period=period, period_theory=T_th, peak_first=float(ap[0]) if ap.size else float("nan"),
                peak_last=float(ap[-1]) if ap.size else float("nan"), peak_theory=a_th, peaks=int(ap.size))
     print(row, flush=True)
