@@ -293,3 +293,28 @@ def test_fig12_states_its_grid_and_the_finer_grid_check():
     assert "N = 512: 31 of 32 seeds (P = 105-128)" in note and "N = 1024: 8 of 8 seeds" in note
     assert "N = 128" not in note                 # coarser checks are not convergence evidence
     assert grid_check_note(summ, None) == ""
+
+
+def test_step_control_names_the_scheme_of_rattle_runs():
+    """Figs 3 and 4 built with ``noise.scheme: rattle`` say so in their key; BDF2's keys do not change.
+
+    The reference is the plan itself: the mode-selection run ids of the smoke config with the key
+    at ``rattle`` and at its default (``pipeline.plan``), not hand-written ids.
+    """
+    from pathlib import Path
+
+    import yaml
+
+    from ringbuckle import pipeline
+    from ringbuckle.plotting.style import step_control
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = yaml.safe_load((root / "workflow/config/smoke.yaml").read_text())
+    ids = {}
+    for scheme in ("bdf2", "rattle"):
+        cfg["noise"]["scheme"] = scheme
+        ids[scheme] = [rid for rid, _ in pipeline.plan(cfg)["mode_selection"]]
+    rattle = step_control(pd.DataFrame({"run": ids["rattle"], "P": range(len(ids["rattle"]))}))
+    bdf2 = step_control(pd.DataFrame({"run": ids["bdf2"], "P": range(len(ids["bdf2"]))}))
+    assert rattle.startswith("RATTLE, fixed steps"), rattle
+    assert "RATTLE" not in bdf2, bdf2

@@ -99,6 +99,10 @@ def step_control(df, by="P", name=None) -> str:
     parts = [(f"adaptive steps (error-controlled, rtol = {float(r):g})", runs[rtol == r])
              for r in sorted(set(rtol.dropna()), key=float)]
     parts += [(f"fixed steps Δt = {d:g}", runs[rtol.isna() & (dt == d)]) for d in sorted(set(dt[rtol.isna()]))]
+    # a run id names its scheme at its end when it is not BDF2 (pipeline.specs.with_scheme)
+    schemes = sorted({m.group(1) for m in ids.map(lambda r: re.search(r"_(rattle|nondissipative)$", r)) if m})
+    if schemes:
+        parts = [(f"{', '.join(s.upper() if s == 'rattle' else s for s in schemes)}, {p}", r) for p, r in parts]
     if len(parts) == 1 or by not in runs:
         return "; ".join(p for p, _ in parts)
     every = set(runs[by])
