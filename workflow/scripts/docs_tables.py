@@ -115,12 +115,17 @@ def main() -> int:
     peer = ROOT / "results" / "benchmarks" / "peer.csv"
     if peer.exists() and "<!-- BEGIN peer -->" in text:
         q = pd.read_csv(peer, comment="#")
-        q = q[["code", "version", "N", "dt", "sigma_measured", "rel_error", "max_length_error",
-               "wall_per_t", "wall_ms_per_step", "wall_ratio"]].copy()
+        cols = ["code", "version", "N", "dt", "rtol", "sigma_measured", "rel_error", "max_length_error",
+                "wall_per_t", "cpu_per_t", "warm_wall_per_t", "pyelastica_over_this",
+                "pyelastica_over_this_cpu", "pyelastica_over_this_warm"]
+        q = q[[c for c in cols if c in q]].copy()    # older tables lack the CPU and warm columns
         for c in ("rel_error", "max_length_error"):
             q[c] = q[c].map(lambda v: f"{v:.2e}")
-        for c in ("wall_per_t", "wall_ms_per_step", "wall_ratio"):
-            q[c] = q[c].map(lambda v: f"{v:.3g}")
+        for c in cols[8:]:
+            if c in q:
+                q[c] = q[c].map(lambda v: f"{v:.3g}")
+        if "rtol" in q:
+            q["rtol"] = q["rtol"].map(lambda v: "" if pd.isna(v) else f"{v:g}")
         text.replace("peer", md_table(q))
     if (ROOT / "logs" / "benchmarks").is_dir() and "<!-- BEGIN timing -->" in text:
         from ringbuckle.pipeline import timing
