@@ -23,7 +23,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import re
 import sys
 from pathlib import Path
 from types import SimpleNamespace
@@ -59,23 +58,33 @@ def _mode_statistics(inputs, outputs, specs, config):
     _write(outputs, mode_statistics.tabulate_mode_statistics(runs, config, prediction))
 
 
-_NPY_HEADER = re.compile(r"\{'descr': '([<>|=]?[a-zA-Z]\d*)', 'fortran_order': (True|False), 'shape': \(([\d, ]*)\), \}")
+class _ViewStream:
+    """A read-only stream over a memoryview, so :func:`ringbuckle.io.npy_header` reads a mapped
+    member's header without copying its data."""
+
+    def __init__(self, view):
+        self.view, self.pos = view, 0
+
+    def read(self, n=-1):
+        end = len(self.view) if n is None or n < 0 else min(len(self.view), self.pos + n)
+        out, self.pos = bytes(self.view[self.pos:end]), end
+        return out
 
 
 def _npy(member):
-    """``(dtype, fortran, shape, data offset)`` of the .npy bytes ``member``; None if not a plain
-    version 1/2 header of a dtype this reader knows (the caller then reads the file the slow way)."""
-    import numpy as np
+    """``(dtype, fortran, shape, data offset)`` of the .npy bytes ``member`` (:func:`ringbuckle.io.npy_header`,
+    numpy's own header reader); None if not a version 1/2 header (the caller then reads the file the slow way)."""
+    from .. import io
 
-    if bytes(member[:6]) != b"\x93NUMPY" or member[6] not in (1, 2):
+    stream = _ViewStream(member)
+    try:
+        head = io.npy_header(stream)
+    except ValueError:
         return None
-    n = 2 if member[6] == 1 else 4
-    size = int.from_bytes(member[8:8 + n], "little")
-    m = _NPY_HEADER.match(bytes(member[8 + n:8 + n + size]).decode("latin1"))
-    if m is None:
+    if head is None:
         return None
-    shape = tuple(int(k) for k in m.group(3).replace(" ", "").split(",") if k)
-    return np.dtype(m.group(1)), m.group(2) == "True", shape, 8 + n + size
+    shape, fortran, dtype = head
+    return dtype, fortran, shape, stream.pos
 
 
 def checked_meta(path):
