@@ -284,3 +284,14 @@ def test_length_table_holds_a_shared_run_once(tmp_path):
     df = tables.tabulate_length(runs, CFG)["length_error"]
     assert len(df) == len(io.load_run(path).t)
     assert not df.duplicated(["run", "t"]).any()
+
+
+def test_known_commit_stamps_without_git(tmp_path):
+    # pipeline.simulate_batch reads the commit once per job (stamp.known_commit): inside the block
+    # provenance() records that commit, outside it git is asked again (an explicit cwd always is)
+    from ringbuckle import stamp
+    outside = stamp.git_commit()
+    with stamp.known_commit("abc123"):
+        assert stamp.provenance()["git_commit"] == "abc123"
+        assert stamp.git_commit(tmp_path) == "unknown"        # not a repository: git asked
+    assert stamp.git_commit() == outside

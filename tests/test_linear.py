@@ -95,3 +95,28 @@ def test_continuous_mode_rejects_nonpositive():
         linear.continuous_mode(0.0)
     with pytest.raises(ValueError):
         linear.continuous_mode(float("nan"))
+
+
+def test_most_unstable_mode_without_scipy_optimize_on_switch_pressures():
+    # n* switches from n to n+1 where sigma2(n) = sigma2(n+1); just either side of every switch up
+    # to n = 60 the brute-force argmax (oracle) must agree with the window of the scipy-free n_c
+    # estimate (_continuous_estimate, which must stay within 1 of the brentq root: the window's margin)
+    ns = np.arange(2, 400)
+    for n in range(2, 60):
+        # the switch pressure solves sigma2(n, P) = sigma2(n + 1, P); eq:Sigma is linear in P there
+        a, b = n * n, (n + 1) ** 2
+        wa, wb = a * (a - 1) / (a + 1), b * (b - 1) / (b + 1)
+        p_switch = (wb * (b - 1) - wa * (a - 1)) / (wb - wa)
+        for P in (p_switch * (1 - 1e-9), p_switch * (1 + 1e-9)):
+            assert abs(linear._continuous_estimate(P) - linear.continuous_mode(P)) < 1e-6
+            assert linear.most_unstable_mode(P)[0] == ns[np.argmax(linear.sigma2(ns, P))]
+
+
+def test_sigma_max_does_not_import_scipy_optimize():
+    # a simulate job calls sigma_max once (a run warning); scipy.optimize costs it 0.6 s to import
+    import subprocess
+    import sys
+    code = ("import sys; from ringbuckle.theory import linear; linear.sigma_max(105.0); "
+            "print('scipy.optimize' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

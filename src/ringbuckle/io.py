@@ -50,7 +50,7 @@ import numpy as np
 from .files import (OutputError, OutputLockedError, RunFileError, atomic_path, atomic_write,  # noqa: F401
                     check_output, lock_path, output_lock, table_text, write_text_atomic, _temporaries)
 from .model.energy import ENERGY_FIELDS
-from .stamp import SOURCE_PATHS, git_commit, provenance, stable_hash  # noqa: F401
+from .stamp import SOURCE_PATHS, git_commit, known_commit, provenance, stable_hash  # noqa: F401
 
 FIELDS = ("x", "y", "theta", "kappa", "Fx", "Fy", "lam")
 

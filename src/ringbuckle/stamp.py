@@ -7,6 +7,7 @@ config). Re-exported by :mod:`ringbuckle.io`.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import subprocess
@@ -22,12 +23,34 @@ __all__ = ["SOURCE_PATHS", "git_commit", "stable_hash", "provenance"]
 SOURCE_PATHS = ("src", "workflow", "Snakefile", "environment.txt", "pyproject.toml", "benchmarks")
 
 
+_KNOWN_COMMIT = None     # set by :func:`known_commit` for the runs of one job
+
+
+@contextlib.contextmanager
+def known_commit(commit: str):
+    """Within the block, :func:`git_commit` (of this package) returns ``commit`` without asking git.
+
+    For a process that stamps many runs (a pipeline job, ``pipeline.simulate_batch``): three
+    git calls per run cost 13 ms, 12 s of a build's 940 runs. The commit read when the job
+    started is also the more exact stamp: it is the code the process imported.
+    """
+    global _KNOWN_COMMIT
+    before, _KNOWN_COMMIT = _KNOWN_COMMIT, str(commit)
+    try:
+        yield
+    finally:
+        _KNOWN_COMMIT = before
+
+
 def git_commit(cwd=None) -> str:
     """The current git commit, with ``-dirty`` if a source path (:data:`SOURCE_PATHS`) differs from it.
 
     A modified or untracked (not ignored) file below a source path makes the tree dirty;
     changes to ``results/``, ``figures/`` or ``notes/`` do not.  ``unknown`` outside git.
+    Inside :func:`known_commit` (and for this package's own tree) the commit given there.
     """
+    if _KNOWN_COMMIT is not None and cwd is None:
+        return _KNOWN_COMMIT
     cwd = cwd or Path(__file__).resolve().parent
     try:
         def git(*args):

@@ -49,7 +49,6 @@ and :func:`chain_fields` are in :mod:`~ringbuckle.integrate._rattle_kernels`.
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import solve_banded
 
 from ..model.physics import FX, FY, KAPPA, THETA, X, Y
 
@@ -125,6 +124,8 @@ def solve_cyclic(sub, diag, sup, rhs):
     ab[2, -1] = 0.0
     u = np.zeros(n)
     u[0], u[-1] = gamma, sup[-1]
+    from scipy.linalg import solve_banded    # here: scipy.linalg costs 0.26 s to import per process
+
     yz = solve_banded((1, 1), ab, np.stack([rhs, u], axis=1), check_finite=False,
                       overwrite_ab=True, overwrite_b=True)
     y, z = yz[:, 0], yz[:, 1]

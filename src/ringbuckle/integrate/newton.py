@@ -29,8 +29,6 @@ from __future__ import annotations
 import os
 
 import numpy as np
-from scipy.linalg import lapack
-
 from . import _kernels
 from ..model import _kernels as _model_kernels
 from ..model.physics import NVAR, X, Y
@@ -138,6 +136,7 @@ class BandedNewton:
             info = _kernels.band_lu(ab, ring.kl, ring.ku, self._ipiv)
             lu, piv = ab, self._ipiv
         else:
+            from scipy.linalg import lapack     # the numpy path only: scipy.linalg costs 0.26 s to import
             ab = ring.jacobian_band(z, a_coef, out=self._ab, pressure=pressure)
             lu, piv, info = lapack.dgbtrf(ab, ring.kl, ring.ku, overwrite_ab=False)
         if info != 0:
@@ -154,6 +153,7 @@ class BandedNewton:
         if self.compiled:
             _kernels.band_solve(self._lu, ring.kl, ring.ku, self._piv, b)
             return ring.unknowns_from_vector(b)
+        from scipy.linalg import lapack
         sol, info = lapack.dgbtrs(self._lu, ring.kl, ring.ku, b, self._piv, overwrite_b=True)
         return ring.unknowns_from_vector(sol)
 

@@ -64,10 +64,16 @@ import numpy as np
 ENERGY_FIELDS = ("kinetic", "bending", "area", "energy")
 
 
+def _next(f):
+    """``f`` shifted by one node, ``f[..., i + 1]`` (periodic): ``np.roll(f, -1, axis=-1)``'s
+    values, at a tenth of its cost (every recorded frame calls this five times)."""
+    return np.concatenate((f[..., 1:], f[..., :1]), axis=-1)
+
+
 def midpoint(f):
     """Interval averages (f_i + f_{i+1})/2 of a periodic nodal field, shape (..., N)."""
     f = np.asarray(f, dtype=float)
-    return 0.5 * (f + np.roll(f, -1, axis=-1))
+    return 0.5 * (f + _next(f))
 
 
 def kinetic(vx, vy):
@@ -86,7 +92,7 @@ def polygon_area(x, y):
     r"""Shoelace area :math:`A_h = \tfrac12\sum_i(x_iy_{i+1}-x_{i+1}y_i)`, > 0 counter-clockwise."""
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
-    return 0.5 * np.sum(x * np.roll(y, -1, axis=-1) - np.roll(x, -1, axis=-1) * y, axis=-1)
+    return 0.5 * np.sum(x * _next(y) - _next(x) * y, axis=-1)
 
 
 def regular_polygon_area(nodes: int) -> float:

@@ -331,8 +331,23 @@ def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr) 
 
     cfg_solver = cfg_solver or {}
     commit = io.git_commit()
-    status, outs = 0, [Path(o) for o in outs]
+    outs = [Path(o) for o in outs]
     t0 = time.perf_counter()
+    with io.known_commit(commit):                # the stamp of every run: git asked once per job
+        status = _run_batch(specs, outs, cfg_solver, commit, log)
+    if status == 0:
+        for out in outs:
+            _remove_kept(out, log)
+    print(f"pipeline: {len(outs)} runs in {time.perf_counter() - t0:.1f} s, job status {status}",
+          file=log, flush=True)
+    return status
+
+
+def _run_batch(specs, outs, cfg_solver, commit, log) -> int:
+    """The loop of :func:`simulate_batch`: each run in turn, its kept copy made; the first bad status."""
+    import time
+
+    status = 0
     for i, (spec, out) in enumerate(zip(specs, outs), 1):
         t = time.perf_counter()
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -352,9 +367,4 @@ def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr) 
         status = status or code
         print(f"pipeline: [{i}/{len(outs)}] status {code} after {time.perf_counter() - t:.2f} s",
               file=log, flush=True)
-    if status == 0:
-        for out in outs:
-            _remove_kept(out, log)
-    print(f"pipeline: {len(outs)} runs in {time.perf_counter() - t0:.1f} s, job status {status}",
-          file=log, flush=True)
     return status

@@ -163,7 +163,7 @@ def _most_unstable_scalar(P):
         n = _most_unstable_exact(P)
         return n, float(np.sqrt(sigma2(float(n), P)))
     top = _top_unstable(P)
-    k = int(math.floor(_continuous_scalar(P)))
+    k = int(math.floor(_continuous_estimate(P)))
     modes = np.arange(max(2, k - 1), min(top, k + 2) + 1)
     s2 = sigma2(modes, P)
     i = int(np.argmax(s2))  # first maximum: ties (switch pressures) go to the lower n
@@ -207,6 +207,22 @@ def mode_selection_rhs(n):
     """
     x = np.asarray(n, dtype=float) ** 2
     return (x - 1.0) * (2.0 * x**2 + 3.0 * x - 1.0) / (x**2 + 2.0 * x - 1.0)
+
+
+def _continuous_estimate(P):
+    r""":math:`n_c` to about 1e-9 by bisection of the cubic of `eq:ModeSelection` on
+    :math:`1 < x < P + 1` (:func:`continuous_mode`), in plain floats: enough for the window of
+    :func:`_most_unstable_scalar`, which absorbs an error below 1 in :math:`n_c`, and free of
+    scipy.optimize, whose import (0.6 s) every simulate job would pay for one run warning."""
+    lo, hi = 1.0, P + 1.0                 # g(1) = -2P < 0 < g(P + 1) (continuous_mode)
+    while hi - lo > 1e-9 * hi:
+        mid = 0.5 * (lo + hi)
+        g = ((2.0 * mid + (1.0 - P)) * mid - (4.0 + 2.0 * P)) * mid + (1.0 + P)
+        if g < 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return math.sqrt(0.5 * (lo + hi))
 
 
 def _continuous_scalar(P):
