@@ -74,8 +74,8 @@ def test_step_ratio_bound_and_counts_over_a_noise_run(step_sizes, monkeypatch):
     rejected = []
     orig = base.TimeStepper._attempt
 
-    def attempt(self, h, control_norm=None):
-        ok, msg, err = orig(self, h, control_norm)
+    def attempt(self, h, control_norm=None, **kw):
+        ok, msg, err = orig(self, h, control_norm, **kw)
         if ok and err is not None and err > 1.0:
             rejected.append(h)
         return ok, msg, err

@@ -112,8 +112,38 @@ def test_projection_restores_the_length_and_moves_nodes_by_the_defect(amp, rng):
         assert np.max(np.abs(out - zp)) < 1e-14                     # same algorithm, other sum order
 
 
-def test_fixed_steps_keep_the_floor_rule(monkeypatch):
-    spec = dict(pressure=32.0, nodes=64, dt=1e-3, t_end=0.05, seed=1)
+def test_fixed_steps_stop_at_a_fraction_of_their_own_local_error(monkeypatch):
+    # fixed steps: Newton stops at STEP_KAPPA (1 %) of the last step's local error (control.StepError).
+    # Reference: the run's own time-discretisation error, the floor-rule run at dt against dt/2
+    # (about 3/4 of the dt run's error, BDF2 being second order)
+    spec = dict(pressure=32.0, nodes=64, dt=1e-3, t_end=0.3, seed=1, save_every=10)
+    rule = run(spec, True, monkeypatch=monkeypatch)
+    floor = run(spec, False, monkeypatch=monkeypatch)
+    half = run({**spec, "dt": 5e-4, "save_every": 20}, False, monkeypatch=monkeypatch)
+    nr, nf = rule.meta["newton"], floor.meta["newton"]
+    assert "tolerance_stops" not in nf                       # the floor rule: as before
+    assert nr["tolerance_stops"] >= nr["steps"] - 3          # all but the start-up steps
+    # the cost: fewer iterations (measured 4.1 against 5.2) and a factorisation only when the
+    # positions contract slowly (48 against 301 for 300 steps)
+    assert nr["iterations"] < 0.85 * nf["iterations"]
+    assert nr["factorizations"] < 0.3 * nf["factorizations"]
+    assert np.array_equal(rule.t, floor.t) and np.array_equal(floor.t, half.t)
+    d_rule = np.max(np.abs(rule.x - floor.x), axis=1)[2:]
+    d_dt = np.max(np.abs(floor.x - half.x), axis=1)[2:]
+    # per frame the rule moves the positions by at most 5 % of what halving dt does (measured
+    # 0.1-2.3 %, growing with the unstable modes the iteration error seeds: margin 2)
+    assert np.all(d_rule <= 0.05 * d_dt)
+    # App. A's bound on the inextensibility (eq:elltj), kept by the projection after each stop
+    assert np.max(dg.length_error(rule.x, rule.y)) < 1e-13
+
+
+@pytest.mark.parametrize("spec", [
+    # the trapezoidal rule (nondissipative) has no error estimate
+    dict(pressure=32.0, nodes=64, dt=1e-3, t_end=0.05, seed=1, scheme="nondissipative"),
+    # a seeded orbit: BDF2's amplitude loss per step is O(h^4), below its local error (run._stepper)
+    dict(pressure=3.25, nodes=64, dt=1e-2, t_end=0.5, init="mode", mode=2, alpha0=0.01),
+])
+def test_other_fixed_step_runs_keep_the_floor_rule(spec, monkeypatch):
     a = run(spec, True, monkeypatch=monkeypatch)
     b = run(spec, False, monkeypatch=monkeypatch)
     assert "tolerance_stops" not in a.meta["newton"]

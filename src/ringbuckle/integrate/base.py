@@ -88,6 +88,9 @@ class TimeStepper:
         self.h_next = self.dt          # the size of the next attempt (controller state)
         self.h_onto = False            # the next step may go onto a save time (control: landing)
         self.log = control.StepLog()
+        #: fixed steps of a noise run: Newton stops at a fraction of the last step's local error
+        #: (:meth:`use_step_error`); None: at the floor. Error control sets its own tolerance
+        self.step_error = None
         self._init_history()
 
     # -- the scheme's part -------------------------------------------------------
@@ -135,6 +138,12 @@ class TimeStepper:
         if h_max is not None:
             self.h_onto = False
 
+    def use_step_error(self) -> None:
+        """Stop Newton's fixed steps at ``STEP_KAPPA`` of each step's local error
+        (:class:`~.control.StepError`; schemes with an estimate only)."""
+        if self.error_estimate:
+            self.step_error = control.StepError(self.ring.nodes, self.ring.pressure, compiled=self.compiled)
+
     # -- checkpoint / resume -------------------------------------------------------
     def get_state(self) -> dict:
         """Everything needed to continue bit for bit (arrays only)."""
@@ -142,6 +151,8 @@ class TimeStepper:
                  "h_onto": np.array(self.h_onto)}
         state.update(self.log.get_state())
         state.update(self.newton.get_state())
+        if self.step_error is not None:
+            state.update(self.step_error.get_state())
         return state
 
     def set_state(self, state: dict) -> None:
@@ -151,13 +162,17 @@ class TimeStepper:
         self.h_onto = bool(state["h_onto"]) if "h_onto" in state else False
         self.log.set_state(state)
         self.newton.set_state(state)
+        if self.step_error is not None:
+            self.step_error.set_state(state)
 
     # -- stepping -------------------------------------------------------------------
-    def _attempt(self, h, control_norm=None):
+    def _attempt(self, h, control_norm=None, monitor=None):
         """One attempt of size h. Returns (ok, message, scaled error or None).
 
         With ``control_norm`` the step is only kept if its scaled local error is
         <= 1; otherwise nothing is changed (the caller restores the snapshot).
+        With ``monitor`` (a :class:`~.control.StepError`) the accepted step's local
+        error estimate is handed to it.
         """
         a_coef, hx, hy = self._coefficients(h)
         guess = self._predict(h)
@@ -174,6 +189,8 @@ class TimeStepper:
             err = None if est is None else control_norm(est, z[:2])
             if err is not None and err > 1.0:
                 return True, "", err
+        if monitor is not None:
+            monitor.observe(self._local_error(z, guess, h))
         self.stats.steps += 1
         self.stats.max_iterations = max(self.stats.max_iterations, nit)
         self._accept(z, h)
@@ -188,14 +205,18 @@ class TimeStepper:
         ``t`` by rounding; it does not change the step size of a normal step.
         """
         t_goal = self.t + self.dt if t_target is None else float(t_target)
+        self.newton.tolerance = self.step_error        # Newton to a fraction of the step's own error
         if self.h_next == self.dt:                    # the normal case: one step of dt
             saved = self._snapshot()
-            ok, msg, _ = self._attempt(self.dt)
+            ok, msg, _ = (self._attempt(self.dt) if self.step_error is None else
+                          self._attempt(self.dt, monitor=self.step_error))
             if ok:
                 self.t = t_goal
                 return
             self._restore(saved)
             self._fail(self.dt, msg)
+        if self.step_error is not None:               # sub-steps: the floor, until a dt step estimates
+            self.step_error.observe(None)
         h_floor = self.dt / 2 ** MAX_HALVINGS
         while True:
             remaining = t_goal - self.t

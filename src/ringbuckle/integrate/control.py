@@ -82,6 +82,8 @@ import math
 
 import numpy as np
 
+from .stopping import STEP_KAPPA, newton_kappa
+
 GROW_MAX = 1.5        # largest ratio h_new / h_old from the error controller
 SHRINK_MIN = 0.2      # smallest ratio (on rejection)
 SAFETY = 0.9
@@ -139,6 +141,15 @@ class ErrorNorm:
         c = np.fft.rfft(f, axis=-1)[..., : self.k_c + 1] / self.nodes
         return float(np.sum((c.real ** 2 + c.imag ** 2) * w))
 
+    def rms(self, err_xy: np.ndarray) -> float:
+        """The low-pass RMS of a (2, N) position error (unscaled: units of the radius)."""
+        return math.sqrt(0.5 * self._ms(err_xy, self._w_err))
+
+    def newton_tolerance(self, z) -> float:
+        """Newton's position tolerance under error control: κ (atol + rtol A) (:mod:`.stopping`)."""
+        scale = self.last_scale if self.last_scale is not None else self.scale(z[:2])
+        return newton_kappa(self.rtol) * scale
+
     def scale(self, xy: np.ndarray) -> float:
         """The absolute position tolerance ``atol + rtol * A`` for the positions ``xy`` (2, N)."""
         a = math.sqrt(0.5 * self._ms(xy, self._w_shape))
@@ -157,6 +168,50 @@ class ErrorNorm:
         a = math.sqrt(0.5 * float(np.sum(p[2:] * self._w_shape)))
         self.last_scale = self.atol + self.rtol * a
         return e / self.last_scale
+
+
+class StepError:
+    """Newton's tolerance at fixed steps: ``STEP_KAPPA`` times the last step's own local error.
+
+    The error of a fixed BDF2 step is not asked for, it is what Δt gives; Milne's
+    estimate (:meth:`~ringbuckle.integrate.bdf2.BDF2Stepper._local_error`) measures it
+    each step in the controller's low-pass norm (:class:`ErrorNorm`, unscaled). The next
+    step's iteration stops once its error is below ``STEP_KAPPA`` of it (the bound of
+    the error-controlled runs, with the measured local error in place of the tolerance
+    the controller holds it to; :mod:`.stopping`). No estimate (the first two steps, the
+    sub-steps after a Newton failure and the step after them): the rounding floor.
+    """
+
+    def __init__(self, nodes: int, pressure: float, compiled: bool = False):
+        self.norm = ErrorNorm(nodes, pressure, 1.0, 0.0)
+        self.last = None               # low-pass RMS of the last full step's local error
+        self._dft = None
+        if compiled:                   # the norm's modes as a direct DFT (_kernels.lowpass_rms)
+            phase = 2.0 * np.pi / nodes * np.outer(np.arange(self.norm.k_c + 1), np.arange(nodes))
+            self._dft = (np.cos(phase), np.sin(phase), np.ascontiguousarray(self.norm._w_err))
+
+    def observe(self, est) -> None:
+        """Record the local error estimate of an accepted step (None: none, the floor next)."""
+        if est is None:
+            self.last = None
+        elif self._dft is not None:
+            from . import _kernels
+            self.last = float(_kernels.lowpass_rms(np.ascontiguousarray(est), *self._dft))
+        else:
+            self.last = self.norm.rms(est)
+
+    def newton_tolerance(self, z) -> float | None:
+        if not self.last:
+            return None
+        return STEP_KAPPA * self.last
+
+    def get_state(self) -> dict:
+        return {"step_error_last": np.array(np.nan if self.last is None else self.last)}
+
+    def set_state(self, state: dict) -> None:
+        if "step_error_last" in state:
+            v = float(state["step_error_last"])
+            self.last = None if math.isnan(v) else v
 
 
 class StepLog:

@@ -16,7 +16,8 @@ import numpy as np
 
 from ..io import RunStatus
 from .control import ErrorControl
-from .newton import ConvergenceError
+from .newton import TOLERANCE_RULE, ConvergenceError
+from .stopping import STEP_KAPPA
 from .trackers import FinishRun, RedoStep
 
 
@@ -30,6 +31,8 @@ class FixedStepping:
         self.n_steps, self.save_every = params.n_steps, params.fixed_save_every
         self.total = self.n_steps - j0
         self.describe = f"fixed steps dt={params.dt:g}"
+        if getattr(stepper, "step_error", None) is not None and TOLERANCE_RULE:
+            self.describe += f", Newton to {STEP_KAPPA:g} of each step's local error"
 
     def running(self, j):
         return j < self.n_steps

@@ -9,12 +9,13 @@ The Jacobian (analytic) is factorised in the interleaved band ordering, by the
 compiled band LU (:mod:`ringbuckle.integrate._kernels`) or LAPACK ``dgbtrf``,
 and the factorisation is reused across iterations and steps (simplified
 Newton): a factorisation costs about three iterations at N = 256. It is
-refreshed when the residual contracts by less than ``NEWTON_RATE`` per
-iteration, or when ``a_coef`` changes (under error control only if the last
-contraction was slow). When the iteration stops, with which limits, and why:
-:mod:`~ringbuckle.integrate.stopping` (the rounding floor for every run, the
-run's own tolerance for error-controlled runs, followed by
-:func:`~ringbuckle.integrate.projection.project_length`). With numba the
+refreshed when the residual (under the tolerance rule: the position update)
+contracts by less than ``NEWTON_RATE`` per iteration, or when ``a_coef``
+changes (under error control only if the last contraction was slow). When the
+iteration stops, with which limits, and why: :mod:`~ringbuckle.integrate.stopping`
+(the rounding floor for every run; the run's own tolerance for error-controlled
+runs, and a fraction of each step's local error at the fixed steps of noise
+runs, both followed by :func:`~ringbuckle.integrate.projection.project_length`). With numba the
 iterations between two factorisations are one compiled call,
 :func:`~ringbuckle.integrate._kernels.newton_solve`, which makes the same
 decisions as the Python loop of :meth:`BandedNewton.solve_step` (kept for the
@@ -37,8 +38,9 @@ from .stopping import (EPS, LU_KEEP_RATIO, LU_KEEP_THETA, NEWTON_DIVERGE_RATE, N
                        NEWTON_MAXITER, NEWTON_RATE, NEWTON_RTOL, NEWTON_STALL_RATE, NEWTON_STALL_RTOL,
                        first_eta, keep_factorisation, newton_kappa, row_scales, update_rms)
 
-#: error-controlled runs stop Newton at their tolerance (:mod:`.stopping`); False: at the
-#: rounding floor, as fixed-step runs (``benchmarks/newton.py`` compares the two)
+#: error-controlled runs stop Newton at their tolerance, noise runs' fixed steps at a fraction of
+#: their local error (:mod:`.stopping`); False: every run at the rounding floor
+#: (``benchmarks/newton.py`` and ``benchmarks/newton_build.py`` compare the two)
 TOLERANCE_RULE = True
 
 
@@ -194,14 +196,13 @@ class BandedNewton:
         return tol is not None and keep_factorisation(self._theta, a_coef, self._lu_coef)
 
     def position_tolerance(self, z) -> float | None:
-        """κ (atol + rtol A), A of the last positions measured (else of ``z``), or None (floor rule)."""
-        norm = self.tolerance
-        if norm is None or not TOLERANCE_RULE:
+        """The tolerance's ``newton_tolerance(z)``, or None (floor rule): under error control
+        κ (atol + rtol A), A of the last positions the controller saw (the previous step's, or a
+        rejected attempt's: A changes by O(σh) per step, and it costs nothing); at fixed steps
+        ``STEP_KAPPA`` times the last step's local error (:class:`~.control.StepError`)."""
+        if self.tolerance is None or not TOLERANCE_RULE:
             return None
-        # the scale of the last positions the controller saw (the previous step's, or a
-        # rejected attempt's): A changes by O(sigma h) per step, and it costs nothing
-        scale = norm.last_scale if norm.last_scale is not None else norm.scale(z[X:Y + 1])
-        return newton_kappa(norm.rtol) * scale
+        return self.tolerance.newton_tolerance(z)
 
     def solve_step(self, z, a_coef, hx, hy, pressure):
         """Solve R(z) = 0 from the guess z. Returns (converged, z, n_iter, message).
@@ -228,6 +229,7 @@ class BandedNewton:
             return self._solve_compiled(z, a_coef, hx, hy, pressure, scales, age == 0, tol)
         r_prev = np.inf
         dx_prev = np.inf
+        theta = 0.0                  # contraction of the last update (tolerance rule)
         for k in range(self.max_iter):
             R = self.residual(z, a_coef, hx, hy, pressure)
             self.stats.iterations += 1
@@ -239,8 +241,8 @@ class BandedNewton:
             rate = err / r_prev
             if tol is None:
                 slow = rate > NEWTON_RATE or err * rate ** (self.max_iter - k - 1) > NEWTON_RTOL
-            else:
-                slow = rate > NEWTON_RATE
+            else:                    # the contraction of the positions (stopping.py)
+                slow = theta > NEWTON_RATE
             if slow:
                 if err <= NEWTON_STALL_RTOL and rate >= NEWTON_STALL_RATE:
                     self.stats.stalled += 1

@@ -112,6 +112,23 @@ def _simulate(params, out, progress, _resume, extra_meta=None, log=None):
     return result
 
 
+def _stepper(Stepper, ring, z, params, load):
+    """The scheme's stepper; a noise run's fixed steps stop Newton at a fraction of their own local
+    error (:class:`~ringbuckle.integrate.control.StepError`), every other fixed-step run at the floor.
+
+    Why noise runs only: what they measure is growth (lobe counts, first-visible and contact
+    times), whose error per step is of the order of the local error, so an iteration error
+    of 1 % of it is 1 % of the error already made. An oscillation loses amplitude under BDF2
+    by O(h^4) per step, an order below its local error: there the same iteration error is not
+    small (it made the damping of ``tests/test_scheme.py`` 40 % larger), so the seeded and
+    verification runs, which study the orbits and the scheme, keep the floor.
+    """
+    stepper = Stepper(ring, z, params.dt, max_iter=params.max_newton_iter, load=load)
+    if params.init == "noise" and not params.adaptive:
+        stepper.use_step_error()
+    return stepper
+
+
 def _start(params, ring, load, Stepper, rec):
     """The stepper at the t = 0 state, recorded; ``(stepper, work, j0, wall_before, contact_time)``."""
     kw = dict(eps=params.eps, seed=params.seed, mode=params.mode, alpha0=params.alpha0,
@@ -121,7 +138,7 @@ def _start(params, ring, load, Stepper, rec):
     z0 = initial_state(ring, params.init, pressure=load(0.0), **kw)   # reported at t = 0
     guess = z0.copy()
     guess[4:] = equilibrium_force(z0[2], load(params.dt), ring.nodes)
-    stepper = Stepper(ring, guess, params.dt, max_iter=params.max_newton_iter, load=load)
+    stepper = _stepper(Stepper, ring, guess, params, load)
     work = energy_mod.LoadWork(stepper.load, 0.0, energy_mod.polygon_area(z0[0], z0[1]))
     rec.add(0.0, z0, np.zeros((2, ring.nodes)), work.work, stepper)          # at rest
     contact_time = None
@@ -132,7 +149,7 @@ def _start(params, ring, load, Stepper, rec):
 
 def _continue(params, ring, load, Stepper, rec, prev):
     """The stepper of an interrupted run ``prev``, its frames recorded; as :func:`_start`."""
-    stepper = Stepper(ring, np.zeros((6, params.nodes)), params.dt, max_iter=params.max_newton_iter, load=load)
+    stepper = _stepper(Stepper, ring, np.zeros((6, params.nodes)), params, load)
     for k in range(prev.t.size):
         rec.add_saved(prev.t[k], np.array([prev.x[k], prev.y[k], prev.theta[k], prev.kappa[k],
                                            prev.Fx[k], prev.Fy[k]]),

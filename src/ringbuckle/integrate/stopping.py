@@ -4,8 +4,8 @@ r"""When Newton's iteration stops: the two stopping rules and their constants.
 :func:`~ringbuckle.integrate._kernels.newton_solve` (its compiled twin) read
 every limit from here, so the two copies cannot disagree on a number.
 
-The rounding-floor rule (every run; fixed-step runs use only this one)
------------------------------------------------------------------------
+The rounding-floor rule (every run; the only one of seeded fixed-step runs)
+---------------------------------------------------------------------------
 Every row of the residual is below ``NEWTON_RTOL`` times its scale
 (:func:`row_scales`). The geometric rows (`eq:a`–`eq:c`) and the moment row are
 scaled by ``(1 + max|field|)/Δs``, so ``NEWTON_RTOL`` is a relative error of the
@@ -57,6 +57,23 @@ step size. The floor rule still ends the iteration when it is met first; the
 positions left by a stop of this rule are projected onto the length constraint
 (:mod:`~ringbuckle.integrate.projection`).
 
+The same rule at the fixed steps of a noise run (:class:`~ringbuckle.integrate.control.StepError`):
+the tolerance is ``STEP_KAPPA`` (= ``NEWTON_KAPPA_MAX``) times the low-pass RMS of the last
+step's own local error (Milne's estimate, which a fixed step computes but does not act on),
+so the iteration error is 1 % of the error the step makes anyway. Measured against the
+discretisation (``tests/test_newton_tolerance.py``): the positions move by 0.1–2.3 % of what
+halving Δt moves them. Seeded (``--init mode``) fixed-step runs keep the floor: an
+oscillation loses amplitude under BDF2 by O(h⁴) per step, an order below the local error,
+so there 1 % of the local error is not small against what is measured (BDF2's damping of a
+free oscillation came out 40 % larger; :func:`ringbuckle.integrate.run._stepper`).
+
+When the factorisation is refreshed under the tolerance rule: when the position updates
+contract by less than ``NEWTON_RATE`` (θ above; H&W's test), not when the residual does. The
+residual's largest row is the curvature row (`eq:c`), where the stiff modes of the noise sit:
+with the last step's LU it often shrinks by only 0.3 or grows while the positions converge
+by a factor 10 per update, and refreshing on it cost one LU per step in every noise run
+(``benchmarks/newton_refresh.py``).
+
 The factorisation under the tolerance rule: a step-size change (a new
 ``a_coef``) refactorises only if the last solve contracted by more than
 ``LU_KEEP_THETA`` per update or ``a_coef`` changed by more than
@@ -96,6 +113,9 @@ NEWTON_FIRST_ETA = 1.0
 # (scipy's BDF: 10 EPS / rtol), so a tight rtol cannot demand an error below the floor
 NEWTON_KAPPA_EPS = 10.0
 NEWTON_KAPPA_MAX = 0.01   # the largest kappa (scipy: 0.03): module docstring
+# fixed-step BDF2 runs: Newton stops at this fraction of the last step's own local error
+# (control.StepError; module docstring), the cap of the error-controlled runs' kappa
+STEP_KAPPA = NEWTON_KAPPA_MAX
 LU_KEEP_THETA = 3e-3      # tolerance rule: keep the LU over a step-size change if the last contraction
 LU_KEEP_RATIO = 2.0       # was below LU_KEEP_THETA and a_coef changed by at most this factor
 
