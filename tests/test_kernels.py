@@ -118,3 +118,30 @@ def test_band_solve_exact_with_zero_entries(kl, ku, rng):
     assert np.max(np.abs(x_ref)) < 2.0**40
     assert np.array_equal(x, x_ref)
     assert np.count_nonzero(x == 0.0) > 5
+
+
+@pytest.mark.parametrize("nodes", [16, 256])
+def test_rest_force_tension_solves_the_tangential_equation(nodes):
+    # initial.rest_force solves lambda'' - kappa^2 lambda = kappa^4 - 3 kappa'^2 - 4 kappa kappa'' + P kappa
+    # (eq:GOE-Polar-End at rest) with the compiled cyclic Thomas + Sherman-Morrison solve; reference:
+    # numpy's dense LU of the same periodic system. Conditioning ~ N^2: 1e-10 relative at N = 256
+    from ringbuckle.model import initial
+    from ringbuckle.model.physics import DiscreteRing
+    P = 32.0
+    ring = DiscreteRing(nodes, P)
+    z = initial.initial_state(ring, "noise", eps=5e-3, seed=3)
+    theta, kappa = z[2], z[3]
+    fx, fy = initial.rest_force(theta, kappa, P)
+    ds = 2 * np.pi / nodes
+    kp = (np.roll(kappa, -1) - np.roll(kappa, 1)) / (2 * ds)
+    kpp = (np.roll(kappa, -1) - 2 * kappa + np.roll(kappa, 1)) / ds**2
+    A = np.diag(-2 / ds**2 - kappa**2) + (np.eye(nodes, k=1) + np.eye(nodes, k=-1)
+                                          + np.eye(nodes, k=nodes - 1) + np.eye(nodes, k=1 - nodes)) / ds**2
+    lam = np.linalg.solve(A, kappa**4 - 3 * kp**2 - 4 * kappa * kpp + P * kappa)
+    t_x, t_y = np.cos(theta), np.sin(theta)
+    assert np.allclose(fx, kp * t_y + (kappa**2 + lam) * t_x, rtol=0, atol=1e-10 * np.max(np.abs(fx)))
+    assert np.allclose(fy, -kp * t_x + (kappa**2 + lam) * t_y, rtol=0, atol=1e-10 * np.max(np.abs(fy)))
+    # the circle: lambda = -P - 1 and F = -P t (the docstring's closed form)
+    circ = initial.initial_state(ring, "noise", eps=0.0, seed=0)
+    fx0, fy0 = initial.rest_force(circ[2], circ[3], P)
+    assert np.allclose(fx0, -P * np.cos(circ[2]), atol=1e-9 * P) and np.allclose(fy0, -P * np.sin(circ[2]), atol=1e-9 * P)

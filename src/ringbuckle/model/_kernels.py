@@ -1,4 +1,4 @@
-"""Compiled kernels (numba) of the model: residual, band Jacobian, contact sweep.
+"""Compiled kernels (numba) of the model: residual, band Jacobian, contact sweep, cyclic solve.
 
 At N = 256 each numpy call costs about a microsecond and the per-step cost is
 dominated by call overhead, not arithmetic; these kernels do the same
@@ -149,3 +149,34 @@ def max_displacement(x, y, xp, yp):
         dy = y[i] - yp[i]
         best = max(best, dx * dx + dy * dy)
     return np.sqrt(best)
+
+
+@njit(cache=True)
+def solve_cyclic(a, b, c, d, x):
+    """Cyclic tridiagonal A x = d (A[i,i-1] = a[i], A[i,i] = b[i], A[i,i+1] = c[i]): Thomas + Sherman--Morrison."""
+    n = b.size
+    gamma = -b[0]
+    cp = np.empty(n)
+    yp = np.empty(n)
+    zp = np.empty(n)
+    bb0 = b[0] - gamma
+    cp[0] = c[0] / bb0
+    yp[0] = d[0] / bb0
+    zp[0] = gamma / bb0
+    for i in range(1, n):
+        bi = b[i]
+        ui = 0.0
+        if i == n - 1:
+            bi = b[i] - c[n - 1] * a[0] / gamma
+            ui = c[n - 1]
+        m = bi - a[i] * cp[i - 1]
+        cp[i] = c[i] / m if i < n - 1 else 0.0
+        yp[i] = (d[i] - a[i] * yp[i - 1]) / m
+        zp[i] = (ui - a[i] * zp[i - 1]) / m
+    for i in range(n - 2, -1, -1):
+        yp[i] -= cp[i] * yp[i + 1]
+        zp[i] -= cp[i] * zp[i + 1]
+    r = a[0] / gamma
+    fact = (yp[0] + r * yp[n - 1]) / (1.0 + zp[0] + r * zp[n - 1])
+    for i in range(n):
+        x[i] = yp[i] - fact * zp[i]

@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _kernels
 from .physics import DiscreteRing, NVAR
 
 CLOSURE_TOL = 1e-14
@@ -217,18 +218,26 @@ def rest_force(theta, kappa, pressure):
     For the circle λ = −P − 1 and F = −P t. Used as the t = 0 force and the
     first Newton guess.
     """
-    from scipy.sparse import diags
-    from scipy.sparse.linalg import spsolve
-
     n = kappa.size
     ds = 2.0 * np.pi / n
     kp = (np.roll(kappa, -1) - np.roll(kappa, 1)) / (2 * ds)
     kpp = (np.roll(kappa, -1) - 2 * kappa + np.roll(kappa, 1)) / ds**2
     rhs = kappa**4 - 3 * kp**2 - 4 * kappa * kpp + pressure * kappa
-    off = np.full(n - 1, 1.0 / ds**2)
-    A = diags([off, -2.0 / ds**2 - kappa**2, off, [1.0 / ds**2], [1.0 / ds**2]],
-              [-1, 0, 1, n - 1, -(n - 1)], format="csc")
-    lam = spsolve(A, rhs)
+    diag = -2.0 / ds**2 - kappa**2
+    if _kernels.AVAILABLE:
+        # the cyclic tridiagonal system by Thomas + Sherman-Morrison (diagonally dominant:
+        # |diag| = 2/ds^2 + kappa^2 >= the off-diagonals' sum), compiled: without scipy.sparse,
+        # whose import (0.34 s) every simulate job paid for this one solve
+        off = np.full(n, 1.0 / ds**2)
+        lam = np.empty(n)
+        _kernels.solve_cyclic(off, np.ascontiguousarray(diag), off, np.ascontiguousarray(rhs), lam)
+    else:
+        from scipy.sparse import diags
+        from scipy.sparse.linalg import spsolve
+
+        off = np.full(n - 1, 1.0 / ds**2)
+        A = diags([off, diag, off, [1.0 / ds**2], [1.0 / ds**2]], [-1, 0, 1, n - 1, -(n - 1)], format="csc")
+        lam = spsolve(A, rhs)
     c, sn = np.cos(theta), np.sin(theta)
     fx = kp * sn + (kappa**2 + lam) * c
     fy = -kp * c + (kappa**2 + lam) * sn
