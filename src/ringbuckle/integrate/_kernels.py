@@ -273,7 +273,7 @@ def newton_update_rms(ab, kl, ku, ipiv, r, row_index, col_index, z, b):
 @njit(cache=True)
 def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, col_index,
                  r, b, scales, k0, err0, fresh, resume, max_iter, rate_max, rtol, stall_rtol,
-                 pos_tol, dx0, first_ok):
+                 pos_tol, dx0, first_ok, on_updates):
     """The iteration of ``BandedNewton.solve_step`` in one compiled call (same decisions, same
     operations; only the Python calls between the kernels are gone).
 
@@ -284,6 +284,8 @@ def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, c
     norm ``err0``, the last update's RMS ``dx0``): the Jacobian and LU stay out of this kernel,
     whose compile time grows with what it calls. ``pos_tol > 0``: the tolerance rule
     (``TOLERANCE`` when ``eta |dx| <= pos_tol``; after the first update only if ``first_ok``); ``pos_tol <= 0``: the rounding floor only.
+    ``on_updates``: refresh when the position updates contract slowly, not the residual (the
+    fixed steps of noise runs, :mod:`.stopping`).
     """
     age = 0 if fresh else 1
     r_prev = np.inf
@@ -300,7 +302,7 @@ def newton_solve(z, a_coef, hx, hy, pressure, ds, ab, kl, ku, ipiv, row_index, c
                 return CONVERGED, k + 1, err, dx_prev
             rate = err / r_prev
             if pos_tol > 0.0:
-                slow = theta > rate_max
+                slow = theta > rate_max if on_updates else rate > rate_max
             else:
                 slow = rate > rate_max or err * rate ** float(max_iter - k - 1) > rtol
             if slow:

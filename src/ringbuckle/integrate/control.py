@@ -182,6 +182,9 @@ class StepError:
     sub-steps after a Newton failure and the step after them): the rounding floor.
     """
 
+    #: Newton refreshes its LU when the position updates contract slowly (:mod:`.stopping`)
+    refresh_on_updates = True
+
     def __init__(self, nodes: int, pressure: float, compiled: bool = False):
         self.norm = ErrorNorm(nodes, pressure, 1.0, 0.0)
         self.last = None               # low-pass RMS of the last full step's local error

@@ -204,6 +204,10 @@ class BandedNewton:
             return None
         return self.tolerance.newton_tolerance(z)
 
+    def _on_updates(self) -> bool:
+        """Refresh on the position updates' contraction (the fixed steps of noise runs), not the residual's."""
+        return bool(getattr(self.tolerance, "refresh_on_updates", False))
+
     def solve_step(self, z, a_coef, hx, hy, pressure):
         """Solve R(z) = 0 from the guess z. Returns (converged, z, n_iter, message).
 
@@ -241,8 +245,10 @@ class BandedNewton:
             rate = err / r_prev
             if tol is None:
                 slow = rate > NEWTON_RATE or err * rate ** (self.max_iter - k - 1) > NEWTON_RTOL
-            else:                    # the contraction of the positions (stopping.py)
+            elif self._on_updates():     # the contraction of the positions (stopping.py)
                 slow = theta > NEWTON_RATE
+            else:
+                slow = rate > NEWTON_RATE
             if slow:
                 if err <= NEWTON_STALL_RTOL and rate >= NEWTON_STALL_RATE:
                     self.stats.stalled += 1
@@ -285,7 +291,7 @@ class BandedNewton:
                     z, a_coef, hx, hy, pressure, ring.ds, self._ab, ring.kl, ring.ku, self._ipiv,
                     self._row_index, self._col_index, self._r, self._b, scales.reshape(-1), k0, err,
                     fresh, resume, self.max_iter, NEWTON_RATE, NEWTON_RTOL, NEWTON_STALL_RTOL,
-                    pos_tol, dx, self._lu_coef == a_coef)
+                    pos_tol, dx, self._lu_coef == a_coef, self._on_updates())
                 if out != _kernels.REFRESH:
                     break
                 self.factor(z, a_coef, pressure)          # at the iterate; then the same update

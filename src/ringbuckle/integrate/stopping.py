@@ -67,12 +67,14 @@ oscillation loses amplitude under BDF2 by O(h⁴) per step, an order below the l
 so there 1 % of the local error is not small against what is measured (BDF2's damping of a
 free oscillation came out 40 % larger; :func:`ringbuckle.integrate.run._stepper`).
 
-When the factorisation is refreshed under the tolerance rule: when the position updates
-contract by less than ``NEWTON_RATE`` (θ above; H&W's test), not when the residual does. The
-residual's largest row is the curvature row (`eq:c`), where the stiff modes of the noise sit:
-with the last step's LU it often shrinks by only 0.3 or grows while the positions converge
-by a factor 10 per update, and refreshing on it cost one LU per step in every noise run
-(``benchmarks/newton_refresh.py``).
+When the factorisation is refreshed at these fixed steps: when the position updates contract
+by less than ``NEWTON_RATE`` (θ above; H&W's test), not when the residual does. The residual's
+largest row is the curvature row (`eq:c`), where the stiff modes of the noise sit: with the
+last step's LU it often shrinks by only 0.3, or grows, while the positions converge by a
+factor 10 per update, and refreshing on it cost one LU per step (``benchmarks/newton_refresh.py``:
+1.01 against 0.19 LU per step). Error-controlled runs keep the residual test: the same change
+there saved 0.2 LU per step (4 s of a build's CPU) and moved every adaptive run within its
+tolerance, so it was left out.
 
 The factorisation under the tolerance rule: a step-size change (a new
 ``a_coef``) refactorises only if the last solve contracted by more than
