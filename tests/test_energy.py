@@ -144,3 +144,17 @@ def test_load_work_of_a_ramp_closes_the_energy_balance():
     e_osc = 0.5 * 0.05**2 * 9 * math.pi                   # (1/2) alpha^2 (n^2-1)^2 pi, mode 2
     assert fine < 1e-3 * e_osc
     assert naive > 1.0
+
+
+def test_recorded_energies_are_the_per_level_formulas():
+    # the recorder computes the box scheme's energies of all saved levels at once (trackers._Recorder);
+    # reference: model.energy's formulas on each saved level alone, which must give the same bits
+    # (the sums run along each contiguous row either way); E - K - B is the work P A_h (constant load)
+    import ringbuckle
+    from ringbuckle.model import energy
+    r = ringbuckle.simulate(pressure=32.0, nodes=64, dt=1e-3, t_end=0.05, save_every=5, seed=1)
+    for i in range(r.t.size):
+        assert r.bending[i] == energy.bending(r.kappa[i])
+        assert r.area[i] == energy.polygon_area(r.x[i], r.y[i])
+        assert r.energy[i] - r.kinetic[i] - r.bending[i] == pytest.approx(32.0 * r.area[i], rel=1e-14)
+    assert r.kinetic[0] == 0.0 and np.all(r.kinetic[1:] > 0.0)       # released from rest

@@ -72,7 +72,8 @@ class RecorderTracker(Tracker):
         # after the contact check: a redone contact step must not count its load work twice
         ctl.work.advance(st.t, st.z[0], st.z[1])
         if ctl.snap or ctl.hit:
-            ctl.rec.add(st.t, st.z, st.v, ctl.work.value(st.t, st.z[0], st.z[1]), st)
+            work, pressure = ctl.work.deferred(st.t)
+            ctl.rec.add(st.t, st.z, st.v, work, st, pressure=pressure)
         return st.t
 
 
@@ -152,18 +153,30 @@ class _Interrupt:
 
 
 class _Recorder:
+    """The saved levels of a run. The box scheme's energies of a level are computed when the
+    run's result is made, for every pending level at once (:meth:`_flush`): the same numbers
+    as level by level (the sums run along each contiguous row either way), a tenth of the
+    cost of about 0.1 ms a level, which a run that saves every step paid every step."""
+
     def __init__(self):
         self.t, self.z = [], []
         self.e = {k: [] for k in energy_mod.ENERGY_FIELDS}
+        self._pending = []                    # (level, v, work or None, pressure or None)
 
-    def add(self, t, z, v, work, stepper=None):
+    def add(self, t, z, v, work, stepper=None, pressure=None):
         """A saved level: its state, and its energy from the scheme's own velocity ``v``.
 
         A scheme whose discretisation has an energy of its own (``stepper.energies(work)``, e.g.
-        RATTLE's chain) records that one; the others the box scheme's (:mod:`ringbuckle.model.energy`).
+        RATTLE's chain) records that one; the others the box scheme's (:mod:`ringbuckle.model.energy`),
+        later. ``work`` None: the work of a constant load, ``pressure`` times the level's area
+        (:meth:`~ringbuckle.model.energy.LoadWork.deferred`).
         """
         own = getattr(stepper, "energies", None)
-        self.add_saved(t, z, own(work) if own is not None else energy_mod.energies(z, v, work))
+        if own is not None:
+            self.add_saved(t, z, own(work if work is not None else pressure * energy_mod.polygon_area(z[0], z[1])))
+            return
+        self._pending.append((len(self.t), np.array(v), work, pressure))
+        self.add_saved(t, z, {k: np.nan for k in self.e})
 
     def add_saved(self, t, z, energies):
         self.t.append(float(t))
@@ -171,7 +184,26 @@ class _Recorder:
         for k in self.e:
             self.e[k].append(float(energies[k]))
 
+    def _flush(self):
+        """The energies of the pending levels, all at once (:func:`~ringbuckle.model.energy.energies`)."""
+        if not self._pending:
+            return
+        idx = [p[0] for p in self._pending]
+        Z = np.array([self.z[i] for i in idx])
+        V = np.array([p[1] for p in self._pending])
+        area = energy_mod.polygon_area(Z[:, 0], Z[:, 1])
+        work = np.array([float(w) if w is not None else float(pr) * float(a)
+                         for (_, _, w, pr), a in zip(self._pending, area)])
+        kin = energy_mod.kinetic(V[:, 0], V[:, 1])
+        ben = energy_mod.bending(Z[:, 3])
+        for j, i in enumerate(idx):
+            k, b, a = float(kin[j]), float(ben[j]), float(area[j])
+            self.e["kinetic"][i], self.e["bending"][i], self.e["area"][i] = k, b, a
+            self.e["energy"][i] = k + b + float(work[j])
+        self._pending = []
+
     def result(self, ring, meta, state=None):
+        self._flush()
         Z = np.array(self.z)                  # (T, 6, N)
         lam = DiscreteRing.tension(np.moveaxis(Z, 1, 0))
         return RunResult(t=np.array(self.t), s=ring.s.copy(), x=Z[:, 0], y=Z[:, 1], theta=Z[:, 2],

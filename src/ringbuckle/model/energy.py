@@ -144,6 +144,14 @@ class LoadWork:
             return float(self.load(t)) * float(polygon_area(x, y))
         return self.work
 
+    def deferred(self, t: float):
+        """``(W_h, None)`` at the level just reached, or ``(None, P(t))`` for a constant load:
+        :math:`W_h = P A_h`, left for the caller to multiply by the level's area when it has it
+        (the run's recorder, which computes the areas of all its levels at once)."""
+        if self.constant:
+            return None, float(self.load(t))
+        return self.work, None
+
     def get_state(self) -> dict:
         return {"work_t": np.array(self.t), "work_area": np.array(self.area), "work": np.array(self.work)}
 
