@@ -86,7 +86,20 @@ class BDF2Stepper(TimeStepper):
         (self._xh, self._vh, self._zh, self._h_prev, self._h_prev2, self.z, self.v), self.t = saved
 
     def _bdf(self, h):
-        """(beta0, gx, gv) so that v = beta0*x + gx and a = beta0*v + gv."""
+        """(beta0, gx, gv) so that v = beta0*x + gx and a = beta0*v + gv.
+
+        Kept for the history it was made from: a step's ``_coefficients`` and its ``_accept``
+        ask for the same one (the history lists are replaced, never mutated, on acceptance).
+        """
+        key = (h, id(self._xh), id(self._vh), self._h_prev)
+        cached = getattr(self, "_bdf_cache", None)
+        if cached is not None and cached[0] == key and cached[1] is self._xh and cached[2] is self._vh:
+            return cached[3]
+        out = self._bdf_new(h)
+        self._bdf_cache = (key, self._xh, self._vh, out)
+        return out
+
+    def _bdf_new(self, h):
         xh, vh = self._xh, self._vh
         if len(xh) < 2 or self._h_prev is None:            # BDF1 start
             b0 = 1.0 / h
