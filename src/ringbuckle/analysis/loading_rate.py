@@ -94,21 +94,41 @@ def grid_crossover(tau_sigma, medians, which="first"):
 
 
 # ------------------------------------------------------------------------------- tables
+def _predictions(runs, threshold) -> list:
+    """``(n, t_visible)`` of each run's seed by :func:`ringbuckle.analysis.ramp.predict_ramp`, on the
+    frames the run would record without contact.
+
+    Batched: the runs that share P_f, tau, N, eps and frames (they differ by seed) are one call of
+    :func:`~ringbuckle.analysis.ramp.predicted_ramp_modes`, so the ramp's growth factors (Airy
+    functions, :func:`ringbuckle.theory.ramp.ramp_growth`) are formed once per batch, not once per
+    run; each seed's numbers are those of its own call (:func:`ringbuckle.analysis.predict.first_visible`
+    treats every seed apart).
+    """
+    batches = {}
+    for i, run in enumerate(runs):
+        sp = run.spec
+        key = (sp["pressure"], sp["ramp_time"], sp["nodes"], sp["eps"], sp["t_end"], sp["dt"], sp["save_every"])
+        batches.setdefault(key, []).append(i)
+    out = [None] * len(runs)
+    for (P, tau, nodes, eps, t_end, dt, every), idx in batches.items():
+        r = ramp_theory.predicted_ramp_modes(P, tau, nodes, eps, [runs[i].spec["seed"] for i in idx],
+                                             threshold=threshold, times=measure.frame_times(t_end, dt, every))
+        for i, n, t in zip(idx, r["n"], r["t_visible"]):
+            out[i] = (int(n), float(t))
+    return out
+
+
 def tabulate_loading_rate(runs, config):
     """loading_rate.csv: per run (P_f, tau, seed) the observed and predicted lobe count at first visibility."""
     from .runs import num
 
     thr = config["mode_selection"]["visible_threshold"]
     rows = []
-    for run in runs:
+    for run, (n_p, t_p) in zip(runs, _predictions(runs, thr)):
         sp, r = run.spec, run.result
         P, tau = sp["pressure"], sp["ramp_time"]
         n_star, sig = linear.most_unstable_mode(P)
         tv, nv = measure.visible_time(r.t, r.x, r.y, r.s, threshold=thr)
-        # the prediction reads the same seed on the frames the run would record without contact
-        times = measure.frame_times(sp["t_end"], sp["dt"], sp["save_every"])
-        n_p, t_p = ramp_theory.predict_ramp(P, tau, sp["nodes"], sp["eps"], sp["seed"], threshold=thr,
-                                            times=times)
         status = r.status if nv > 0 or r.status == RunStatus.FAILED else NOT_VISIBLE
         rows.append({"P_f": P, "tau": tau, "tau_sigma": tau * float(sig), "seed": sp["seed"],
                      "n_observed": nv if nv > 0 else np.nan, "t_visible": tv,

@@ -81,6 +81,11 @@ def priorities(groups: dict, jobs: dict, table_rules, figure_rules, animation_ru
     its start to the end of the build (HLFET list scheduling, as ``benchmarks/schedule.py
     --replay`` weighs it): so the simulate jobs whose tables and figures take longest, and the
     prediction that needs no run at all, start first, and the build's serial tail is short.
+
+    A table rule that reads no run file (``specs_only``, or a rule of the config alone) can run
+    at any time; by its own path it would start after the simulate jobs that rank above it and
+    end up in the tail. Its priority is raised above every other job's (keeping their order
+    among themselves), so it starts at once, beside the first simulations.
     """
     table_rules, figure_rules = tuple(table_rules), tuple(figure_rules)
     size = {g: len(items) for g, items in groups.items()}
@@ -118,4 +123,7 @@ def priorities(groups: dict, jobs: dict, table_rules, figure_rules, animation_ru
         after += [level[a.rule] for a in animation_rules if a.group in used]
         level[f"simulate_ring_{name}"] = (JOB_START + SECONDS_PER_STEP * sum(run_cost(s) for s in specs.values())
                                           + max(after, default=0.0))
+    free = [r.rule for r in table_rules if not r.inputs and (r.specs_only or not (r.groups or r.reads_tables))]
+    top = max((v for k, v in level.items() if k not in free), default=0.0)
+    level.update({rule: top + level[rule] for rule in free})
     return {k: int(round(10 * v)) for k, v in level.items()}
