@@ -51,9 +51,10 @@ def test_checked_meta_refuses_a_changed_array_byte(run_file, tmp_path):
     bad = tmp_path / "bad.npz"
     _flip(run_file, bad, offset)
     with pytest.raises(io.RunFileError, match="CRC"):
-        io.load_run(bad)                       # the reference reader refuses it (by the CRC)
-    with pytest.raises(io.RunFileError, match="do not match the digest"):
-        tabulate.checked_meta(bad)
+        io.verify_run(bad)                     # the reference reader refuses it (by the CRC)
+    for reader in (io.load_run, tabulate.checked_meta):   # the readers in place (ringbuckle.npz)
+        with pytest.raises(io.RunFileError, match="do not match the digest"):
+            reader(bad)
     # the same change written as a valid zip (CRCs recomputed, the meta's digest kept): both refuse it
     ref = io.load_run(run_file)
     x = ref.x.copy()

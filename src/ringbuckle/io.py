@@ -21,11 +21,14 @@ computed by :meth:`RunResult.save` from the arrays it writes. Every reader
 checks it: :func:`load_run` (the API, ``plot``, ``--resume``, the pipeline's
 kept-copy restore, the tabulate rules) and :func:`verify_run` (``animate``,
 which reads rows lazily and so checks the whole file first, streaming, in flat
-memory). Both go through :func:`_check_run`: the zip CRC of every member, the
-digest, the types of the meta fields the readers use, the shapes. A file whose
+memory). Both go through :func:`_check_run`: the digest, the types of the meta
+fields the readers use, the shapes; :func:`verify_run` also checks the zip CRC of
+every member, :func:`load_run` that of ``meta`` only (outside the digest), reading
+each array once into place (:mod:`ringbuckle.npz`: the digest covers every byte a
+CRC of the array would, and is the stronger check). A file whose
 arrays were changed after writing (right meta, other numbers) is refused in
 one line. **Files without a digest** (written before it existed) are read as
-before, checked by the zip CRC only; the pipeline never restores a kept copy
+before, checked by the zip CRC of every member (``np.load``); the pipeline never restores a kept copy
 without a digest (it recomputes the run instead).
 
 Every file the package writes goes through :func:`~ringbuckle.files.atomic_write`
@@ -47,9 +50,11 @@ from pathlib import Path
 import numpy as np
 
 # the file helpers and the stamp live in their own modules; `io.X` keeps working for each
+from . import npz
 from .files import (OutputError, OutputLockedError, RunFileError, atomic_path, atomic_write,  # noqa: F401
                     check_output, lock_path, output_lock, table_text, write_text_atomic, _temporaries)
 from .model.energy import ENERGY_FIELDS
+from .npz import digest_header as _digest_header, npy_header  # noqa: F401 (io.npy_header: the plot reader's)
 from .stamp import SOURCE_PATHS, git_commit, provenance, stable_hash  # noqa: F401
 
 FIELDS = ("x", "y", "theta", "kappa", "Fx", "Fy", "lam")
@@ -135,21 +140,6 @@ def _json_default(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
-
-
-def npy_header(fh):
-    """``(shape, fortran_order, dtype)`` of the .npy array that starts at ``fh``'s position (the
-    stream is left at its data); None for a .npy format version other than 1.0 and 2.0."""
-    version = np.lib.format.read_magic(fh)
-    if version == (1, 0):
-        return np.lib.format.read_array_header_1_0(fh)
-    if version == (2, 0):
-        return np.lib.format.read_array_header_2_0(fh)
-    return None
-
-
-def _digest_header(h, name, dtype, shape):
-    h.update(f"{name}:{np.dtype(dtype).str}:{tuple(int(n) for n in shape)};".encode())
 
 
 def arrays_digest(arrays: dict) -> str:
@@ -343,21 +333,30 @@ def _check_members(path, names):
 def load_run(path) -> RunResult:
     """Load a run file; raise :class:`RunFileError` naming the file if it is unusable.
 
-    Checks the zip CRC of every member, the digest of the arrays
-    (``meta['arrays_sha256']``, if the file has one; see the module docstring),
-    the meta fields the readers use and the shapes (:func:`_check_run`).
+    Checks the digest of the arrays (``meta['arrays_sha256']``; see the module docstring), the
+    zip CRC of ``meta``, the meta fields the readers use and the shapes (:func:`_check_run`).
+    Each array is read once into its own memory (:func:`ringbuckle.npz.read`); a file without
+    a digest, or in a layout that reader does not know, is read by ``np.load``, every member's
+    CRC checked.
     """
     path = _open_checked(path)
     try:
-        with np.load(path, allow_pickle=False) as data:
-            _check_members(path, {k: k for k in data.files})
-            everything = {k: data[k] for k in data.files}
-        meta = json.loads(str(everything.pop("meta")))
+        with open(path, "rb", buffering=0) as fh:
+            infos = npz.members(fh)
+            _check_members(path, infos)
+            read = npz.read(fh, infos, DIGEST_KEY)
+        if read is None:
+            with np.load(path, allow_pickle=False) as data:
+                everything = {k: data[k] for k in data.files}
+            meta = json.loads(str(everything.pop("meta")))
+            digest, shapes = arrays_digest(everything), {k: v.shape for k, v in everything.items()}
+        else:
+            meta, digest, shapes, everything = read
     except RunFileError:
         raise
     except _READ_ERRORS as exc:
         raise _unreadable(path, exc) from None
-    meta = _check_run(path, meta, arrays_digest(everything), {k: v.shape for k, v in everything.items()})
+    meta = _check_run(path, meta, digest, shapes)
     arrays = {k: everything[k] for k in ("t", "s") + FIELDS}
     arrays.update({k: everything[k] for k in ENERGY_FIELDS if k in everything})
     state = {k[len("state_"):]: v for k, v in everything.items() if k.startswith("state_")}

@@ -66,7 +66,19 @@ def _is_main_grid(spec, config):
             and float(spec["eps"]) == float(config["noise"]["eps"]))
 
 
-def predict_runs(specs, config) -> list:
+def _initial_modes(P, N, eps, seed, noise_nodes=None, cache=None):
+    """:func:`predict.initial_modes`, computed once per (N, eps, seed, noise_nodes) in ``cache``
+    (a dict, or None): the initial shape does not depend on P (it only sets the t = 0 force), so
+    the runs of every pressure and the ``prediction_seeds`` distribution share one set."""
+    if cache is None:
+        return predict.initial_modes(P, N, eps, seed, noise_nodes)
+    key = (int(N), float(eps), int(seed), noise_nodes)
+    if key not in cache:
+        cache[key] = predict.initial_modes(P, N, eps, seed, noise_nodes)
+    return cache[key]
+
+
+def predict_runs(specs, config, cache=None) -> list:
     """``[(run id, threshold, n, t, n_grid, t_grid)]``: the linear prediction of every run's seed.
 
     A function of the run specs alone (the initial state and the frames the run saves,
@@ -84,7 +96,7 @@ def predict_runs(specs, config) -> list:
     for (P, N, eps, noise_nodes, *_), group in batches.items():
         frames = spec_frames(group[0][1])
         # the initial state of the run itself: an N-sensitivity run's noise is resampled from noise_nodes
-        coeffs = np.array([predict.initial_modes(P, N, eps, int(sp["seed"]), noise_nodes) for _, sp in group])
+        coeffs = np.array([_initial_modes(P, N, eps, int(sp["seed"]), noise_nodes, cache) for _, sp in group])
         for thr in (thresholds if _is_main_grid(group[0][1], config) else [main_thr]):
             n_p, t_p = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs)
             n_g, t_g = predict_seeds(P, N, eps, None, frames, thr, coeffs=coeffs, grid=True)
@@ -93,7 +105,7 @@ def predict_runs(specs, config) -> list:
     return out
 
 
-def predict_distribution(specs, config) -> dict:
+def predict_distribution(specs, config, cache=None) -> dict:
     """``{P: (n, n_grid)}``: the no-solver prediction of ``prediction_seeds`` seeds at each main pressure.
 
     On the frames of the main run of the highest seed at that P (the frames of
@@ -106,7 +118,7 @@ def predict_distribution(specs, config) -> dict:
     for _, sp in specs:
         if _is_main_grid(sp, config) and sp["seed"] >= last.get(sp["pressure"], sp)["seed"]:
             last[sp["pressure"]] = sp
-    coeffs = np.array([predict.initial_modes(0.0, N, eps, s) for s in range(S)])
+    coeffs = np.array([_initial_modes(0.0, N, eps, s, None, cache) for s in range(S)])
     return {P: tuple(predict_seeds(P, N, eps, range(S), spec_frames(last[P]), main_thr, coeffs=coeffs,
                                    grid=grid)[0] for grid in (False, True))
             for P in sorted(last)}
@@ -117,8 +129,9 @@ def prediction_json(specs, config) -> str:
     :func:`predict_distribution` (JSON keeps every bit of a float: Python writes the shortest repr)."""
     import json
 
-    dist = predict_distribution(specs, config)
-    return json.dumps({"runs": predict_runs(specs, config),
+    cache = {}
+    dist = predict_distribution(specs, config, cache)
+    return json.dumps({"runs": predict_runs(specs, config, cache),
                        "distribution": [[P, a.tolist(), b.tolist()] for P, (a, b) in dist.items()]}) + "\n"
 
 

@@ -93,10 +93,12 @@ def t_interval(x, level=0.95):
     x = x[np.isfinite(x)]
     if x.size < 2:
         return (float(x.mean()) if x.size else float("nan")), float("nan"), float("nan")
-    from scipy import stats
+    # scipy.stats.t.ppf is special.stdtrit (times scale 1, plus loc 0): the same bits without
+    # importing scipy.stats (1.1 s of an analysis job; tests/test_mode_statistics.py checks it)
+    from scipy import special
 
     m = float(x.mean())
-    half = float(stats.t.ppf(0.5 + level / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
+    half = float(special.stdtrit(x.size - 1, 0.5 + level / 2) * x.std(ddof=1) / math.sqrt(x.size))
     return m, m - half, m + half
 
 
@@ -113,9 +115,24 @@ def bootstrap_interval(x, level=0.95, resamples=10000, seed=0):
 
 
 def observe(run, thresholds):
-    """{threshold: (t_visible, n)} of one run, by :func:`measure.visible_time`."""
+    """{threshold: (t_visible, n)} of one run, by :func:`measure.visible_time`.
+
+    The radial deviation :math:`D(t)` of every frame is computed once, not once per threshold:
+    ``visible_time`` is called on the frames that bracket each threshold's first crossing only
+    (the one before it and the first at or above it), where it computes the same rows of D
+    (row by row, bit for bit) and returns what it returns on the whole run.
+    """
     r = run.result
-    return {thr: measure.visible_time(r.t, r.x, r.y, threshold=thr) for thr in thresholds}
+    D = np.max(np.abs(measure.radial_deviation(r.x, r.y)), axis=-1)
+    out = {}
+    for thr in thresholds:
+        above = np.nonzero(D >= thr)[0]
+        if above.size == 0:
+            out[thr] = measure.visible_time(r.t[:0], r.x[:0], r.y[:0], threshold=thr)
+            continue
+        frames = slice(max(int(above[0]) - 1, 0), int(above[0]) + 1)
+        out[thr] = measure.visible_time(r.t[frames], r.x[frames], r.y[frames], threshold=thr)
+    return out
 
 
 def _prop(mask):
