@@ -166,3 +166,138 @@ def test_read_runs_moves_a_corrupt_file_aside_as_the_other_rules_do(run_file, tm
     assert not bad.exists() and (tmp_path / ".r.corrupt.npz").is_file()
     with pytest.raises(ValueError, match="does not match plan id"):
         tabulate.read_runs([["q", {}]], [str(run_file)])
+
+
+# -------------------------------------------------------------- session 6: the reader in place
+def test_load_run_reads_every_array_as_np_load_does(run_file):
+    # the reference: numpy's own reader of the archive (every member's CRC checked by zipfile)
+    run = io.load_run(run_file)
+    with np.load(run_file, allow_pickle=False) as data:
+        ref = {k: data[k] for k in data.files if k != "meta"}
+    got = {k: getattr(run, k) for k in ("t", "s") + io.FIELDS + io.ENERGY_FIELDS}
+    got.update({"state_" + k: v for k, v in run.state.items()})
+    assert sorted(got) == sorted(ref)
+    for k, a in got.items():
+        assert a.dtype == ref[k].dtype and a.shape == ref[k].shape and np.array_equal(a, ref[k]), k
+        # owned, writable, aligned memory, as np.load gives (an aligned array keeps numpy's loops)
+        assert a.flags.writeable and a.flags.aligned and a.flags.c_contiguous, k
+
+
+def test_load_run_keeps_only_the_fields_asked_and_checks_the_others(run_file, tmp_path):
+    full = io.load_run(run_file)
+    part = io.load_run(run_file, fields=("x", "y"))
+    assert np.array_equal(part.x, full.x) and np.array_equal(part.y, full.y) and part.meta == full.meta
+    assert np.array_equal(part.t, full.t) and np.array_equal(part.energy, full.energy)
+    assert all(getattr(part, k) is None for k in io.FIELDS if k not in ("x", "y"))
+    # a byte of an array not kept (theta) flipped: still refused, by the digest
+    with io.zipfile.ZipFile(run_file) as zf:
+        info = zf.getinfo("theta.npy")
+    bad = tmp_path / "bad.npz"
+    _flip(run_file, bad, info.header_offset + 30 + len(info.filename) + len(info.extra) + 300)
+    with pytest.raises(io.RunFileError, match="do not match the digest"):
+        io.load_run(bad, fields=("x", "y"))
+    with pytest.raises(ValueError, match="fields must be among"):
+        io.load_run(run_file, fields=("x", "meta"))
+
+
+def test_load_run_without_digest_reads_through_np_load(run_file, tmp_path):
+    # a file older than the digest: read the slow way, and a flipped array byte refused by the CRC
+    ref = io.load_run(run_file)
+    ref.meta.pop(io.DIGEST_KEY)
+    old = tmp_path / "old.npz"
+    np.savez(old, **{k: getattr(ref, k) for k in ("t", "s") + io.FIELDS}, meta=np.array(json.dumps(ref.meta)))
+    run = io.load_run(old)
+    assert io.DIGEST_KEY not in run.meta and np.array_equal(run.lam, ref.lam)
+    with io.zipfile.ZipFile(old) as zf:
+        info = zf.getinfo("x.npy")
+    bad = tmp_path / "oldbad.npz"
+    _flip(old, bad, info.header_offset + 30 + len(info.filename) + len(info.extra) + 200)
+    with pytest.raises(io.RunFileError, match="CRC"):
+        io.load_run(bad)
+
+
+# -------------------------------------------------------------- session 6: the tables' shortcuts
+def test_observe_equals_visible_time_on_the_whole_run(tmp_path):
+    # the reference: measure.visible_time on every frame of the run, one call per threshold;
+    # 0.5 is never reached (nan, 0), 1e-4 at t = 0 (the noise itself), the others in between
+    from ringbuckle.analysis import measure
+
+    path = tmp_path / "r.npz"
+    api.simulate(40.0, 64, 1e-3, 0.8, out=str(path), init="noise", eps=5e-3, seed=3, save_every=10)
+    run = Run("r", {}, path)
+    thresholds = (1e-4, 0.01, 0.02, 0.05, 0.5)
+    got = ms.observe(run, thresholds)
+    r = run.result
+    for thr in thresholds:
+        ref = measure.visible_time(r.t, r.x, r.y, threshold=thr)
+        assert got[thr] == ref or (np.isnan(got[thr][0]) and np.isnan(ref[0]) and got[thr][1] == ref[1] == 0)
+    assert np.isnan(got[0.5][0]) and got[1e-4][0] == r.t[0] and r.t[0] < got[0.02][0] < r.t[-1]
+
+
+def test_t_interval_quantile_is_scipy_stats_bit_for_bit():
+    # the reference: scipy.stats.t.ppf, which the interval used before (stdtrit underneath)
+    from scipy import stats
+
+    for n in (2, 3, 5, 17, 48, 200, 1000):
+        x = np.linspace(-1.0, 2.0, n) ** 2
+        m, lo, hi = ms.t_interval(x)
+        half = float(stats.t.ppf(0.975, n - 1) * x.std(ddof=1) / np.sqrt(n))
+        assert (m, lo, hi) == (float(x.mean()), m - half, m + half), n
+
+
+def test_shared_initial_modes_are_those_of_each_seed():
+    # the reference: predict.initial_modes of each run itself (its own P and noise_nodes)
+    from ringbuckle.analysis import mode_prediction as mp, predict
+
+    cfg = {"mode_statistics": {"thresholds": [0.02], "prediction_seeds": 6},
+           "mode_selection": {"visible_threshold": 0.02}, "resolution": {"nodes": 32}, "noise": {"eps": 5e-3}}
+    base = {"init": "noise", "nodes": 32, "dt": 1e-3, "t_end": 0.5, "eps": 5e-3, "save_every": 25}
+    specs = [(f"r{P}_{s}", {**base, "pressure": P, "seed": s}) for P in (20.0, 40.0) for s in range(3)]
+    specs.append(("fine", {**base, "pressure": 20.0, "seed": 1, "nodes": 64, "noise_nodes": 32}))
+    cache = {}
+    dist = mp.predict_distribution(specs, cfg, cache)
+    assert mp.predict_runs(specs, cfg, cache) == mp.predict_runs(specs, cfg)
+    assert all(np.array_equal(a, b) for P in dist for a, b in zip(dist[P], mp.predict_distribution(specs, cfg)[P]))
+    for (N, eps, seed, nn), c in cache.items():
+        assert np.array_equal(c, predict.initial_modes(40.0, N, eps, seed, nn))
+    assert len(cache) == 6 + 1       # the distribution's six seeds (the runs' three among them) + the N = 64 run
+
+
+def test_loading_rate_batches_predict_what_each_run_predicts():
+    # the reference: analysis.ramp.predict_ramp of each run alone, as the table called it before
+    from types import SimpleNamespace
+
+    from ringbuckle.analysis import loading_rate, ramp
+
+    runs = []
+    for P, tau_sigma in ((64.0, 0.1), (64.0, 3.0), (128.0, 1.0)):
+        tau, t_end, every = loading_rate.run_length(P, tau_sigma, {"dt": 1e-3, "margin_sigma": 8, "frame_sigma": 0.05})
+        runs += [SimpleNamespace(spec={"pressure": P, "ramp_time": tau, "nodes": 64, "eps": 5e-3, "seed": s,
+                                       "t_end": t_end, "dt": 1e-3, "save_every": every}) for s in range(3)]
+    got = loading_rate._predictions(runs[::-1], 0.02)[::-1]        # batches out of order
+    for run, (n, t) in zip(runs, got):
+        sp = run.spec
+        ref = ramp.predict_ramp(sp["pressure"], sp["ramp_time"], 64, 5e-3, sp["seed"], threshold=0.02,
+                                times=measure_frames(sp))
+        assert (n, t) == ref or (n == ref[0] == 0 and np.isnan(t) and np.isnan(ref[1]))
+
+
+def measure_frames(sp):
+    from ringbuckle.analysis import measure
+
+    return measure.frame_times(sp["t_end"], sp["dt"], sp["save_every"])
+
+
+def test_rules_that_read_no_run_file_start_before_every_simulate_job():
+    # the paper config: the prediction (specs only) and the config-only tables rank above every job,
+    # the others keep their HLFET order (a table after its simulations, a figure after its tables)
+    config = yaml.safe_load((ROOT / "workflow/config/paper.yaml").read_text())
+    groups = pipeline.plan(config)
+    jobs_ = pipeline.batches(groups, config["solver"]["steps_per_job"])
+    p = pipeline.priorities(groups, jobs_, pipeline.TABLE_RULES, pipeline.FIGURE_RULES, pipeline.ANIMATION_RULES)
+    free = {"tabulate_mode_prediction", "tabulate_amplitude_equation", "tabulate_loading_prediction"}
+    assert free <= {r.rule for r in pipeline.TABLE_RULES}
+    simulate = max(v for k, v in p.items() if k.startswith("simulate_ring_"))
+    assert min(p[r] for r in free) > simulate
+    assert all(v < simulate for k, v in p.items() if k not in free and not k.startswith("simulate_ring_"))
+    assert p["simulate_ring_mode_statistics_00"] > p["tabulate_mode_statistics"] > p["tabulate_claims"]

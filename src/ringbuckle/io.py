@@ -330,7 +330,7 @@ def _check_members(path, names):
 
 
 @_naming
-def load_run(path) -> RunResult:
+def load_run(path, fields=None) -> RunResult:
     """Load a run file; raise :class:`RunFileError` naming the file if it is unusable.
 
     Checks the digest of the arrays (``meta['arrays_sha256']``; see the module docstring), the
@@ -338,13 +338,23 @@ def load_run(path) -> RunResult:
     Each array is read once into its own memory (:func:`ringbuckle.npz.read`); a file without
     a digest, or in a layout that reader does not know, is read by ``np.load``, every member's
     CRC checked.
+
+    ``fields``: the names of :data:`FIELDS` to keep (default all); the others are checked
+    (digested) like every array but not kept, and are None in the result, so a reader that
+    needs only ``x`` and ``y`` does not hold seven (T, N) arrays per run (``t``, ``s``, the
+    energies and the solver state are always kept).
     """
     path = _open_checked(path)
+    if fields is not None and not set(fields) <= set(FIELDS):
+        raise ValueError(f"fields must be among {', '.join(FIELDS)}, got {sorted(fields)}")
+    keep = None if fields is None else {"t", "s", *ENERGY_FIELDS, *fields}
     try:
         with open(path, "rb", buffering=0) as fh:
             infos = npz.members(fh)
             _check_members(path, infos)
-            read = npz.read(fh, infos, DIGEST_KEY)
+            if keep is not None:
+                keep |= {k for k in infos if k.startswith("state_")}
+            read = npz.read(fh, infos, DIGEST_KEY, keep=keep)
         if read is None:
             with np.load(path, allow_pickle=False) as data:
                 everything = {k: data[k] for k in data.files}
@@ -357,7 +367,7 @@ def load_run(path) -> RunResult:
     except _READ_ERRORS as exc:
         raise _unreadable(path, exc) from None
     meta = _check_run(path, meta, digest, shapes)
-    arrays = {k: everything[k] for k in ("t", "s") + FIELDS}
+    arrays = {k: everything.get(k) if keep is None or k in keep else None for k in ("t", "s") + FIELDS}
     arrays.update({k: everything[k] for k in ENERGY_FIELDS if k in everything})
     state = {k[len("state_"):]: v for k, v in everything.items() if k.startswith("state_")}
     return RunResult(**arrays, meta=meta, state=state)

@@ -114,6 +114,11 @@ def bootstrap_interval(x, level=0.95, resamples=10000, seed=0):
     return float(x.mean()), float(np.quantile(means, a)), float(np.quantile(means, 1 - a))
 
 
+#: the (T, N) arrays of a run the tables read (:func:`observe`): the pipeline loads only these
+#: (``ringbuckle.io.load_run(path, fields)``)
+FIELDS_READ = ("x", "y")
+
+
 def observe(run, thresholds):
     """{threshold: (t_visible, n)} of one run, by :func:`measure.visible_time`.
 
@@ -189,12 +194,14 @@ def _run_rows(runs, config, pred):
     """The rows of mode_statistics.csv (before sorting) and the main count of each (P, seed)."""
     main_thr, thresholds = _thresholds(config)
     main_nodes, main_eps = int(config["resolution"]["nodes"]), float(config["noise"]["eps"])
-    rows, by_key = [], {}
+    rows, by_key, n_stars = [], {}, {}
     for run in runs:
         P, seed, N = run.spec["pressure"], int(run.spec["seed"]), int(run.spec["nodes"])
         eps = float(run.spec["eps"])
         obs = observe(run, thresholds if _is_main_grid(run.spec, config) else [main_thr])
-        n_star = int(linear.most_unstable_mode(P)[0])
+        if P not in n_stars:                 # a root search per pressure, not per run
+            n_stars[P] = int(linear.most_unstable_mode(P)[0])
+        n_star = n_stars[P]
         for thr, (tv, nv) in obs.items():
             npred, tpred, npred_g, tpred_g = pred[(run.rid, thr)]
             if N != main_nodes:

@@ -20,6 +20,7 @@ rules here are the ones that make the build's serial tail short:
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import sys
@@ -49,10 +50,10 @@ def _mode_prediction(inputs, outputs, specs, config):
 
 
 def _mode_statistics(inputs, outputs, specs, config):
-    from ..analysis import mode_statistics, rules
+    from ..analysis import mode_statistics
     from ..analysis.runs import as_list
 
-    runs = rules._load_runs(specs, as_list(inputs["runs"]))
+    runs = read_runs(specs, as_list(inputs["runs"]), functools.partial(FieldsRun, fields=mode_statistics.FIELDS_READ))
     prediction = mode_statistics.read_prediction(Path(inputs["prediction"]).read_text())
     _write(outputs, mode_statistics.tabulate_mode_statistics(runs, config, prediction))
 
@@ -108,22 +109,34 @@ class MetaRun(Run):
         self.result = SimpleNamespace(meta=meta, t=t, status=meta.get("status", "unknown"))
 
 
-def read_runs(specs, paths) -> list:
-    """:class:`MetaRun` of every ``(run id, spec)`` and file, paired as :func:`ringbuckle.analysis.runs.load_runs`
-    pairs them; a corrupt file is moved aside and named as by the other analysis rules."""
+class FieldsRun(Run):
+    """A run with only some of its (T, N) arrays in memory (``io.load_run(path, fields)``; the whole
+    file checked), for a table builder that reads only those."""
+
+    def __init__(self, rid, spec, path, fields):
+        from .. import io
+
+        self.rid, self.spec, self.path = rid, spec, path
+        self.result = io.load_run(path, fields=fields)
+
+
+def read_runs(specs, paths, reader=MetaRun) -> list:
+    """``reader(rid, spec, path)`` (:class:`MetaRun`) of every ``(run id, spec)`` and file, paired as
+    :func:`ringbuckle.analysis.runs.load_runs` pairs them; a corrupt file is moved aside and named as
+    by the other analysis rules."""
     if len(specs) != len(paths):
         raise ValueError(f"{len(specs)} specs but {len(paths)} run files")
     wrong = [(path, rid) for (rid, _), path in zip(specs, paths) if Path(path).stem != rid]
     if wrong:
         raise ValueError("run file {} does not match plan id {}".format(*wrong[0]))
-    return [_meta_run(rid, spec, path) for (rid, spec), path in zip(specs, paths)]
+    return [_read_run(reader, rid, spec, path) for (rid, spec), path in zip(specs, paths)]
 
 
-def _meta_run(rid, spec, path):
+def _read_run(reader, rid, spec, path):
     from .. import io
 
     try:
-        return MetaRun(rid, spec, path)
+        return reader(rid, spec, path)
     except io.RunFileError as exc:
         if not Path(path).is_file():
             raise
