@@ -9,11 +9,14 @@ versions alike), runs the rule as its pipeline job would
 (:func:`ringbuckle.pipeline.tabulate.run_rule`, the entry point of ``workflow/scripts/tabulate.py``)
 in a fresh Python with that version's code first on ``PYTHONPATH``, the build's run files as
 inputs and the outputs in ``OUT/<version>/``. Reports per rule and version the median over the
-repeats of the whole process's wall time (imports included, as a job's benchmark) and of the
-rule itself, then compares every output of each version with the first version's and with the
-build's (bytes; a table's leading ``#`` stamp line, which names the commit, is left out).
-Intermediate inputs (``mode_prediction.json``) are read from ``OUT/<version>/`` when that
-version wrote them, else from the build. Exit status 1 if any output differs.
+repeats of the whole process's wall time (imports included, as a job's benchmark), of the
+rule itself and of the process's CPU time, then compares every output of each version with
+the first version's and with the build's (bytes; a table's leading ``#`` stamp line, which
+names the commit, is left out). Intermediate inputs (``mode_prediction.json``) are read from
+``OUT/<version>/`` when that version wrote them, else from the build. Exit status 1 if any
+output differs. The build must not change meanwhile: measure on a snapshot of a build that
+another process may rebuild (``cp -al BUILD/runs SNAP/runs; cp -a BUILD/results SNAP/``: hard
+links, the pipeline replaces files, never writes into them).
 """
 
 from __future__ import annotations
@@ -65,6 +68,15 @@ def _worker(job_file: Path) -> None:
     print(json.dumps({"rule": time.perf_counter() - t0}))
 
 
+def _children_cpu() -> float:
+    """User + system CPU seconds of the finished children (less sensitive than wall time to
+    another process on the same cores)."""
+    import resource
+
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
 def _body(path: Path) -> bytes:
     data = path.read_bytes()
     while data.startswith(b"#"):
@@ -109,20 +121,20 @@ def main(argv=None) -> int:
                 job = out / f"{rule}.job.json"
                 job.write_text(json.dumps(_job(args.build.resolve(), out.resolve(), rule, config, groups)))
                 env = {**os.environ, "PYTHONPATH": str(Path(src).resolve()), "OPENBLAS_NUM_THREADS": "1"}
-                t0 = time.perf_counter()
+                t0, cpu0 = time.perf_counter(), _children_cpu()
                 proc = subprocess.run([sys.executable, __file__, "--worker", str(job)], env=env,
                                       capture_output=True, text=True)
-                wall = time.perf_counter() - t0
+                wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
                 if proc.returncode:
                     print(proc.stderr, file=sys.stderr)
                     return proc.returncode
                 inner = json.loads(proc.stdout.strip().splitlines()[-1])
-                times.setdefault((rule, label), []).append((wall, inner["rule"]))
+                times.setdefault((rule, label), []).append((wall, inner["rule"], cpu))
     print(f"load average at the end: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f}")
-    print("| rule | " + " | ".join(f"{lb} process / rule (s)" for lb, _ in versions) + " |")
+    print("| rule | " + " | ".join(f"{lb}: process / rule / CPU (s)" for lb, _ in versions) + " |")
     print("|---|" + "---|" * len(versions))
     for rule in args.rules:
-        cells = [" / ".join(f"{statistics.median(t[i] for t in times[(rule, lb)]):.2f}" for i in (0, 1))
+        cells = [" / ".join(f"{statistics.median(t[i] for t in times[(rule, lb)]):.2f}" for i in (0, 1, 2))
                  for lb, _ in versions]
         print(f"| {rule} | " + " | ".join(cells) + " |")
     differ = 0
