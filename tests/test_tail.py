@@ -301,3 +301,31 @@ def test_rules_that_read_no_run_file_start_before_every_simulate_job():
     assert min(p[r] for r in free) > simulate
     assert all(v < simulate for k, v in p.items() if k not in free and not k.startswith("simulate_ring_"))
     assert p["simulate_ring_mode_statistics_00"] > p["tabulate_mode_statistics"] > p["tabulate_claims"]
+
+
+def test_keep_freed_memory_saves_the_page_faults_of_each_new_temporary():
+    # the reference: the kernel's count of minor page faults (getrusage) while three 8 MB arrays
+    # are made, filled and freed 20 times: with glibc's default the freed top of the heap (24 MB,
+    # above its trim threshold of twice the largest block freed) goes back to the system each time
+    # and comes back as fresh pages (2048 faults of 4 KiB an 8 MB block), after keep_freed_memory
+    # it stays
+    code = """if True:
+        import resource, numpy as np
+        from ringbuckle.pipeline import tabulate
+        def faults():
+            f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+            for _ in range(20):
+                a, b, c = np.ones(1 << 20), np.ones(1 << 20), np.ones(1 << 20)
+                del a, b, c
+            return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0
+        before = faults()
+        ok = tabulate.keep_freed_memory()
+        faults()                           # the first block after the change: faulted in once
+        print(before, ok, faults())"""
+    before, ok, after = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                       check=True).stdout.split()
+    if ok != "True":
+        pytest.skip("not glibc: mallopt unavailable")
+    # by default at least one of the blocks comes back fresh each round (2048 pages; measured here
+    # 39989 faults in 20 rounds, fewer if the kernel maps large pages); after: a few stragglers
+    assert int(before) > 20 * 1024 and int(after) < int(before) / 10, (before, after)

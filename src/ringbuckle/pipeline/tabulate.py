@@ -171,8 +171,34 @@ RULES = {"tabulate_mode_prediction": _mode_prediction, "tabulate_mode_statistics
          "tabulate_runs": _tabulate_runs, "write_provenance": _write_provenance}
 
 
+#: glibc's ``mallopt`` parameters M_TRIM_THRESHOLD and M_MMAP_THRESHOLD (malloc.h)
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+
+
+def keep_freed_memory(mmap_threshold=32 << 20, trim_threshold=256 << 20) -> bool:
+    """Keep the memory an analysis job frees for its next arrays (glibc ``mallopt``; False elsewhere).
+
+    glibc serves a block above its mmap threshold (128 KiB at start, raised only as blocks are
+    freed) with a fresh mapping and unmaps it on free, so each such temporary is faulted in and
+    zeroed anew: the mode prediction allocates thousands of (250, 6, 256) arrays, and this
+    process-level setting takes it from 8.5-10.2 to 6.7-6.9 CPU s (side by side, one process
+    each). Where arrays live does not change a number (every table bit-identical,
+    benchmarks/tail.py); a job is a short process, so memory kept until it exits costs nothing.
+    """
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        ok = libc.mallopt(_M_MMAP_THRESHOLD, int(mmap_threshold)) and libc.mallopt(_M_TRIM_THRESHOLD, int(trim_threshold))
+    except (OSError, AttributeError):           # not glibc: nothing to set
+        return False
+    return bool(ok)
+
+
 def run_rule(rule, inputs, outputs, specs, config):
     """Entry point of ``workflow/scripts/tabulate.py``: compute and write a rule's outputs."""
+    keep_freed_memory()
     if rule not in RULES:
         from ..analysis import rules
 
