@@ -70,11 +70,8 @@ DT = 1e-3
 #: Frames evaluated at once by :func:`first_visible` (memory S x CHUNK x N doubles).
 CHUNK = 128
 #: Frames synthesised per seed and pass inside a chunk, from where the bound sum_k |d_k(t)| first
-#: reaches the threshold. The crossing follows 6-17 frames after it on average in the pipeline's runs
-#: (measured: P = 5..300, 300 seeds); a short window synthesises fewer frames past the crossing at
-#: the price of more passes: the paper's mode prediction takes 9.3-9.7 s with 16, 6.4-7.4 s with 6
-#: (benchmarks/tail.py, docs/changes/session6-tail6.md). The numbers do not depend on it.
-WINDOW = 6
+#: reaches the threshold (the crossing follows within a few windows in the pipeline's runs)
+WINDOW = 16
 
 
 def _check_int(name, value, minimum):

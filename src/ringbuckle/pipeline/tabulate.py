@@ -178,12 +178,14 @@ _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
 def keep_freed_memory(mmap_threshold=32 << 20, trim_threshold=256 << 20) -> bool:
     """Keep the memory an analysis job frees for its next arrays (glibc ``mallopt``; False elsewhere).
 
-    glibc serves a block above its mmap threshold (128 KiB at start, raised only as blocks are
-    freed) with a fresh mapping and unmaps it on free, so each such temporary is faulted in and
-    zeroed anew: the mode prediction allocates thousands of (250, 6, 256) arrays, and this
-    process-level setting takes it from 8.5-10.2 to 6.7-6.9 CPU s (side by side, one process
-    each). Where arrays live does not change a number (every table bit-identical,
-    benchmarks/tail.py); a job is a short process, so memory kept until it exits costs nothing.
+    glibc serves a block above its mmap threshold (128 KiB at start, raised as blocks are freed)
+    with a fresh mapping and unmaps it on free, and gives the freed top of its heap back to the
+    system once it passes the trim threshold (twice the largest block freed): either way the
+    next array's pages are faulted in and zeroed anew. The mode prediction allocates and frees
+    thousands of arrays of a few MB; this process-level setting takes its ``prediction_json``
+    from 10.4-10.7 to 7.8-9.0 CPU s (alternating, one fresh process each, load ~2). Where arrays
+    live does not change a number (every table bit-identical, benchmarks/tail.py); a job is a
+    short process, so the memory it keeps until it exits costs nothing.
     """
     import ctypes
     import ctypes.util
