@@ -93,10 +93,12 @@ def t_interval(x, level=0.95):
     x = x[np.isfinite(x)]
     if x.size < 2:
         return (float(x.mean()) if x.size else float("nan")), float("nan"), float("nan")
-    from scipy import stats
+    # scipy.stats.t.ppf is special.stdtrit (times scale 1, plus loc 0): the same bits without
+    # importing scipy.stats (1.1 s of an analysis job; tests/test_mode_statistics.py checks it)
+    from scipy import special
 
     m = float(x.mean())
-    half = float(stats.t.ppf(0.5 + level / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
+    half = float(special.stdtrit(x.size - 1, 0.5 + level / 2) * x.std(ddof=1) / math.sqrt(x.size))
     return m, m - half, m + half
 
 
@@ -112,10 +114,30 @@ def bootstrap_interval(x, level=0.95, resamples=10000, seed=0):
     return float(x.mean()), float(np.quantile(means, a)), float(np.quantile(means, 1 - a))
 
 
+#: the (T, N) arrays of a run the tables read (:func:`observe`): the pipeline loads only these
+#: (``ringbuckle.io.load_run(path, fields)``)
+FIELDS_READ = ("x", "y")
+
+
 def observe(run, thresholds):
-    """{threshold: (t_visible, n)} of one run, by :func:`measure.visible_time`."""
+    """{threshold: (t_visible, n)} of one run, by :func:`measure.visible_time`.
+
+    The radial deviation :math:`D(t)` of every frame is computed once, not once per threshold:
+    ``visible_time`` is called on the frames that bracket each threshold's first crossing only
+    (the one before it and the first at or above it), where it computes the same rows of D
+    (row by row, bit for bit) and returns what it returns on the whole run.
+    """
     r = run.result
-    return {thr: measure.visible_time(r.t, r.x, r.y, threshold=thr) for thr in thresholds}
+    D = np.max(np.abs(measure.radial_deviation(r.x, r.y)), axis=-1)
+    out = {}
+    for thr in thresholds:
+        above = np.nonzero(D >= thr)[0]
+        if above.size == 0:
+            out[thr] = measure.visible_time(r.t[:0], r.x[:0], r.y[:0], threshold=thr)
+            continue
+        frames = slice(max(int(above[0]) - 1, 0), int(above[0]) + 1)
+        out[thr] = measure.visible_time(r.t[frames], r.x[frames], r.y[frames], threshold=thr)
+    return out
 
 
 def _prop(mask):
@@ -172,12 +194,14 @@ def _run_rows(runs, config, pred):
     """The rows of mode_statistics.csv (before sorting) and the main count of each (P, seed)."""
     main_thr, thresholds = _thresholds(config)
     main_nodes, main_eps = int(config["resolution"]["nodes"]), float(config["noise"]["eps"])
-    rows, by_key = [], {}
+    rows, by_key, n_stars = [], {}, {}
     for run in runs:
         P, seed, N = run.spec["pressure"], int(run.spec["seed"]), int(run.spec["nodes"])
         eps = float(run.spec["eps"])
         obs = observe(run, thresholds if _is_main_grid(run.spec, config) else [main_thr])
-        n_star = int(linear.most_unstable_mode(P)[0])
+        if P not in n_stars:                 # a root search per pressure, not per run
+            n_stars[P] = int(linear.most_unstable_mode(P)[0])
+        n_star = n_stars[P]
         for thr, (tv, nv) in obs.items():
             npred, tpred, npred_g, tpred_g = pred[(run.rid, thr)]
             if N != main_nodes:
