@@ -10,7 +10,9 @@ of a base commit (checked out into a temporary git worktree) and with this check
 
 Per group and tree: Newton iterations and factorisations per step, the seconds spent in
 ``BandedNewton.solve_step`` and the process CPU seconds of the runs (the best of
-``--repeat`` rounds; numba's kernels are loaded by a tiny run first and not counted).
+``--repeat`` rounds; numba's kernels are loaded by two tiny runs first and not counted). The
+CPU column also holds the session's other savings per step (the recorder's energies, BDF2's
+coefficients once per attempt); the Newton column is Newton alone.
 
 Written for the session-6 change of the refresh test (the position updates' contraction
 instead of the residual's, :mod:`ringbuckle.integrate.stopping`) and of the fixed-step rule
@@ -54,7 +56,10 @@ orig = newton.BandedNewton.solve_step
 def timed(self, *a):
     t = time.perf_counter(); out = orig(self, *a); spent[0] += time.perf_counter() - t; return out
 newton.BandedNewton.solve_step = timed
+# every kernel loaded before the clock starts (numba's disk cache costs ~20 ms a kernel in a fresh
+# process): a fixed-step noise run and an error-controlled one, which stops Newton by tolerance
 run_mod.simulate(from_keywords(dict(pressure=8.0, nodes=64, t_end=0.01)), progress=False)
+run_mod.simulate(from_keywords(dict(pressure=8.0, nodes=64, t_end=0.05, rtol=1e-2, save_dt=0.01)), progress=False)
 spent[0] = 0.0
 c0 = time.process_time(); steps = it = lu = 0
 for kw in specs:
