@@ -31,7 +31,8 @@ MIN_RTOL = 1e-12
 #: (each scheme's root: ``growth_root`` on its class)
 GROWTH_STEP_WARN = 0.5
 #: memory per node and per saved frame (bytes): 7 fields kept as snapshots, a copy when the
-#: result is assembled, the tension: 13 doubles; per node for the solver (band LU, Jacobian,
+#: result is assembled, the tension: 13 doubles (the 2 of the velocity the recorder keeps for
+#: the energies are freed before the copy is made: trackers._Recorder); per node for the solver (band LU, Jacobian,
 #: history, work arrays): about 500 doubles; per node of the noise draw (noise_nodes): the
 #: draw and its complex spectrum, 4 doubles
 _BYTES_PER_NODE_FRAME = 13 * 8

@@ -184,23 +184,25 @@ class _Recorder:
         for k in self.e:
             self.e[k].append(float(energies[k]))
 
+    #: levels per batch of :meth:`_flush`: the batch's copies stay small beside the frames
+    #: (``integrate.checks``' memory estimate of a run holds)
+    FLUSH_LEVELS = 512
+
     def _flush(self):
-        """The energies of the pending levels, all at once (:func:`~ringbuckle.model.energy.energies`)."""
-        if not self._pending:
-            return
-        idx = [p[0] for p in self._pending]
-        Z = np.array([self.z[i] for i in idx])
-        V = np.array([p[1] for p in self._pending])
-        area = energy_mod.polygon_area(Z[:, 0], Z[:, 1])
-        work = np.array([float(w) if w is not None else float(pr) * float(a)
-                         for (_, _, w, pr), a in zip(self._pending, area)])
-        kin = energy_mod.kinetic(V[:, 0], V[:, 1])
-        ben = energy_mod.bending(Z[:, 3])
-        for j, i in enumerate(idx):
-            k, b, a = float(kin[j]), float(ben[j]), float(area[j])
-            self.e["kinetic"][i], self.e["bending"][i], self.e["area"][i] = k, b, a
-            self.e["energy"][i] = k + b + float(work[j])
-        self._pending = []
+        """The energies of the pending levels, a batch at a time (:func:`~ringbuckle.model.energy.energies`)."""
+        pending, self._pending = self._pending, []
+        for b0 in range(0, len(pending), self.FLUSH_LEVELS):
+            batch = pending[b0:b0 + self.FLUSH_LEVELS]
+            Z = np.array([self.z[p[0]] for p in batch])
+            V = np.array([p[1] for p in batch])
+            area = energy_mod.polygon_area(Z[:, 0], Z[:, 1])
+            kin = energy_mod.kinetic(V[:, 0], V[:, 1])
+            ben = energy_mod.bending(Z[:, 3])
+            for (i, _, w, pr), k, b, a in zip(batch, kin, ben, area):
+                k, b, a = float(k), float(b), float(a)
+                work = float(w) if w is not None else float(pr) * a
+                self.e["kinetic"][i], self.e["bending"][i], self.e["area"][i] = k, b, a
+                self.e["energy"][i] = k + b + work
 
     def result(self, ring, meta, state=None):
         self._flush()
