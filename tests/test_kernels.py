@@ -145,3 +145,16 @@ def test_rest_force_tension_solves_the_tangential_equation(nodes):
     circ = initial.initial_state(ring, "noise", eps=0.0, seed=0)
     fx0, fy0 = initial.rest_force(circ[2], circ[3], P)
     assert np.allclose(fx0, -P * np.cos(circ[2]), atol=1e-9 * P) and np.allclose(fy0, -P * np.sin(circ[2]), atol=1e-9 * P)
+
+
+@pytest.mark.parametrize("nodes,pressure", [(64, 8.0), (256, 128.0)])
+def test_compiled_lowpass_rms_is_the_error_norms_rms(nodes, pressure, rng):
+    # control.StepError's compiled direct DFT over k <= k_c against ErrorNorm.rms (numpy's rfft,
+    # Parseval): the same quantity summed in another order, so agreement to a few ulp
+    from ringbuckle.integrate import control
+    err = rng.standard_normal((2, nodes)) * 1e-6
+    err += 1e-5 * np.cos(3 * 2 * np.pi * np.arange(nodes) / nodes)   # a resolved mode on top
+    compiled, ref = control.StepError(nodes, pressure, compiled=True), control.StepError(nodes, pressure)
+    compiled.observe(err)
+    ref.observe(err)
+    assert compiled.last == pytest.approx(ref.last, rel=1e-13)

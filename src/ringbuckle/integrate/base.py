@@ -208,8 +208,7 @@ class TimeStepper:
         self.newton.tolerance = self.step_error        # Newton to a fraction of the step's own error
         if self.h_next == self.dt:                    # the normal case: one step of dt
             saved = self._snapshot()
-            ok, msg, _ = (self._attempt(self.dt) if self.step_error is None else
-                          self._attempt(self.dt, monitor=self.step_error))
+            ok, msg, _ = self._attempt(self.dt, monitor=self.step_error)
             if ok:
                 self.t = t_goal
                 return

@@ -91,12 +91,11 @@ class BDF2Stepper(TimeStepper):
         Kept for the history it was made from: a step's ``_coefficients`` and its ``_accept``
         ask for the same one (the history lists are replaced, never mutated, on acceptance).
         """
-        key = (h, id(self._xh), id(self._vh), self._h_prev)
-        cached = getattr(self, "_bdf_cache", None)
-        if cached is not None and cached[0] == key and cached[1] is self._xh and cached[2] is self._vh:
-            return cached[3]
+        c = getattr(self, "_bdf_cache", None)
+        if c is not None and c[0] == h and c[1] == self._h_prev and c[2] is self._xh and c[3] is self._vh:
+            return c[4]
         out = self._bdf_new(h)
-        self._bdf_cache = (key, self._xh, self._vh, out)
+        self._bdf_cache = (h, self._h_prev, self._xh, self._vh, out)
         return out
 
     def _bdf_new(self, h):

@@ -31,7 +31,7 @@ class FixedStepping:
         self.n_steps, self.save_every = params.n_steps, params.fixed_save_every
         self.total = self.n_steps - j0
         self.describe = f"fixed steps dt={params.dt:g}"
-        if getattr(stepper, "step_error", None) is not None and TOLERANCE_RULE:
+        if stepper.step_error is not None and TOLERANCE_RULE:
             self.describe += f", Newton to {STEP_KAPPA:g} of each step's local error"
 
     def running(self, j):

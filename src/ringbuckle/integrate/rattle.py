@@ -213,7 +213,7 @@ class RattleStepper(TimeStepper):
         v1 = vs - (h / (2.0 * ds)) * gt(e1, mu)
         return q1, v1, lam, mu
 
-    def _attempt(self, h, control_norm=None):
+    def _attempt(self, h, control_norm=None, monitor=None):
         if control_norm is not None:
             raise ValueError("scheme rattle has no error estimate (rtol needs scheme bdf2)")
         m = self.substeps_for(h)
