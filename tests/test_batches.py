@@ -138,3 +138,41 @@ def test_a_dirty_tree_keeps_nothing(tmp_path, monkeypatch):
     assert pipeline.simulate_batch([_tiny(0), dict(_tiny(1), nodes=3)], [out, tmp_path / "b.npz"],
                                    {"quiet": True}, log=sys.stderr) != 0
     assert out.exists() and not pipeline.kept_path(out).exists()
+
+
+def test_the_job_index_is_written_last_and_only_when_every_run_has_a_result(tmp_path, clean_commit):
+    """The analysis rules' input (Layout.job_index): absent after a failed job (so Snakemake reruns
+    it), present and newer than every run after a good one, listing the runs in order."""
+    import json
+    import os
+
+    good, bad = _tiny(0), dict(_tiny(1), nodes=3)
+    outs, index = [tmp_path / "a.npz", tmp_path / "b.npz"], tmp_path / "jobs" / "j.json"
+    assert pipeline.simulate_batch([good, bad], outs, {"quiet": True}, log=sys.stderr, index=index) != 0
+    assert not index.exists()
+    outs[0].unlink()
+    assert pipeline.simulate_batch([good, _tiny(2)], outs, {"quiet": True}, log=sys.stderr, index=index) == 0
+    assert json.loads(index.read_text())["runs"] == ["a.npz", "b.npz"]
+    assert all(os.stat(index).st_mtime_ns >= os.stat(o).st_mtime_ns for o in outs)
+
+
+def test_a_table_rule_told_of_a_missing_run_removes_the_index_that_lists_it(tmp_path):
+    """tabulate.rule_inputs: the run files replace the indexes; a run deleted behind Snakemake's back
+    is named in one line, and only the index listing it goes (its job reruns next time)."""
+    import json
+
+    from ringbuckle.pipeline import tabulate
+
+    runs = [tmp_path / n for n in ("a.npz", "b.npz", "c.npz")]
+    for r in runs:
+        r.write_bytes(b"x")
+    i1, i2 = tmp_path / "j1.json", tmp_path / "j2.json"
+    i1.write_text(json.dumps({"runs": ["a.npz", "b.npz"]}))
+    i2.write_text(json.dumps({"runs": ["c.npz"]}))
+    got = tabulate.rule_inputs({"jobs": [str(i1), str(i2)], "prediction": "p.json"}, [str(r) for r in runs])
+    assert got == {"prediction": "p.json", "runs": [str(r) for r in runs]}
+    runs[1].unlink()
+    with pytest.raises(FileNotFoundError, match=r"1 run file\(s\) missing, e.g. .*b\.npz"):
+        tabulate.rule_inputs({"jobs": [str(i1), str(i2)]}, [str(r) for r in runs])
+    assert not i1.exists() and i2.exists()
+    assert tabulate.rule_inputs({"tables": ["t.csv"]}, None) == {"tables": ["t.csv"]}

@@ -684,3 +684,30 @@ def test_a_directory_at_the_partial_files_name_fails_the_run_in_one_line(tmp_pat
     assert pipeline.simulate(spec, out, {}, log=log) == 1
     assert "is a directory" in log.getvalue() and "Traceback" not in log.getvalue()
     assert (blocker / "keep.txt").read_text() == "mine" and not out.exists()
+
+
+def test_sigterm_while_the_run_is_set_up_leaves_a_resumable_file(tmp_path, monkeypatch):
+    """A SIGTERM between taking the output's lock and the first step (the ring, the consistent
+    start) used to kill the process with no file (test_two_writer_processes saw it once under
+    load); the handlers now come first, so the run stops at its first step, interrupted, and
+    resuming it gives the run an uninterrupted process gives (same frames to the last bit:
+    the resume path is the one every checkpoint takes)."""
+    from ringbuckle.integrate import run as run_mod
+
+    real_start = run_mod._start
+
+    def start_then_signal(*args):
+        out = real_start(*args)
+        os.kill(os.getpid(), signal.SIGTERM)     # delivered now, inside the handlers' scope
+        return out
+
+    params = RunParams(pressure=5, nodes=16, dt=0.01, t_end=0.1)
+    out = tmp_path / "r.npz"
+    monkeypatch.setattr(run_mod, "_start", start_then_signal)
+    res = simulate(params, out=out, progress=False)
+    assert res.status == "interrupted" and rio.load_run(out).status == "interrupted"
+    monkeypatch.setattr(run_mod, "_start", real_start)
+    resumed = run_mod.resume(out, progress=False)
+    whole = simulate(params, progress=False)
+    assert resumed.status == whole.status == "completed"
+    np.testing.assert_array_equal(resumed.x, whole.x)

@@ -25,6 +25,7 @@ for _spec in pipeline.TABLE_RULES + pipeline.OPT_IN_TABLE_RULES:
         priority: PRIORITY[_spec.rule]
         params:
             specs=table_specs(_spec),
+            runs=table_runs(_spec),
             config=pipeline.config_sections(config, _spec.config),
         script:
             "../scripts/tabulate.py"

@@ -77,6 +77,29 @@ def table_outputs(spec):
     return out
 
 
+# A rule that reads run files takes as input the indexes of the simulate jobs that write them
+# (Layout.job_index), not the run files: Snakemake stats every input of every ready job at each
+# job it starts or ends, and ~940 run files made that a quarter of a core for a whole build. The
+# run files themselves are passed as params.runs (tabulate.py hands them to the rule as
+# inputs["runs"]); their ids come from the specs, which are params already.
+JOB_OF = {rid: job for job, rids in JOBS.items() for rid in rids}
+
+
+def table_runs(spec):
+    """The run files a table rule reads, in plan order (its params.runs)."""
+    if spec.specs_only or spec.reads_tables or not spec.groups:
+        return []
+    if spec.groups == ("*",):
+        return [LAYOUT.run(rid) for rid in RUNS]
+    return [path for group in spec.groups for path in runs_of(group)]
+
+
+def job_indexes(rids):
+    """The indexes of the simulate jobs holding these runs, each once, in job order."""
+    jobs = {JOB_OF[rid] for rid in rids}
+    return [LAYOUT.job_index(job) for job in JOBS if job in jobs]
+
+
 def table_inputs(spec):
     extra = {key: LAYOUT.intermediate(name) for key, name in spec.inputs}
     if spec.specs_only:
@@ -85,9 +108,9 @@ def table_inputs(spec):
         own = {name for _, name in spec.outputs}
         return {pipeline.table_key(n): LAYOUT.result(n) for n in pipeline.TABLES if n not in own}
     if spec.groups == ("*",):
-        return {"runs": [LAYOUT.run(rid) for rid in RUNS], **extra}
-    runs = {"runs": [path for group in spec.groups for path in runs_of(group)]} if spec.groups else {}
-    return {**runs, **extra}
+        return {"jobs": job_indexes(RUNS), **extra}
+    rids = [rid for group in spec.groups for rid, _ in PLAN[group]]
+    return {**({"jobs": job_indexes(rids)} if rids else {}), **extra}
 
 
 def table_specs(spec):

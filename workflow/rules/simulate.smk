@@ -1,6 +1,7 @@
 # Simulation: the runs of the plan, packed into jobs (ringbuckle.pipeline.batches:
 # about solver.steps_per_job fixed steps each, one job per run if 0); a job runs
-# its runs one after another in one process (ringbuckle.pipeline.simulate_batch).
+# its runs one after another in one process (ringbuckle.pipeline.simulate_batch), then
+# writes its index (runs/jobs/JOB.json), which the analysis rules take as input.
 
 
 for _job, _rids in JOBS.items():
@@ -10,6 +11,8 @@ for _job, _rids in JOBS.items():
             f"simulate_ring_{_job}"
         output:
             runs=[LAYOUT.run(rid) for rid in _rids],
+            # written last, once every run has a result: the analysis rules' input (Layout.job_index)
+            index=LAYOUT.job_index(_job),
         conda:
             ENV
         log:

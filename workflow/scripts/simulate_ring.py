@@ -10,5 +10,6 @@ from ringbuckle import pipeline  # noqa: E402
 
 with pipeline.logged(snakemake.log[0]) as log:  # noqa: F821 (snakemake is injected)
     status = pipeline.simulate_batch(snakemake.params.specs, snakemake.output.runs,  # noqa: F821
-                                     snakemake.params.solver, log=log)  # noqa: F821
+                                     snakemake.params.solver, log=log,  # noqa: F821
+                                     index=snakemake.output.index)  # noqa: F821
 sys.exit(status)

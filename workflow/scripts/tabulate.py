@@ -4,6 +4,8 @@ from ringbuckle import pipeline
 from ringbuckle.pipeline import tabulate
 
 with pipeline.logged(snakemake.log[0]) as log:  # noqa: F821 (snakemake is injected)
-    tabulate.run_rule(snakemake.rule, inputs=dict(snakemake.input.items()),  # noqa: F821
+    # the run files come as params.runs: the rule's inputs are the simulate jobs' indexes
+    inputs = tabulate.rule_inputs(dict(snakemake.input.items()), snakemake.params.get("runs"))  # noqa: F821
+    tabulate.run_rule(snakemake.rule, inputs=inputs,  # noqa: F821
                       outputs=dict(snakemake.output.items()),  # noqa: F821
                       specs=snakemake.params.specs, config=snakemake.params.config)  # noqa: F821

@@ -69,6 +69,15 @@ def simulate(params: RunParams, out=None, progress=True, _resume=None, extra_met
 
 
 def _simulate(params, out, progress, _resume, extra_meta=None, log=None):
+    # the handlers are installed before anything else (the output's lock is already held): a
+    # SIGTERM while the ring and its first steps are set up only sets the flag, and the run stops
+    # at its first step as an interrupted, resumable file instead of dying with no file at all;
+    # they stay installed through the final save, where a signal only sets the flag too
+    with _Interrupt() as intr:
+        return _simulate_handled(params, out, progress, _resume, extra_meta, log, intr)
+
+
+def _simulate_handled(params, out, progress, _resume, extra_meta, log, intr):
     log = sys.stderr if log is None else log
     ring = DiscreteRing(params.nodes, params.pressure)
     load = params.load()
@@ -94,21 +103,19 @@ def _simulate(params, out, progress, _resume, extra_meta=None, log=None):
     if contact_time == 0.0 and j0 == 0 and not params.continue_after_contact:
         status, message = RunStatus.CONTACT, "self-contact at t=0 (the initial shape)"
     bar = ProgressBar(stepping.total, enabled=progress, stream=log, delay=PROGRESS_DELAY)
-    # the handlers stay installed through the final save: a signal there only sets the flag
-    with _Interrupt() as intr:
-        trackers = [ContactTracker(params.contact_distance), RecorderTracker(),
-                    ContactStop(params.continue_after_contact), ProgressTracker(bar), SignalTracker(intr)]
-        if out is not None:
-            trackers.append(CheckpointTracker(out, params.checkpoint_seconds, log))
-        try:
-            status, message = ctl.run(trackers, status, message)
-        finally:
-            bar.close()
-        result = ctl.result(status, message)
-        if out is not None:
-            result.save(out)
-        if intr.signal is not None and status != RunStatus.INTERRUPTED:
-            print(f"ringbuckle: {intr.signal} received after the run ended; it was saved first", file=log)
+    trackers = [ContactTracker(params.contact_distance), RecorderTracker(),
+                ContactStop(params.continue_after_contact), ProgressTracker(bar), SignalTracker(intr)]
+    if out is not None:
+        trackers.append(CheckpointTracker(out, params.checkpoint_seconds, log))
+    try:
+        status, message = ctl.run(trackers, status, message)
+    finally:
+        bar.close()
+    result = ctl.result(status, message)
+    if out is not None:
+        result.save(out)
+    if intr.signal is not None and status != RunStatus.INTERRUPTED:
+        print(f"ringbuckle: {intr.signal} received after the run ended; it was saved first", file=log)
     return result
 
 

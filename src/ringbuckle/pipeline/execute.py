@@ -315,13 +315,30 @@ def _clean(commit: str) -> bool:
     return commit not in ("", "unknown") and not commit.endswith("-dirty")
 
 
-def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr) -> int:
+def write_job_index(path, outs) -> None:
+    """Write a simulate job's index (:meth:`~ringbuckle.pipeline.layout.Layout.job_index`): its run files, in order.
+
+    Written after every run of the job has a result, so it is newer than all of
+    them; its content depends only on the job's outputs, so a rebuild writes the
+    same bytes.
+    """
+    import json
+
+    from .. import io
+
+    names = [os.path.basename(str(o)) for o in outs]
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    io.write_text_atomic(path, json.dumps({"runs": names}, indent=0) + "\n")
+
+
+def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr, index=None) -> int:
     """Run every ``(spec, out)`` of one simulate job in turn; return an exit status.
 
     Each run as :func:`simulate`. A run whose kept copy (:func:`kept_path`)
     was made by this clean commit with the same parameters is restored instead
     of recomputed. Each finished run is kept (a hard link) until every run of
-    the job has a result; then the kept copies are removed. A run that raises
+    the job has a result; then the kept copies are removed and, if ``index``
+    is given, the job's index is written (:func:`write_job_index`). A run that raises
     is logged and the job goes on with the next run; the status is 0 only if
     every run gave a result, else the first non-zero status.
     """
@@ -338,6 +355,8 @@ def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr) 
     if status == 0:
         for out in outs:
             _remove_kept(out, log)
+        if index is not None:
+            write_job_index(index, outs)
     print(f"pipeline: {len(outs)} runs in {time.perf_counter() - t0:.1f} s, job status {status}",
           file=log, flush=True)
     return status

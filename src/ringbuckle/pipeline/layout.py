@@ -17,6 +17,16 @@ class Layout:
     def run(self, rid: str) -> str:
         return self._p("runs", "simulate_ring", f"{rid}.npz")
 
+    def job_index(self, job: str) -> str:
+        """The index a simulate job writes once every run of it has a result (``runs/jobs/JOB.json``).
+
+        The analysis rules take these as inputs instead of the run files: Snakemake's
+        scheduler stats every input of every ready job at each job it starts or ends,
+        and with the ~940 run files as inputs that was a quarter of a core for a whole
+        build (`snakemake -j2`, the main process 112 s of CPU, 65 s of it in those stats).
+        """
+        return self._p("runs", "jobs", f"{job}.json")
+
     def result(self, name: str) -> str:
         return self._p("results", name)
 

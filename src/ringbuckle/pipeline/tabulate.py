@@ -198,6 +198,36 @@ def keep_freed_memory(mmap_threshold=32 << 20, trim_threshold=256 << 20) -> bool
     return bool(ok)
 
 
+def rule_inputs(inputs: dict, runs) -> dict:
+    """A table rule's inputs as its builder takes them: the job indexes replaced by the run files.
+
+    The workflow gives a rule that reads runs the indexes of their simulate jobs as
+    inputs (:meth:`~ringbuckle.pipeline.layout.Layout.job_index`) and the run files as
+    ``params.runs``. A run file deleted after its job wrote its index is not something
+    Snakemake sees when only a table is asked for: here the indexes that list a missing
+    run are removed (so the next ``snakemake`` reruns those jobs, which restore it) and
+    a one-line ``FileNotFoundError`` names the run.
+    """
+    out = {k: v for k, v in inputs.items() if k != "jobs"}
+    if not runs:
+        return out
+    runs = [str(r) for r in runs]
+    missing = [r for r in runs if not os.path.isfile(r)]
+    if missing:
+        gone = {os.path.basename(r) for r in missing}
+        for index in ([inputs["jobs"]] if isinstance(inputs.get("jobs"), str) else inputs.get("jobs", [])):
+            try:
+                listed = set(json.loads(Path(index).read_text())["runs"])
+            except (OSError, ValueError, KeyError, TypeError):
+                listed = gone                   # unreadable: remove it too, its job reruns
+            if listed & gone:
+                Path(index).unlink(missing_ok=True)
+        raise FileNotFoundError(f"{len(missing)} run file(s) missing, e.g. {missing[0]}: run snakemake "
+                                "again (the jobs that make them will rerun)")
+    out["runs"] = runs
+    return out
+
+
 def run_rule(rule, inputs, outputs, specs, config):
     """Entry point of ``workflow/scripts/tabulate.py``: compute and write a rule's outputs."""
     keep_freed_memory()
