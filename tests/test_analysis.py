@@ -295,3 +295,35 @@ def test_known_commit_stamps_without_git(tmp_path):
         assert stamp.provenance()["git_commit"] == "abc123"
         assert stamp.git_commit(tmp_path) == "unknown"        # not a repository: git asked
     assert stamp.git_commit() == outside
+
+
+def test_the_lazy_builder_map_is_every_modules_builders():
+    """rules.BUILDER_OF (which module a tabulate job imports) against the modules' own TABLE_BUILDERS:
+    a builder added to a module and not to the map (or moved) fails here, not in a build."""
+    import importlib
+
+    found = {}
+    for name in rules.BUILDER_MODULES:
+        for rule in importlib.import_module(f"ringbuckle.analysis.{name}").TABLE_BUILDERS:
+            assert rule not in found, f"{rule} built by two modules"
+            found[rule] = name
+    assert found == rules.BUILDER_OF
+    catalog = {r.rule for r in pipeline.TABLE_RULES + pipeline.OPT_IN_TABLE_RULES}
+    # every catalog rule is built here, by pipeline.tabulate's own rules, or is the claims
+    from ringbuckle.pipeline import tabulate
+    assert catalog <= set(rules.BUILDER_OF) | set(tabulate.RULES) | {"tabulate_claims"}
+    with pytest.raises(ValueError, match="no table builder"):
+        rules.builder("tabulate_nothing")
+
+
+def test_a_tabulate_job_imports_only_its_own_builder_module():
+    """The point of the lazy map: the growth table's job does not import the loading-rate study,
+    the claims or numba (a fresh interpreter, so the test sees imports, not this process's)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from ringbuckle.analysis import rules; rules.builder('tabulate_growth'); "
+            "print(' '.join(m for m in ('ringbuckle.analysis.loading_rate', 'ringbuckle.analysis.claims', "
+            "'ringbuckle.analysis.coarsening') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""

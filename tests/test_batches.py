@@ -176,3 +176,28 @@ def test_a_table_rule_told_of_a_missing_run_removes_the_index_that_lists_it(tmp_
         tabulate.rule_inputs({"jobs": [str(i1), str(i2)]}, [str(r) for r in runs])
     assert not i1.exists() and i2.exists()
     assert tabulate.rule_inputs({"tables": ["t.csv"]}, None) == {"tables": ["t.csv"]}
+
+
+def test_a_jobs_own_timing_counts_its_cpu_and_its_childrens(tmp_path):
+    """pipeline.logged(..., timing=): the row pipeline.timing reads (column s) and the CPU seconds,
+    against a busy loop of known CPU in a child process (getrusage's children, as Snakemake's
+    benchmark counted the job's process tree) and the wall clock measured around it here."""
+    import subprocess
+    import time
+
+    import pandas as pd
+
+    timing = tmp_path / "bench" / "job.tsv"
+    t0 = time.perf_counter()
+    with pipeline.logged(tmp_path / "job.log", timing=timing):
+        subprocess.run([sys.executable, "-c", "import time\nt=time.process_time()\nwhile time.process_time()-t<0.5: pass"],
+                       check=True)
+    wall_here = time.perf_counter() - t0
+    row = pd.read_csv(timing, sep="\t").iloc[0]
+    assert list(row.index) == ["s", "h:m:s", "max_rss", "cpu_time"]
+    # the child's 0.5 s of CPU is in (its start-up adds a little: < 0.5 s more, and this
+    # process's own CPU since it started, pytest's imports, is counted too)
+    assert row["cpu_time"] >= 0.5
+    # wall since this process started: at least the block's wall
+    assert row["s"] >= wall_here - 1e-3
+    assert row["max_rss"] > 1.0                          # MB: any Python process holds more

@@ -13,7 +13,7 @@ solver:                   # options of every `ringbuckle simulate` call
     noise: 1.0e-2         # noise runs: lobe counts, first-visible and contact times to 1 %
     mode: 1.0e-5          # seeded runs: growth rates to 0.03 % (benchmarks/adaptive.py)
   quiet: true             # no progress bar in the logs
-  steps_per_job: 20000    # runs packed into jobs of ~20000 fixed N = 256 steps (one process each); 0 = a job per run
+  steps_per_job: 40000    # runs packed into jobs of ~40000 fixed N = 256 steps (one process each, 25 jobs); 0 = a job per run
 
 resolution:               # grid and time step of every run unless a section says otherwise
   nodes: 256              # N, as in the caption of Fig. 3

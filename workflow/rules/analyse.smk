@@ -19,9 +19,9 @@ for _spec in pipeline.TABLE_RULES + pipeline.OPT_IN_TABLE_RULES:
         conda:
             ENV
         log:
-            LAYOUT.log(_spec.rule),
-        benchmark:
-            LAYOUT.benchmark(_spec.rule),
+            log=LAYOUT.log(_spec.rule),
+            # the job writes its own timing (pipeline.logged): no Snakemake benchmark sampler
+            timing=LAYOUT.benchmark(_spec.rule),
         priority: PRIORITY[_spec.rule]
         params:
             specs=table_specs(_spec),
@@ -43,9 +43,9 @@ rule write_provenance:
     conda:
         ENV
     log:
-        LAYOUT.log("write_provenance"),
-    benchmark:
-        LAYOUT.benchmark("write_provenance"),
+        log=LAYOUT.log("write_provenance"),
+        # the job writes its own timing (pipeline.logged): no Snakemake benchmark sampler
+        timing=LAYOUT.benchmark("write_provenance"),
     priority: PRIORITY["write_provenance"]
     params:
         specs=[[rid, spec] for rid, spec in RUNS.items()],

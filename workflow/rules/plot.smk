@@ -17,9 +17,9 @@ for _fig in pipeline.FIGURE_RULES:
         conda:
             ENV
         log:
-            LAYOUT.log(_fig.rule),
-        benchmark:
-            LAYOUT.benchmark(_fig.rule),
+            log=LAYOUT.log(_fig.rule),
+            # the job writes its own timing (pipeline.logged): no Snakemake benchmark sampler
+            timing=LAYOUT.benchmark(_fig.rule),
         priority: PRIORITY[_fig.rule]
         params:
             config=pipeline.config_sections(config, _fig.config),

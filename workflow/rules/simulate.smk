@@ -16,9 +16,9 @@ for _job, _rids in JOBS.items():
         conda:
             ENV
         log:
-            LAYOUT.log("simulate_ring", _job),
-        benchmark:
-            LAYOUT.benchmark("simulate_ring", _job),
+            log=LAYOUT.log("simulate_ring", _job),
+            # the job writes its own timing (pipeline.logged): no Snakemake benchmark sampler
+            timing=LAYOUT.benchmark("simulate_ring", _job),
         params:
             specs=[SPECS[rid] for rid in _rids],
             solver=SOLVER,

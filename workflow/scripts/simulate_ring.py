@@ -8,7 +8,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from ringbuckle import pipeline  # noqa: E402
 
-with pipeline.logged(snakemake.log[0]) as log:  # noqa: F821 (snakemake is injected)
+with pipeline.logged(snakemake.log.log, timing=snakemake.log.timing) as log:  # noqa: F821 (snakemake is injected)
     status = pipeline.simulate_batch(snakemake.params.specs, snakemake.output.runs,  # noqa: F821
                                      snakemake.params.solver, log=log,  # noqa: F821
                                      index=snakemake.output.index)  # noqa: F821

@@ -3,7 +3,7 @@
 from ringbuckle import pipeline
 from ringbuckle.pipeline import tabulate
 
-with pipeline.logged(snakemake.log[0]) as log:  # noqa: F821 (snakemake is injected)
+with pipeline.logged(snakemake.log.log, timing=snakemake.log.timing) as log:  # noqa: F821 (snakemake is injected)
     # the run files come as params.runs: the rule's inputs are the simulate jobs' indexes
     inputs = tabulate.rule_inputs(dict(snakemake.input.items()), snakemake.params.get("runs"))  # noqa: F821
     tabulate.run_rule(snakemake.rule, inputs=inputs,  # noqa: F821

@@ -15,25 +15,43 @@ from pathlib import Path
 import pandas as pd
 
 from .. import io
-from .claims import tabulate_claims
-from .provenance import write_provenance
 from .runs import as_list, load_runs
-from .tables import TABLE_BUILDERS as _PAPER_TABLES
-from .coarsening import TABLE_BUILDERS as _COARSENING_TABLES
-from .loading_rate import TABLE_BUILDERS as _LOADING_RATE_TABLES
-from .long_time import TABLE_BUILDERS as _LONG_TIME_TABLES
-from .mode_statistics import TABLE_BUILDERS as _STATISTICS_TABLES
-from .mode_schemes import TABLE_BUILDERS as _SCHEME_TABLES
-from .verification import TABLE_BUILDERS as _VERIFICATION_TABLES
 
-#: rule name -> table builder, over every module of builders (one line per study module)
-TABLE_BUILDERS = {**_PAPER_TABLES,
-                  **_VERIFICATION_TABLES,
-                  **_STATISTICS_TABLES,
-                  **_COARSENING_TABLES,
-                  **_LOADING_RATE_TABLES,
-                  **_LONG_TIME_TABLES,
-                  **_SCHEME_TABLES}
+#: the modules of table builders, each with its ``TABLE_BUILDERS`` (one entry per study module)
+BUILDER_MODULES = ("tables", "verification", "mode_statistics", "coarsening", "loading_rate",
+                   "long_time", "mode_schemes")
+#: rule name -> the module whose ``TABLE_BUILDERS`` has it. A job imports only that module (and
+#: the claims or provenance only for their rules): importing every study's module cost each
+#: tabulate job about 0.6 s (scipy.optimize, numba's kernels through the loading-rate
+#: prediction, the claims registry). tests/test_analysis.py checks it against the modules.
+BUILDER_OF = {
+    **dict.fromkeys(("tabulate_runs", "tabulate_modes", "tabulate_zoology", "tabulate_experiment",
+                     "tabulate_growth", "tabulate_amplitude", "tabulate_area", "tabulate_lambda",
+                     "tabulate_shapes", "tabulate_length", "tabulate_amplitude_equation"), "tables"),
+    "verify_solver": "verification",
+    "tabulate_mode_statistics": "mode_statistics",
+    "tabulate_coarsening": "coarsening",
+    "tabulate_loading_rate": "loading_rate", "tabulate_loading_prediction": "loading_rate",
+    "tabulate_long_time": "long_time",
+    "tabulate_schemes": "mode_schemes",
+}
+
+
+def builder(rule: str):
+    """The table builder of ``rule``, its module imported now; ``ValueError`` if there is none."""
+    import importlib
+
+    if rule not in BUILDER_OF:
+        raise ValueError(f"no table builder for rule {rule!r}")
+    return importlib.import_module(f".{BUILDER_OF[rule]}", __package__).TABLE_BUILDERS[rule]
+
+
+def __getattr__(name):
+    """``TABLE_BUILDERS``: rule name -> builder over every module (imports them all; for tests and tools)."""
+    if name == "TABLE_BUILDERS":
+        return {rule: builder(rule) for rule in BUILDER_OF}
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 FLOAT_FORMAT = "%.10g"
 #: tables written with every digit (claims are measured from them at that precision)
@@ -73,9 +91,13 @@ def run_rule(rule, inputs, outputs, specs, config):
     """Entry point of ``workflow/scripts/tabulate.py``: compute and write a rule's outputs."""
     print(f"analysis: {rule} ({len(specs)} runs)", file=sys.stderr)
     if rule == "tabulate_claims":
+        from .claims import tabulate_claims
+
         tables = {k: read_table(v) for k, v in inputs.items()}
         result = tabulate_claims(tables, config)
     elif rule == "write_provenance":
+        from .provenance import write_provenance
+
         runs = _load_runs(specs, as_list(inputs["runs"]))
         io.write_text_atomic(outputs["provenance"],
                              write_provenance(runs, config, as_list(inputs["tables"])))
@@ -85,9 +107,7 @@ def run_rule(rule, inputs, outputs, specs, config):
         bad = [r.rid for r in runs if r.status == io.RunStatus.FAILED]
         if bad:
             print(f"analysis: {len(bad)} failed run(s) kept with status 'failed': {bad}", file=sys.stderr)
-        if rule not in TABLE_BUILDERS:
-            raise ValueError(f"no table builder for rule {rule!r}")
-        result = TABLE_BUILDERS[rule](runs, config)
+        result = builder(rule)(runs, config)
     for key, path in outputs.items():
         value = result[key]
         if isinstance(value, str):

@@ -44,7 +44,9 @@ class Layout:
         return self._p("logs", rule, f"{name}.log") if name else self._p("logs", f"{rule}.log")
 
     def benchmark(self, rule: str, name: str | None = None) -> str:
-        """Snakemake's per-job timing (wall time, memory), summarised per rule in the README."""
+        """A job's timing (wall, CPU, peak memory), summarised per rule in the README: written by the
+        job itself for the script rules (:func:`ringbuckle.pipeline.logs.write_timing`), by
+        Snakemake's ``benchmark:`` for the shell rules."""
         return (self._p("logs", "benchmarks", rule, f"{name}.tsv") if name
                 else self._p("logs", "benchmarks", f"{rule}.tsv"))
 
