@@ -300,7 +300,8 @@ def test_rules_that_read_no_run_file_start_before_every_simulate_job():
     simulate = max(v for k, v in p.items() if k.startswith("simulate_ring_"))
     assert min(p[r] for r in free) > simulate
     assert all(v < simulate for k, v in p.items() if k not in free and not k.startswith("simulate_ring_"))
-    assert p["simulate_ring_mode_statistics_00"] > p["tabulate_mode_statistics"] > p["tabulate_claims"]
+    first = min(k for k in p if k.startswith("simulate_ring_mode_statistics_"))   # its name's width follows the job count
+    assert p[first] > p["tabulate_mode_statistics"] > p["tabulate_claims"]
 
 
 def test_keep_freed_memory_saves_the_page_faults_of_each_new_temporary():
