@@ -152,8 +152,16 @@ def test_the_job_index_is_written_last_and_only_when_every_run_has_a_result(tmp_
     assert not index.exists()
     outs[0].unlink()
     assert pipeline.simulate_batch([good, _tiny(2)], outs, {"quiet": True}, log=sys.stderr, index=index) == 0
-    assert json.loads(index.read_text())["runs"] == ["a.npz", "b.npz"]
+    assert [name for name, _ in json.loads(index.read_text())["runs"]] == ["a.npz", "b.npz"]
     assert all(os.stat(index).st_mtime_ns >= os.stat(o).st_mtime_ns for o in outs)
+    # the content follows the runs' content (Snakemake 9 compares a small input's checksum, so an
+    # index of names alone never made a table rerun after its job did): the same runs give the
+    # same bytes, another run (seed 3 in place of seed 2) other bytes
+    first = index.read_bytes()
+    pipeline.write_job_index(index, outs)
+    assert index.read_bytes() == first
+    assert pipeline.simulate_batch([good, _tiny(3)], outs, {"quiet": True}, log=sys.stderr, index=index) == 0
+    assert index.read_bytes() != first
 
 
 def test_a_table_rule_told_of_a_missing_run_removes_the_index_that_lists_it(tmp_path):
@@ -167,8 +175,8 @@ def test_a_table_rule_told_of_a_missing_run_removes_the_index_that_lists_it(tmp_
     for r in runs:
         r.write_bytes(b"x")
     i1, i2 = tmp_path / "j1.json", tmp_path / "j2.json"
-    i1.write_text(json.dumps({"runs": ["a.npz", "b.npz"]}))
-    i2.write_text(json.dumps({"runs": ["c.npz"]}))
+    i1.write_text(json.dumps({"runs": [["a.npz", "0"], ["b.npz", "1"]]}))
+    i2.write_text(json.dumps({"runs": [["c.npz", "2"]]}))
     got = tabulate.rule_inputs({"jobs": [str(i1), str(i2)], "prediction": "p.json"}, [str(r) for r in runs])
     assert got == {"prediction": "p.json", "runs": [str(r) for r in runs]}
     runs[1].unlink()

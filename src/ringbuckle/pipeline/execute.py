@@ -316,19 +316,31 @@ def _clean(commit: str) -> bool:
 
 
 def write_job_index(path, outs) -> None:
-    """Write a simulate job's index (:meth:`~ringbuckle.pipeline.layout.Layout.job_index`): its run files, in order.
+    """Write a simulate job's index (:meth:`~ringbuckle.pipeline.layout.Layout.job_index`): its run
+    files, in order, each with the SHA-256 of its ``meta`` member.
 
-    Written after every run of the job has a result, so it is newer than all of
-    them; its content depends only on the job's outputs, so a rebuild writes the
-    same bytes.
+    Written after every run of the job has a result, so it is newer than all of them. The
+    meta holds the digest of the run's arrays (``arrays_sha256``) and its commit stamp, so
+    the index changes exactly when a run's content does: Snakemake 9 takes a newer input
+    under 1 MB as changed only if its checksum changed, and an index of names alone, the
+    same bytes after any rerun, left every table stale behind a recomputed job (helper
+    review, session 7). The same run files give the same bytes; a recomputed run differs at
+    least in its meta's wall time, so the tables that read it rerun, as when they read the
+    run files themselves.
     """
+    import hashlib
     import json
+    import zipfile
 
     from .. import io
 
-    names = [os.path.basename(str(o)) for o in outs]
+    rows = []
+    for out in outs:
+        with zipfile.ZipFile(out) as zf:
+            meta = zf.read("meta.npy")
+        rows.append([os.path.basename(str(out)), hashlib.sha256(meta).hexdigest()])
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    io.write_text_atomic(path, json.dumps({"runs": names}, indent=0) + "\n")
+    io.write_text_atomic(path, json.dumps({"runs": rows}, indent=0) + "\n")
 
 
 def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr, index=None) -> int:

@@ -31,8 +31,8 @@ def _process_seconds() -> float | None:
 def write_timing(path, entered: float) -> None:
     """Write the job's timing as one row of Snakemake's benchmark format (tab-separated, :data:`TIMING_COLUMNS`).
 
-    Wall seconds since the process started (since ``entered``, a ``time.perf_counter()``, where
-    ``/proc`` is missing), CPU seconds (user + system, this process and its children) and the
+    Wall seconds since the process started (at least since ``entered``, a ``time.perf_counter()``:
+    where ``/proc`` is missing or its uptime is a container's), CPU seconds (user + system, this process and its children) and the
     peak resident set in MB, from ``getrusage``: what Snakemake's ``benchmark:`` sampler
     measures, without it. That sampler reads every job process's ``/proc/PID/smaps_rollup``
     twice a second from the main snakemake process: 19 s of its CPU in a full build (py-spy),
@@ -42,8 +42,8 @@ def write_timing(path, entered: float) -> None:
     import time
 
     own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    wall = _process_seconds()
-    wall = time.perf_counter() - entered if wall is None else wall
+    # never less than the block's own wall: /proc/uptime can be a container's, younger than the process
+    wall = max(_process_seconds() or 0.0, time.perf_counter() - entered)
     cpu = own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
     rss_mb = max(own.ru_maxrss, kids.ru_maxrss) / 1024.0        # ru_maxrss is in KiB on Linux
     hms = time.strftime("%H:%M:%S", time.gmtime(wall))
@@ -75,6 +75,8 @@ def logged(path, timing=None):
         logging.captureWarnings(True)
         try:
             yield log
+        except SystemExit:                        # the script's own exit status: no traceback
+            raise
         except BaseException:
             traceback.print_exc(file=log)
             raise

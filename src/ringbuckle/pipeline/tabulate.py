@@ -206,7 +206,7 @@ def rule_inputs(inputs: dict, runs) -> dict:
     ``params.runs``. A run file deleted after its job wrote its index is not something
     Snakemake sees when only a table is asked for: here the indexes that list a missing
     run are removed (so the next ``snakemake`` reruns those jobs, which restore it) and
-    a one-line ``FileNotFoundError`` names the run.
+    a ``FileNotFoundError`` names the run (``workflow/scripts/tabulate.py`` prints it as one line).
     """
     out = {k: v for k, v in inputs.items() if k != "jobs"}
     if not runs:
@@ -217,7 +217,7 @@ def rule_inputs(inputs: dict, runs) -> dict:
         gone = {os.path.basename(r) for r in missing}
         for index in ([inputs["jobs"]] if isinstance(inputs.get("jobs"), str) else inputs.get("jobs", [])):
             try:
-                listed = set(json.loads(Path(index).read_text())["runs"])
+                listed = {name for name, _ in json.loads(Path(index).read_text())["runs"]}
             except (OSError, ValueError, KeyError, TypeError):
                 listed = gone                   # unreadable: remove it too, its job reruns
             if listed & gone:
