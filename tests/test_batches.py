@@ -162,6 +162,12 @@ def test_the_job_index_is_written_last_and_only_when_every_run_has_a_result(tmp_
     assert index.read_bytes() == first
     assert pipeline.simulate_batch([good, _tiny(3)], outs, {"quiet": True}, log=sys.stderr, index=index) == 0
     assert index.read_bytes() != first
+    # the same spec recomputed (its file deleted, as Snakemake does before rerunning a job): the
+    # run's meta has a new wall time, so the index changes and the tables that read it rerun
+    second = index.read_bytes()
+    outs[1].unlink()
+    assert pipeline.simulate_batch([good, _tiny(3)], outs, {"quiet": True}, log=sys.stderr, index=index) == 0
+    assert index.read_bytes() != second
 
 
 def test_a_table_rule_told_of_a_missing_run_removes_the_index_that_lists_it(tmp_path):
