@@ -21,7 +21,7 @@ import types
 _WHERE = {
     "check_finite": "config", "parse_config_strings": "config",
     "kept_path": "execute", "partial_path": "execute", "simulate": "execute", "simulate_batch": "execute",
-    "write_job_index": "execute",
+    "write_job_index": "jobs",
     "logged": "logs", "timing": "logs",
     "ANIMATION_RULES": "layout", "FIGURE_RULES": "layout", "FIGURES": "layout", "TABLE_RULES": "layout",
     "TABLES": "layout", "Layout": "layout", "animation_run": "layout", "config_sections": "layout",

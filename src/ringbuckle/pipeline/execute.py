@@ -315,34 +315,6 @@ def _clean(commit: str) -> bool:
     return commit not in ("", "unknown") and not commit.endswith("-dirty")
 
 
-def write_job_index(path, outs) -> None:
-    """Write a simulate job's index (:meth:`~ringbuckle.pipeline.layout.Layout.job_index`): its run
-    files, in order, each with the SHA-256 of its ``meta`` member.
-
-    Written after every run of the job has a result, so it is newer than all of them. The
-    meta holds the digest of the run's arrays (``arrays_sha256``) and its commit stamp, so
-    the index changes exactly when a run's content does: Snakemake 9 takes a newer input
-    under 1 MB as changed only if its checksum changed, and an index of names alone, the
-    same bytes after any rerun, left every table stale behind a recomputed job (helper
-    review, session 7). The same run files give the same bytes; a recomputed run differs at
-    least in its meta's wall time, so the tables that read it rerun, as when they read the
-    run files themselves.
-    """
-    import hashlib
-    import json
-    import zipfile
-
-    from .. import io
-
-    rows = []
-    for out in outs:
-        with zipfile.ZipFile(out) as zf:
-            meta = zf.read("meta.npy")
-        rows.append([os.path.basename(str(out)), hashlib.sha256(meta).hexdigest()])
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    io.write_text_atomic(path, json.dumps({"runs": rows}, indent=0) + "\n")
-
-
 def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr, index=None) -> int:
     """Run every ``(spec, out)`` of one simulate job in turn; return an exit status.
 
@@ -350,9 +322,9 @@ def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr, 
     was made by this clean commit with the same parameters is restored instead
     of recomputed. Each finished run is kept (a hard link) until every run of
     the job has a result; then the kept copies are removed and, if ``index``
-    is given, the job's index is written (:func:`write_job_index`). A run that raises
-    is logged and the job goes on with the next run; the status is 0 only if
-    every run gave a result, else the first non-zero status.
+    is given, the job's index is written (:func:`~ringbuckle.pipeline.jobs.write_job_index`).
+    A run that raises is logged and the job goes on with the next run; the status
+    is 0 only if every run gave a result, else the first non-zero status.
     """
     import time
 
@@ -368,6 +340,8 @@ def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr, 
         for out in outs:
             _remove_kept(out, log)
         if index is not None:
+            from .jobs import write_job_index
+
             write_job_index(index, outs)
     print(f"pipeline: {len(outs)} runs in {time.perf_counter() - t0:.1f} s, job status {status}",
           file=log, flush=True)

@@ -1,10 +1,12 @@
-"""Simulate jobs: the runs of a plan packed into jobs, and each job's time limit."""
+"""Simulate jobs: the runs of a plan packed into jobs, each job's time limit, and the index a job writes."""
 
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
-__all__ = ["run_cost", "batches", "job_runtime_minutes"]
+__all__ = ["run_cost", "batches", "job_runtime_minutes", "write_job_index"]
 
 
 def run_cost(spec: dict) -> float:
@@ -127,3 +129,31 @@ def priorities(groups: dict, jobs: dict, table_rules, figure_rules, animation_ru
     top = max((v for k, v in level.items() if k not in free), default=0.0)
     level.update({rule: top + level[rule] for rule in free})
     return {k: int(round(10 * v)) for k, v in level.items()}
+
+
+def write_job_index(path, outs) -> None:
+    """Write a simulate job's index (:meth:`~ringbuckle.pipeline.layout.Layout.job_index`): its run
+    files, in order, each with the SHA-256 of its ``meta`` member.
+
+    Written after every run of the job has a result, so it is newer than all of them. The
+    meta holds the digest of the run's arrays (``arrays_sha256``) and its commit stamp, so
+    the index changes exactly when a run's content does: Snakemake 9 takes a newer input
+    under 1 MB as changed only if its checksum changed, and an index of names alone, the
+    same bytes after any rerun, left every table stale behind a recomputed job (helper
+    review, session 7). The same run files give the same bytes; a recomputed run differs at
+    least in its meta's wall time, so the tables that read it rerun, as when they read the
+    run files themselves.
+    """
+    import hashlib
+    import json
+    import zipfile
+
+    from .. import io
+
+    rows = []
+    for out in outs:
+        with zipfile.ZipFile(out) as zf:
+            meta = zf.read("meta.npy")
+        rows.append([os.path.basename(str(out)), hashlib.sha256(meta).hexdigest()])
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    io.write_text_atomic(path, json.dumps({"runs": rows}, indent=0) + "\n")
