@@ -43,10 +43,12 @@ def prepare(commit: str, where: Path) -> tuple[Path, str]:
     subprocess.run(["git", "-C", str(clone), "checkout", "-q", commit], check=True)
     sha = subprocess.run(["git", "-C", str(clone), "rev-parse", "HEAD"], check=True, capture_output=True,
                          text=True).stdout.strip()
-    for extra in WARM:
-        subprocess.run([sys.executable, "-m", "ringbuckle", "simulate", "--pressure", "8", "--t-end", "0.05",
-                        "--quiet", "--out", str(where / "warm.npz"), *extra], env=_env(clone), check=True,
-                       capture_output=True)
+    for extra in WARM:      # the trapezoidal rule's noise run fails (status 1) early: compiled all the same
+        done = subprocess.run([sys.executable, "-m", "ringbuckle", "simulate", "--pressure", "8", "--t-end", "0.05",
+                               "--quiet", "--out", str(where / "warm.npz"), *extra], env=_env(clone),
+                              capture_output=True, text=True)
+        if done.returncode not in (0, 1):
+            raise SystemExit(f"rebuild_ab: warm-up run failed in {clone}: {done.stderr.strip()[-300:]}")
     return clone, sha
 
 
