@@ -32,11 +32,6 @@ if workflow.is_main_process:
 SOLVER = {k: v for k, v in config["solver"].items() if k not in ("steps_per_job", "stepping", "rtol")}
 
 
-def runs_of(group):
-    """Run files of one group of the plan, in plan order."""
-    return [LAYOUT.run(rid) for rid, _ in PLAN[group]]
-
-
 def specs_of(group):
     """(run id, spec) pairs of one group, for the analysis scripts."""
     return [[rid, spec] for rid, spec in PLAN[group]]
@@ -89,9 +84,7 @@ def table_runs(spec):
     """The run files a table rule reads, in plan order (its params.runs)."""
     if spec.specs_only or spec.reads_tables or not spec.groups:
         return []
-    if spec.groups == ("*",):
-        return [LAYOUT.run(rid) for rid in RUNS]
-    return [path for group in spec.groups for path in runs_of(group)]
+    return [LAYOUT.run(rid) for rid, _ in table_specs(spec)]
 
 
 def job_indexes(rids):
@@ -107,9 +100,7 @@ def table_inputs(spec):
     if spec.reads_tables:
         own = {name for _, name in spec.outputs}
         return {pipeline.table_key(n): LAYOUT.result(n) for n in pipeline.TABLES if n not in own}
-    if spec.groups == ("*",):
-        return {"jobs": job_indexes(RUNS), **extra}
-    rids = [rid for group in spec.groups for rid, _ in PLAN[group]]
+    rids = [rid for rid, _ in table_specs(spec)] if spec.groups else []
     return {**({"jobs": job_indexes(rids)} if rids else {}), **extra}
 
 

@@ -17,9 +17,6 @@ import pandas as pd
 from .. import io
 from .runs import as_list, load_runs
 
-#: the modules of table builders, each with its ``TABLE_BUILDERS`` (one entry per study module)
-BUILDER_MODULES = ("tables", "verification", "mode_statistics", "coarsening", "loading_rate",
-                   "long_time", "mode_schemes")
 #: rule name -> the module whose ``TABLE_BUILDERS`` has it. A job imports only that module (and
 #: the claims or provenance only for their rules): importing every study's module cost each
 #: tabulate job about 0.6 s (scipy.optimize, numba's kernels through the loading-rate
@@ -35,6 +32,8 @@ BUILDER_OF = {
     "tabulate_long_time": "long_time",
     "tabulate_schemes": "mode_schemes",
 }
+#: the modules of table builders, each with its ``TABLE_BUILDERS``
+BUILDER_MODULES = tuple(dict.fromkeys(BUILDER_OF.values()))
 
 
 def builder(rule: str):

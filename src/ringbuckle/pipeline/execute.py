@@ -24,6 +24,7 @@ import sys
 import traceback
 from pathlib import Path
 
+from .jobs import write_job_index
 from .specs import run_params, simulate_argv
 
 
@@ -340,8 +341,6 @@ def simulate_batch(specs, outs, cfg_solver: dict | None = None, log=sys.stderr, 
         for out in outs:
             _remove_kept(out, log)
         if index is not None:
-            from .jobs import write_job_index
-
             write_job_index(index, outs)
     print(f"pipeline: {len(outs)} runs in {time.perf_counter() - t0:.1f} s, job status {status}",
           file=log, flush=True)

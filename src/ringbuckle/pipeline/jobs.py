@@ -6,7 +6,7 @@ import math
 import os
 from pathlib import Path
 
-__all__ = ["run_cost", "batches", "job_runtime_minutes", "write_job_index"]
+__all__ = ["run_cost", "batches", "job_runtime_minutes", "write_job_index", "job_index_runs"]
 
 
 def run_cost(spec: dict) -> float:
@@ -157,3 +157,14 @@ def write_job_index(path, outs) -> None:
         rows.append([os.path.basename(str(out)), hashlib.sha256(meta).hexdigest()])
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     io.write_text_atomic(path, json.dumps({"runs": rows}, indent=0) + "\n")
+
+
+def job_index_runs(path) -> set:
+    """The run file names an index of :func:`write_job_index` lists; ``ValueError`` (or ``OSError``)
+    if it cannot be read as one."""
+    import json
+
+    try:
+        return {name for name, _ in json.loads(Path(path).read_text())["runs"]}
+    except (KeyError, TypeError) as exc:
+        raise ValueError(f"{path}: not a job index") from exc

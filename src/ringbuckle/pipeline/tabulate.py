@@ -215,10 +215,12 @@ def rule_inputs(inputs: dict, runs) -> dict:
     missing = [r for r in runs if not os.path.isfile(r)]
     if missing:
         gone = {os.path.basename(r) for r in missing}
+        from .jobs import job_index_runs
+
         for index in ([inputs["jobs"]] if isinstance(inputs.get("jobs"), str) else inputs.get("jobs", [])):
             try:
-                listed = {name for name, _ in json.loads(Path(index).read_text())["runs"]}
-            except (OSError, ValueError, KeyError, TypeError):
+                listed = job_index_runs(index)
+            except (OSError, ValueError):
                 listed = gone                   # unreadable: remove it too, its job reruns
             if listed & gone:
                 Path(index).unlink(missing_ok=True)
