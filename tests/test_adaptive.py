@@ -256,21 +256,30 @@ def test_pipeline_stepping_key_changes_ids_only_when_adaptive():
     assert mode["rtol"] == 1e-6
 
 
-def test_adaptive_stepping_spares_the_studies_of_the_time_step():
-    """Fig. 10 (length error at given (N, dt)), Fig. 11 (BDF2 against the trapezoidal rule at
-    one dt) and the runs saving every step (coarsening) keep fixed steps; the rest is
-    error-controlled."""
+@pytest.mark.parametrize("dense_output", [True, False])
+def test_adaptive_stepping_spares_the_studies_of_the_time_step(dense_output):
+    """Fig. 10 (length error at given (N, dt)) and Fig. 11 (BDF2 against the trapezoidal rule at
+    one dt) keep fixed steps; the noise runs saving every step (coarsening, loading rate, the
+    high-P ensembles) interpolate their frames (``dense``) under ``solver.dense_output``, and
+    keep fixed steps without it; the rest is error-controlled, landing on its frames."""
     import yaml
     from pathlib import Path
 
     cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "workflow/config/paper.yaml").read_text())
     cfg["solver"]["stepping"] = "adaptive"
+    cfg["solver"]["dense_output"] = dense_output
     groups = pipeline.plan(cfg)
+    seen = set()
     for name, items in groups.items():
         for rid, spec in items:
+            every = spec["save_every"] == 1
             # verification: the checks of verification.csv, fixed steps by design (analysis.verification)
-            fixed = name in ("length", "long_time", "long_time_seed", "verification") or spec["save_every"] == 1
+            fixed = (name in ("length", "long_time", "long_time_seed", "verification")
+                     or (every and not (dense_output and spec["init"] == "noise")))
             assert (spec.get("rtol") is None) == fixed, rid
+            assert bool(spec.get("dense")) == (not fixed and every), rid
+            seen.add(bool(spec.get("dense")))
+    assert seen == ({False, True} if dense_output else {False})
 
 
 # -- the contact watch -------------------------------------------------------------------

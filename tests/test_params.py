@@ -45,8 +45,9 @@ def test_spec_keys_and_hash_omissions_come_from_the_declaration():
                               "save_every", "start", "ramp_time", "scheme"}
     # a parameter left at its declared 'omit' value is not in the hash: runs from before it keep theirs
     d = RunParams(pressure=5.0).validate().hash_dict()
-    assert not {"save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme", "noise_nodes", "perturb"} & set(d)
-    assert set(d) | {"save_dt", "rtol", "atol", "dt_max", "ramp_time", "scheme", "noise_nodes",
+    assert not {"save_dt", "rtol", "atol", "dt_max", "dense", "ramp_time", "scheme", "noise_nodes",
+                "perturb"} & set(d)
+    assert set(d) | {"save_dt", "rtol", "atol", "dt_max", "dense", "ramp_time", "scheme", "noise_nodes",
                      "perturb"} == {f.name for f in fields(RunParams)}
 
 
@@ -61,6 +62,25 @@ def test_pipeline_params_are_the_command_line_params():
     direct = run_params(spec, solver)[0]
     assert direct == params_from_argv(simulate_argv(spec, solver) + ["--out", "x.npz"])
     assert direct.result_hash() == params_from_argv(simulate_argv(spec, solver) + ["--out", "x.npz"]).result_hash()
+
+
+def test_a_switch_of_the_spec_is_a_flag_of_the_command_line():
+    """``dense`` (a bool run parameter): in the spec it is ``--dense`` alone, in the run id
+    ``_dense``, and the command line reads back the same parameters and hash."""
+    from ringbuckle.cli.simulate import params_from_argv
+    from ringbuckle.pipeline.specs import run_id, simulate_argv
+
+    spec = {"init": "noise", "pressure": 64.0, "nodes": 64, "dt": 0.001, "t_end": 0.05, "eps": 5e-3, "seed": 1,
+            "mode": None, "alpha0": None, "save_every": 1, "start": "consistent", "ramp_time": 0.0,
+            "scheme": "bdf2", "rtol": 0.01, "dense": True}
+    argv = simulate_argv(spec, {})
+    assert "--dense" in argv and "True" not in argv
+    direct = run_params(spec, {})[0]
+    assert direct.dense and direct == params_from_argv(argv + ["--out", "x.npz"])
+    assert run_id(spec).endswith("_rtol0.01_dense")
+    off = dict(spec, dense=False)
+    assert "--dense" not in simulate_argv(off, {}) and "dense" not in run_id(off)
+    assert run_params(off, {})[0].result_hash() != direct.result_hash()
 
 
 # -- issue 23 item 3: the API validates through the declaration -----------------------------

@@ -27,9 +27,10 @@ PRIORITY = {
 # (its output lock is held by a live process); checked in the main snakemake process only
 if workflow.is_main_process:
     pipeline.execute.refuse_live_writers(LAYOUT.run("x").rsplit("/", 1)[0])
-# the solver options of `ringbuckle simulate` (stepping and rtol are in each run's spec;
+# the solver options of `ringbuckle simulate` (stepping, rtol and dense_output are in each run's spec;
 # how runs are packed into jobs changes no result)
-SOLVER = {k: v for k, v in config["solver"].items() if k not in ("steps_per_job", "stepping", "rtol")}
+SOLVER = {k: v for k, v in config["solver"].items()
+          if k not in ("steps_per_job", "stepping", "rtol", "dense_output")}
 
 
 def specs_of(group):

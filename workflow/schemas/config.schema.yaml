@@ -95,6 +95,15 @@ properties:
           BDF2 (`ringbuckle simulate --rtol`, dt = the first step) for every run
           except those whose study is the time step (Fig. 10's (N, dt) pairs and
           the time schemes of Fig. 11), with the tolerance rtol[init]
+      dense_output:
+        type: boolean
+        default: true
+        description: >
+          with stepping adaptive: the noise runs that save a frame every dt (the
+          coarsening, loading-rate and high-P ensemble runs) take error-controlled
+          steps past their frames, which are interpolated (`ringbuckle simulate
+          --dense`: BDF2's quadratic through its last three levels, the positions
+          put on the length constraint); false = those runs take fixed steps of dt
       rtol:
         type: object
         additionalProperties: false

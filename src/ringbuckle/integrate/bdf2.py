@@ -134,6 +134,31 @@ class BDF2Stepper(TimeStepper):
             return zh[0] + (h / h1) * (zh[0] - zh[1])
         return zh[0].copy()
 
+    def dense(self, t):
+        """``(z, v)`` at a time ``t`` inside the last accepted step: BDF2's dense output.
+
+        The quadratic through the last three levels (the Lagrange polynomial of
+        :meth:`_predict`, here evaluated between the levels), and its derivative, which at
+        the newest level is the scheme's own velocity (`eq:vxdef`, `eq:vydef`); over the
+        first step (two levels) the straight line and backward Euler's velocity. Its error
+        inside a step is of the order of the step's local error (the third derivative
+        times h³), which the controller holds to its tolerance. The positions are not on
+        the length constraint: :func:`~ringbuckle.integrate.projection.project_length`
+        puts them there.
+        """
+        zh, h, h1 = self._zh, self._h_prev, self._h_prev2
+        s = float(t) - self.t                          # in [-h, 0]
+        if len(zh) >= 3 and h1 is not None:
+            a, b = s + h, s + h + h1                   # the Lagrange weights' factors
+            z = (a * b / (h * (h + h1))) * zh[0] - (s * b / (h * h1)) * zh[1] + (s * a / ((h + h1) * h1)) * zh[2]
+            v = (((a + b) / (h * (h + h1))) * zh[0][X:Y + 1] - ((s + b) / (h * h1)) * zh[1][X:Y + 1]
+                 + ((s + a) / ((h + h1) * h1)) * zh[2][X:Y + 1])
+        else:
+            w = (s + h) / h
+            z = w * zh[0] + (1.0 - w) * zh[1]
+            v = (zh[0][X:Y + 1] - zh[1][X:Y + 1]) / h
+        return z, v
+
     def _local_error(self, z, guess, h):
         """Local error of the new positions, ``c (x_n - x_pred)`` (:func:`control.error_constant`).
 

@@ -72,6 +72,8 @@ def _check_fixed(p):
     for name in ("atol", "dt_max"):
         if getattr(p, name) is not None:
             _bad(f"{name} needs rtol (error-controlled steps)")
+    if p.dense:
+        _bad("dense (interpolated frames) needs rtol (error-controlled steps): fixed steps land on every frame")
     if p.save_dt is not None:
         k = p.save_dt / p.dt
         if round(k) < 1 or abs(k - round(k)) > 1e-9 * k:
@@ -158,9 +160,10 @@ def warnings(p) -> list:
 def notes(p) -> list:
     """Things worth saying about a legal choice (printed by ``ringbuckle simulate``, not recorded)."""
     out = []
-    if p.rtol is not None and p.save_dt is None and p.save_every == 1:
+    if p.rtol is not None and p.save_dt is None and p.save_every == 1 and not p.dense:
         out.append(f"--rtol without --save-dt (or --save-every > 1): the steps land on every save time, "
-                   f"every dt = {p.dt:g}, so the error control changes nothing; give --save-dt")
+                   f"every dt = {p.dt:g}, so the error control changes nothing; give --save-dt, or --dense "
+                   f"to interpolate the frames")
     return out
 
 

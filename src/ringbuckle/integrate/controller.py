@@ -79,26 +79,40 @@ class AdaptiveStepping:
             self.refining = float(resume_state["refine_dt_max"])
             self.ctl.dt_max = min(self.ctl.dt_max, params.dt)
         self.total = self.t_final
-        self.describe = (f"error-controlled BDF2, rtol={params.rtol}, snapshots by stepping onto "
-                         f"the multiples of save_dt={params.save_interval:g}")
+        #: dense output (``params.dense``): the save times strictly inside the last step, whose
+        #: frames the recorder interpolates (:meth:`~.bdf2.BDF2Stepper.dense`)
+        self.dense, self.passed = bool(params.dense), []
+        how = ("snapshots interpolated (BDF2's quadratic, then the length projection) at" if self.dense
+               else "snapshots by stepping onto")
+        self.describe = (f"error-controlled BDF2, rtol={params.rtol}, {how} the multiples of "
+                         f"save_dt={params.save_interval:g}")
 
     def running(self, j):
         return self.stepper.t < self.t_final
 
-    def advance(self, j) -> bool:
-        """One accepted step towards the next save time; True if it landed on it."""
+    def save_time(self, k) -> float:
+        """The k-th save time (k = 1, 2, ...; the last is ``t_final``)."""
         p = self.params
-        if self.k_save >= self.n_saves:
-            target = self.t_final
-        elif p.save_dt is None:          # the very numbers j * dt of the fixed-step run
-            target = (self.k_save * p.save_every) * p.dt
-        else:
-            target = self.k_save * self.save_dt
+        if k >= self.n_saves:
+            return self.t_final
+        if p.save_dt is None:            # the very numbers j * dt of the fixed-step run
+            return (k * p.save_every) * p.dt
+        return k * self.save_dt
+
+    def advance(self, j) -> bool:
+        """One accepted step towards the next save time; True if it landed on it.
+
+        With dense output the step goes towards ``t_final`` past the save times: those inside
+        it are left in :attr:`passed`, True if it ended on one."""
         self.pre = (self.stepper.snapshot(), self.k_save)
+        target = self.t_final if self.dense else self.save_time(self.k_save)
         self.stepper.step_adaptive(target, self.ctl)
-        if self.stepper.t == target:
+        t, self.passed = self.stepper.t, []
+        while self.k_save <= self.n_saves and self.save_time(self.k_save) <= t:
             self.k_save += 1
-            return True
+            if self.save_time(self.k_save - 1) == t:
+                return True
+            self.passed.append(self.save_time(self.k_save - 1))
         return False
 
     def redo_finer(self) -> bool:

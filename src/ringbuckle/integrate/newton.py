@@ -129,6 +129,15 @@ class BandedNewton:
     def invalidate(self) -> None:
         self._lu = self._lu_z = self._lu_coef = self._lu_pressure = None
 
+    def project(self, z):
+        """``z`` with its positions on the length constraint (:func:`project_length`, compiled
+        when the kernels are): a new array."""
+        if not self.compiled:
+            return project_length(z, self.ring.ds)
+        zp = np.empty_like(z)
+        _kernels.project_length(np.ascontiguousarray(z), self.ring.ds, PROJECT_MAXITER, PROJECT_CLOSURE, zp)
+        return zp
+
     # -- linear algebra ---------------------------------------------------------
     def factor(self, z, a_coef, pressure, count=True):
         ring = self.ring

@@ -112,6 +112,9 @@ class RunParams:
                             low=0, open_low=True, optional=True, omit=None)
     dt_max: float | None = _p(None, "number", "largest step with --rtol", low=0, open_low=True,
                               optional=True, omit=None)
+    dense: bool = _p(False, "bool", "with --rtol: the steps pass the save times and the frames between are "
+                     "interpolated (BDF2's quadratic through its last three levels), instead of landing on "
+                     "each save time", omit=False, run_id="dense")
     ramp_time: float = _p(0.0, "number", "ramp the pressure linearly from 0 to P over TAU (0: sudden load)",
                           low=0, note=" (0 = sudden load)", omit=0.0, run_id="ramp{}", metavar="TAU")
     scheme: str = _p("bdf2", "choice", "time scheme: bdf2 (the paper's; damps oscillations), "

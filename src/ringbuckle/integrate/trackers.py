@@ -65,10 +65,22 @@ class ContactTracker(Tracker):
 
 
 class RecorderTracker(Tracker):
-    """The load work over the step, and a snapshot at each save time and at the first contact."""
+    """The load work over the step, and a snapshot at each save time and at the first contact.
+
+    With dense output (``AdaptiveStepping.passed``) the save times inside the step are
+    recorded first, each from the scheme's interpolant (:meth:`~.bdf2.BDF2Stepper.dense`)
+    with its positions put on the length constraint
+    (:meth:`~ringbuckle.integrate.newton.BandedNewton.project`), so that a frame's length
+    error is at rounding like a stepped level's; its load work is the trapezoid from the
+    step's start (:meth:`~ringbuckle.model.energy.LoadWork.deferred_at`)."""
 
     def handle(self, ctl):
         st = ctl.stepper
+        for t in getattr(ctl.stepping, "passed", ()):
+            z, v = st.dense(t)
+            z = st.newton.project(z)
+            work, pressure = ctl.work.deferred_at(t, z[0], z[1])
+            ctl.rec.add(t, z, v, work, st, pressure=pressure)
         # after the contact check: a redone contact step must not count its load work twice
         ctl.work.advance(st.t, st.z[0], st.z[1])
         if ctl.snap or ctl.hit:

@@ -152,6 +152,15 @@ class LoadWork:
             return None, float(self.load(t))
         return self.work, None
 
+    def deferred_at(self, t: float, x, y):
+        """:meth:`deferred` at a time ``t`` between the level reached and the next one (positions
+        x, y there: a frame interpolated inside a step), without moving to it: the trapezoid
+        from the level reached, as :meth:`advance` would give."""
+        if self.constant:
+            return None, float(self.load(t))
+        a = float(polygon_area(x, y))
+        return self.work + 0.5 * (float(self.load(self.t)) + float(self.load(t))) * (a - self.area), None
+
     def get_state(self) -> dict:
         return {"work_t": np.array(self.t), "work_area": np.array(self.area), "work": np.array(self.work)}
 

@@ -29,8 +29,11 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
     """A run specification. With ``solver.stepping: adaptive`` it gets ``rtol =
     solver.rtol[init]`` (error-controlled steps, ``dt`` the first one) unless
     ``fixed_dt`` (the studies of the time step itself: Fig. 10's (N, dt) pairs, the
-    time schemes of Fig. 11) or ``save_every == 1`` (a frame every step: the
-    coarsening runs)."""
+    time schemes of Fig. 11). A noise run that saves a frame every ``dt`` (the
+    coarsening, loading-rate and high-P ensemble runs) takes its steps past the
+    frames, which are interpolated (``dense``), under ``solver.dense_output``;
+    without it, and for the seeded runs that save every step (the verification's),
+    fixed steps."""
     spec = {
         "init": init, "pressure": float(pressure), "nodes": int(nodes), "dt": float(dt),
         "t_end": float(t_end), "eps": None, "seed": None, "mode": None, "alpha0": None,
@@ -47,10 +50,13 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
         spec.update(mode=int(mode), alpha0=float(alpha0))
     if perturb:              # explicit seeds [[n, a], ...] on top of the start; only when given
         spec["perturb"] = [[int(n), float(a)] for n, a in perturb]
-    # only then: fixed-step specs are unchanged. A run that saves every step (the coarsening
-    # runs) keeps its fixed steps too: its frames set its steps, error control only adds cost
-    if adaptive(cfg) and not fixed_dt and spec["save_every"] > 1:
-        spec["rtol"] = float(cfg["solver"]["rtol"][init])
+    # only then: fixed-step specs are unchanged. A run that saves every step would land on every
+    # frame: error control only adds cost, unless its frames are interpolated (dense output)
+    if adaptive(cfg) and not fixed_dt:
+        if spec["save_every"] > 1:
+            spec["rtol"] = float(cfg["solver"]["rtol"][init])
+        elif init == "noise" and cfg["solver"].get("dense_output", True):
+            spec.update(rtol=float(cfg["solver"]["rtol"][init]), dense=True)
     return spec
 
 

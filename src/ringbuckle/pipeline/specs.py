@@ -15,14 +15,15 @@ from .config import GROUP_KEYS
 
 #: the order of a run id's parts (the declarations say which parameters enter it, and how)
 ID_ORDER = ("init", "pressure", "nodes", "dt", "t_end", "eps", "seed", "mode", "alpha0", "save_every",
-            "start", "rtol", "ramp_time", "perturb", "scheme", "noise_nodes")
+            "start", "rtol", "dense", "ramp_time", "perturb", "scheme", "noise_nodes")
 #: the order of the ``ringbuckle simulate`` flags of a spec (after the load)
 ARGV_ORDER = ("nodes", "dt", "t_end", "save_every", "start", "init", "eps", "seed", "mode", "alpha0",
-              "rtol", "ramp_time", "scheme", "noise_nodes", "perturb")
+              "rtol", "dense", "ramp_time", "scheme", "noise_nodes", "perturb")
 #: the keys every spec has (the others, unset by default, only when set): the run id's
-#: parameters whose unset value is a value (0.0, "bdf2"), not None or ()
+#: parameters whose unset value is a value (0.0, "bdf2"), not None, () or a switch's False
 SPEC_KEYS = tuple(k for k in ID_ORDER if declarations()[k].omit is _ALWAYS
-                  or declarations()[k].omit not in (None, ()))
+                  or not (declarations()[k].omit is None or declarations()[k].omit is False
+                          or declarations()[k].omit == ()))
 #: the solver options of the config (``solver``) that are run parameters
 SOLVER_KEYS = ("continue_after_contact", "contact_distance")
 
@@ -80,6 +81,8 @@ def simulate_argv(spec: dict, cfg_solver: dict) -> list:
             continue
         if declarations()[name].kind == "modes":
             argv += [a for n, amp in value for a in (flag, f"{int(n)}:{float(amp)!r}")]
+        elif declarations()[name].kind == "bool":     # a switch (given only when set)
+            argv.append(flag)
         else:
             argv += [flag, _text(value)]
     if cfg_solver.get("continue_after_contact"):
@@ -122,6 +125,7 @@ def with_scheme(spec: dict, scheme: str) -> dict:
     out = dict(spec, scheme=scheme)
     if not SCHEMES[scheme].error_estimate:
         out.pop("rtol", None)
+        out.pop("dense", None)
     return out
 
 
