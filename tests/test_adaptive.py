@@ -278,6 +278,8 @@ def test_adaptive_stepping_spares_the_studies_of_the_time_step(dense_output):
                      or (every and not (dense_output and spec["init"] == "noise")))
             assert (spec.get("rtol") is None) == fixed, rid
             assert bool(spec.get("dense")) == (not fixed and every), rid
+            # the dense runs' steps are capped at solver.dense_dt_max (2) times their dt
+            assert spec.get("dt_max") == (2.0 * spec["dt"] if spec.get("dense") else None), rid
             seen.add(bool(spec.get("dense")))
     assert seen == ({False, True} if dense_output else {False})
 

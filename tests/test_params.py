@@ -72,12 +72,12 @@ def test_a_switch_of_the_spec_is_a_flag_of_the_command_line():
 
     spec = {"init": "noise", "pressure": 64.0, "nodes": 64, "dt": 0.001, "t_end": 0.05, "eps": 5e-3, "seed": 1,
             "mode": None, "alpha0": None, "save_every": 1, "start": "consistent", "ramp_time": 0.0,
-            "scheme": "bdf2", "rtol": 0.01, "dense": True}
+            "scheme": "bdf2", "rtol": 0.01, "dense": True, "dt_max": 0.002}
     argv = simulate_argv(spec, {})
     assert "--dense" in argv and "True" not in argv
     direct = run_params(spec, {})[0]
     assert direct.dense and direct == params_from_argv(argv + ["--out", "x.npz"])
-    assert run_id(spec).endswith("_rtol0.01_dense")
+    assert run_id(spec).endswith("_rtol0.01_dense_dtmax0.002")
     off = dict(spec, dense=False)
     assert "--dense" not in simulate_argv(off, {}) and "dense" not in run_id(off)
     assert run_params(off, {})[0].result_hash() != direct.result_hash()

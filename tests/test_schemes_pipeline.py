@@ -60,12 +60,12 @@ def test_rattle_switches_the_fig3_and_fig4_runs_and_nothing_else(name):
             continue
         assert len(rattle[group]) == len(bdf2[group])
         for (rid, spec), (_, ref) in zip(rattle[group], bdf2[group]):
-            assert spec["scheme"] == "rattle" and "rtol" not in spec and "dense" not in spec
+            assert spec["scheme"] == "rattle" and not {"rtol", "dense", "dt_max"} & set(spec)
             assert rid.endswith("_rattle")
             # fixed macro steps at the BDF2 run's dt (resolution.dt), same frames and length
             assert spec["dt"] == ref["dt"] == cfg["resolution"]["dt"]
-            assert {k: v for k, v in spec.items() if k not in ("scheme", "rtol", "dense")} == \
-                   {k: v for k, v in ref.items() if k not in ("scheme", "rtol", "dense")}
+            assert {k: v for k, v in spec.items() if k not in ("scheme", "rtol", "dense", "dt_max")} == \
+                   {k: v for k, v in ref.items() if k not in ("scheme", "rtol", "dense", "dt_max")}
             assert simulate_argv(spec, cfg["solver"])[-2:] == ["--scheme", "rattle"]
 
 

@@ -8,7 +8,9 @@ solver:                   # options of every `ringbuckle simulate` call
   start: consistent       # project the initial shape onto the discrete constraint (no force spike at t = 0)
   continue_after_contact: false  # stop each run at the first self-contact (the model has no contact force)
   contact_distance: null  # self-contact tolerance; null = the solver's default
-  stepping: adaptive      # error-controlled BDF2 (dt = first step), except Fig. 10, Fig. 11 and runs saving every step; fixed = the paper's dt everywhere
+  stepping: adaptive      # error-controlled BDF2 (dt = first step), except Fig. 10 and Fig. 11; fixed = the paper's dt everywhere
+  dense_output: true      # noise runs with a frame every dt: steps past the frames, frames interpolated (false: fixed steps)
+  dense_dt_max: 2.0       # their largest step, in units of dt (the contact's modes are above the error norm's cutoff)
   rtol:                   # tolerances of the adaptive steps, per kind of run
     noise: 1.0e-2         # noise runs: lobe counts, first-visible and contact times to 1 %
     mode: 1.0e-5          # seeded runs: growth rates to 0.03 % (benchmarks/adaptive.py)

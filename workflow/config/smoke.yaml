@@ -9,7 +9,9 @@ solver:                   # options of every `ringbuckle simulate` call
   start: consistent       # consistent start, as in the paper build
   continue_after_contact: false  # stop at the first self-contact
   contact_distance: null  # the solver's default tolerance
-  stepping: adaptive      # as the paper build: error-controlled BDF2 except Fig. 10, Fig. 11 and runs saving every step
+  stepping: adaptive      # as the paper build: error-controlled BDF2 except Fig. 10 and Fig. 11
+  dense_output: true      # as the paper build: noise runs with a frame every dt interpolate their frames
+  dense_dt_max: 2.0       # their largest step, in units of dt
   rtol:                   # tolerances of the adaptive steps, per kind of run
     noise: 1.0e-2         # noise runs: lobe counts, first-visible and contact times to 1 %
     mode: 1.0e-5          # seeded runs: growth rates to 0.03 % (benchmarks/adaptive.py)

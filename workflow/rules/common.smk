@@ -30,7 +30,7 @@ if workflow.is_main_process:
 # the solver options of `ringbuckle simulate` (stepping, rtol and dense_output are in each run's spec;
 # how runs are packed into jobs changes no result)
 SOLVER = {k: v for k, v in config["solver"].items()
-          if k not in ("steps_per_job", "stepping", "rtol", "dense_output")}
+          if k not in ("steps_per_job", "stepping", "rtol", "dense_output", "dense_dt_max")}
 
 
 def specs_of(group):

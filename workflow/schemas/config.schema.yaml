@@ -104,6 +104,15 @@ properties:
           steps past their frames, which are interpolated (`ringbuckle simulate
           --dense`: BDF2's quadratic through its last three levels, the positions
           put on the length constraint); false = those runs take fixed steps of dt
+      dense_dt_max:
+        type: number
+        minimum: 1
+        default: 2.0
+        description: >
+          the largest step of those runs, in units of their dt. The error norm sees the
+          modes up to its cutoff; the contact and the crests are made of higher ones:
+          uncapped (rtol 1e-2) the contact came 0.8-4.7 % early at P = 64-256, at 2 dt
+          within 0.05-0.4 % of the converged time, in half the steps of dt
       rtol:
         type: object
         additionalProperties: false

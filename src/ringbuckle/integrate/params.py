@@ -111,7 +111,7 @@ class RunParams:
     atol: float | None = _p(None, "number", "absolute position tolerance with --rtol (default 1e-6 x rtol)",
                             low=0, open_low=True, optional=True, omit=None)
     dt_max: float | None = _p(None, "number", "largest step with --rtol", low=0, open_low=True,
-                              optional=True, omit=None)
+                              optional=True, omit=None, run_id="dtmax{}")
     dense: bool = _p(False, "bool", "with --rtol: the steps pass the save times and the frames between are "
                      "interpolated (BDF2's quadratic through its last three levels), instead of landing on "
                      "each save time", omit=False, run_id="dense")

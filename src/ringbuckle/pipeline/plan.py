@@ -31,9 +31,9 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
     ``fixed_dt`` (the studies of the time step itself: Fig. 10's (N, dt) pairs, the
     time schemes of Fig. 11). A noise run that saves a frame every ``dt`` (the
     coarsening, loading-rate and high-P ensemble runs) takes its steps past the
-    frames, which are interpolated (``dense``), under ``solver.dense_output``;
-    without it, and for the seeded runs that save every step (the verification's),
-    fixed steps."""
+    frames, which are interpolated (``dense``), under ``solver.dense_output``, its
+    steps at most ``solver.dense_dt_max`` times ``dt``; without it, and for the
+    seeded runs that save every step (the verification's), fixed steps."""
     spec = {
         "init": init, "pressure": float(pressure), "nodes": int(nodes), "dt": float(dt),
         "t_end": float(t_end), "eps": None, "seed": None, "mode": None, "alpha0": None,
@@ -56,7 +56,10 @@ def _spec(cfg, *, init, pressure, nodes, dt, t_end, save_every, eps=None, seed=N
         if spec["save_every"] > 1:
             spec["rtol"] = float(cfg["solver"]["rtol"][init])
         elif init == "noise" and cfg["solver"].get("dense_output", True):
-            spec.update(rtol=float(cfg["solver"]["rtol"][init]), dense=True)
+            # the cap: the contact and the crests are made of modes above the error norm's
+            # cutoff, which the controller does not see (docs/solver.md, dense output)
+            spec.update(rtol=float(cfg["solver"]["rtol"][init]), dense=True,
+                        dt_max=float(cfg["solver"].get("dense_dt_max", 2.0)) * float(dt))
     return spec
 
 

@@ -15,10 +15,10 @@ from .config import GROUP_KEYS
 
 #: the order of a run id's parts (the declarations say which parameters enter it, and how)
 ID_ORDER = ("init", "pressure", "nodes", "dt", "t_end", "eps", "seed", "mode", "alpha0", "save_every",
-            "start", "rtol", "dense", "ramp_time", "perturb", "scheme", "noise_nodes")
+            "start", "rtol", "dense", "dt_max", "ramp_time", "perturb", "scheme", "noise_nodes")
 #: the order of the ``ringbuckle simulate`` flags of a spec (after the load)
 ARGV_ORDER = ("nodes", "dt", "t_end", "save_every", "start", "init", "eps", "seed", "mode", "alpha0",
-              "rtol", "dense", "ramp_time", "scheme", "noise_nodes", "perturb")
+              "rtol", "dense", "dt_max", "ramp_time", "scheme", "noise_nodes", "perturb")
 #: the keys every spec has (the others, unset by default, only when set): the run id's
 #: parameters whose unset value is a value (0.0, "bdf2"), not None, () or a switch's False
 SPEC_KEYS = tuple(k for k in ID_ORDER if declarations()[k].omit is _ALWAYS
@@ -126,6 +126,7 @@ def with_scheme(spec: dict, scheme: str) -> dict:
     if not SCHEMES[scheme].error_estimate:
         out.pop("rtol", None)
         out.pop("dense", None)
+        out.pop("dt_max", None)
     return out
 
 
