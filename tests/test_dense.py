@@ -140,3 +140,15 @@ def test_dense_without_error_control_is_refused_in_one_line(argv, words, capsys,
                      "--out", str(tmp_path / "x.npz")])
     err = capsys.readouterr().err
     assert code != 0 and words in err and "Traceback" not in err
+
+
+def test_the_compiled_error_norm_is_numpys_rfft_norm():
+    """Reference: the rfft form of ``ErrorNorm`` (Parseval over the modes k <= k_c). The direct
+    DFT sums the same terms in another order: 1e-13 relative is ~500 ulps of sums of 256 terms."""
+    rng = np.random.default_rng(1)
+    err, xy = 1e-4 * rng.normal(size=(2, 256)), rng.normal(size=(2, 256))
+    slow, fast = ErrorNorm(256, 64.0, 1e-2, 1e-8), ErrorNorm(256, 64.0, 1e-2, 1e-8, compiled=True)
+    assert fast.rms(err) == pytest.approx(slow.rms(err), rel=1e-13)
+    assert fast(err, xy) == pytest.approx(slow(err, xy), rel=1e-13)
+    assert fast.last_scale == pytest.approx(slow.last_scale, rel=1e-13)
+    assert fast.scale(xy) == pytest.approx(slow.scale(xy), rel=1e-13)

@@ -34,9 +34,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._numba import njit
 from ..model.physics import X, Y
 from . import control
 from .base import TimeStepper
+
+
+@njit(cache=True)
+def _combine(z0, z1, z2, w, d, z, v):
+    """``z = w0 z0 + w1 z1 + w2 z2`` and ``v`` the same with ``d`` over the positions (rows 0, 1):
+    the dense output of :meth:`BDF2Stepper.dense` in one compiled pass (a numpy expression of
+    the three levels took 50 us a frame at N = 256, a run that saves every dt two frames a step)."""
+    for e in range(z0.shape[0]):
+        for i in range(z0.shape[1]):
+            z[e, i] = w[0] * z0[e, i] + w[1] * z1[e, i] + w[2] * z2[e, i]
+            if e < 2:
+                v[e, i] = d[0] * z0[e, i] + d[1] * z1[e, i] + d[2] * z2[e, i]
 
 
 class BDF2Stepper(TimeStepper):
@@ -150,13 +163,15 @@ class BDF2Stepper(TimeStepper):
         s = float(t) - self.t                          # in [-h, 0]
         if len(zh) >= 3 and h1 is not None:
             a, b = s + h, s + h + h1                   # the Lagrange weights' factors
-            z = (a * b / (h * (h + h1))) * zh[0] - (s * b / (h * h1)) * zh[1] + (s * a / ((h + h1) * h1)) * zh[2]
-            v = (((a + b) / (h * (h + h1))) * zh[0][X:Y + 1] - ((s + b) / (h * h1)) * zh[1][X:Y + 1]
-                 + ((s + a) / ((h + h1) * h1)) * zh[2][X:Y + 1])
+            w = np.array([a * b / (h * (h + h1)), -s * b / (h * h1), s * a / ((h + h1) * h1)])
+            d = np.array([(a + b) / (h * (h + h1)), -(s + b) / (h * h1), (s + a) / ((h + h1) * h1)])
+            levels = (zh[0], zh[1], zh[2])
         else:
-            w = (s + h) / h
-            z = w * zh[0] + (1.0 - w) * zh[1]
-            v = (zh[0][X:Y + 1] - zh[1][X:Y + 1]) / h
+            w = np.array([(s + h) / h, -s / h, 0.0])
+            d = np.array([1.0 / h, -1.0 / h, 0.0])
+            levels = (zh[0], zh[1], zh[1])
+        z, v = np.empty_like(zh[0]), np.empty((2, zh[0].shape[1]))
+        _combine(*levels, w, d, z, v)
         return z, v
 
     def _local_error(self, z, guess, h):

@@ -122,9 +122,13 @@ def land(h_want: float, remaining: float, reach: float = 0.0) -> float:
 
 
 class ErrorNorm:
-    """Low-pass, shape-relative RMS norm of a position error (module docstring)."""
+    """Low-pass, shape-relative RMS norm of a position error (module docstring).
 
-    def __init__(self, nodes: int, pressure: float, rtol: float, atol: float):
+    ``compiled``: the modes k <= k_c by a direct DFT in one compiled call
+    (:func:`~ringbuckle.integrate._kernels.lowpass_rms`, 8 us at N = 256) instead of numpy's
+    rfft and the Python around it (about 150 us a step); the same sums to rounding."""
+
+    def __init__(self, nodes: int, pressure: float, rtol: float, atol: float, compiled: bool = False):
         self.nodes = int(nodes)
         self.k_c = cutoff(pressure, nodes)
         self.rtol, self.atol = float(rtol), float(atol)
@@ -136,14 +140,25 @@ class ErrorNorm:
         self._w_shape = w.copy()
         self._w_shape[:2] = 0.0                  # k = 0, 1: rigid motions and the circle
         self.last_scale = None                   # atol + rtol A of the last positions seen
+        self._dft = None
+        if compiled:                             # cos and sin of 2 pi k i / N, k <= k_c
+            phase = 2.0 * np.pi / nodes * np.outer(np.arange(self.k_c + 1), np.arange(nodes))
+            self._dft = (np.cos(phase), np.sin(phase))
 
     def _ms(self, f, w):
         c = np.fft.rfft(f, axis=-1)[..., : self.k_c + 1] / self.nodes
         return float(np.sum((c.real ** 2 + c.imag ** 2) * w))
 
+    def _rms(self, f, w) -> float:
+        """sqrt(mean square / 2) of the (2, N) ``f`` over the modes k <= k_c, weighted by ``w``."""
+        if self._dft is None:
+            return math.sqrt(0.5 * self._ms(f, w))
+        from . import _kernels
+        return float(_kernels.lowpass_rms(np.ascontiguousarray(f), *self._dft, w))
+
     def rms(self, err_xy: np.ndarray) -> float:
         """The low-pass RMS of a (2, N) position error (unscaled: units of the radius)."""
-        return math.sqrt(0.5 * self._ms(err_xy, self._w_err))
+        return self._rms(err_xy, self._w_err)
 
     def newton_tolerance(self, z) -> float:
         """Newton's position tolerance under error control: κ (atol + rtol A) (:mod:`.stopping`)."""
@@ -152,7 +167,7 @@ class ErrorNorm:
 
     def scale(self, xy: np.ndarray) -> float:
         """The absolute position tolerance ``atol + rtol * A`` for the positions ``xy`` (2, N)."""
-        a = math.sqrt(0.5 * self._ms(xy, self._w_shape))
+        a = self._rms(xy, self._w_shape)
         self.last_scale = self.atol + self.rtol * a
         return self.last_scale
 
@@ -161,6 +176,10 @@ class ErrorNorm:
 
         Also keeps the scale in ``last_scale`` (Newton's tolerance of the next step reads it).
         """
+        if self._dft is not None:
+            e = self._rms(err_xy, self._w_err)
+            self.last_scale = self.atol + self.rtol * self._rms(xy, self._w_shape)
+            return e / self.last_scale
         # one rfft of the four rows: the same coefficients as two calls of _ms, half the calls
         c = np.fft.rfft(np.concatenate((err_xy, xy)), axis=-1)[:, : self.k_c + 1] / self.nodes
         p = c.real ** 2 + c.imag ** 2
@@ -186,22 +205,13 @@ class StepError:
     refresh_on_updates = True
 
     def __init__(self, nodes: int, pressure: float, compiled: bool = False):
-        self.norm = ErrorNorm(nodes, pressure, 1.0, 0.0)
+        # compiled: the norm's modes as a direct DFT (_kernels.lowpass_rms)
+        self.norm = ErrorNorm(nodes, pressure, 1.0, 0.0, compiled=compiled)
         self.last = None               # low-pass RMS of the last full step's local error
-        self._dft = None
-        if compiled:                   # the norm's modes as a direct DFT (_kernels.lowpass_rms)
-            phase = 2.0 * np.pi / nodes * np.outer(np.arange(self.norm.k_c + 1), np.arange(nodes))
-            self._dft = (np.cos(phase), np.sin(phase), np.ascontiguousarray(self.norm._w_err))
 
     def observe(self, est) -> None:
         """Record the local error estimate of an accepted step (None: none, the floor next)."""
-        if est is None:
-            self.last = None
-        elif self._dft is not None:
-            from . import _kernels
-            self.last = float(_kernels.lowpass_rms(np.ascontiguousarray(est), *self._dft))
-        else:
-            self.last = self.norm.rms(est)
+        self.last = None if est is None else self.norm.rms(est)
 
     def newton_tolerance(self, z) -> float | None:
         if not self.last:
@@ -260,8 +270,9 @@ class ErrorControl:
     """Error-controlled step sizes: the norm, the tolerances and ``dt_max``."""
 
     def __init__(self, nodes: int, pressure: float, rtol: float, atol: float | None = None,
-                 dt_max: float | None = None):
-        self.norm = ErrorNorm(nodes, pressure, rtol, ATOL_PER_RTOL * rtol if atol is None else atol)
+                 dt_max: float | None = None, compiled: bool = False):
+        self.norm = ErrorNorm(nodes, pressure, rtol, ATOL_PER_RTOL * rtol if atol is None else atol,
+                              compiled=compiled)
         self.dt_max = math.inf if dt_max is None else float(dt_max)
 
     def factor(self, err: float) -> float:

@@ -68,7 +68,8 @@ class AdaptiveStepping:
 
     def __init__(self, stepper, params, resume_state=None):
         self.stepper, self.params = stepper, params
-        self.ctl = ErrorControl(params.nodes, params.pressure, params.rtol, params.atol, params.dt_max)
+        self.ctl = ErrorControl(params.nodes, params.pressure, params.rtol, params.atol, params.dt_max,
+                                compiled=stepper.compiled)
         self.save_dt = params.save_interval
         self.t_final = params.n_steps * params.dt
         self.n_saves = max(1, math.ceil(self.t_final / self.save_dt * (1.0 - 1e-12)))
