@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from benchtable import write_table  # noqa: E402
 
 WARM = [["--scheme", "bdf2"], ["--scheme", "rattle"], ["--scheme", "trapezoidal"],
-        ["--rtol", "1e-2", "--save-dt", "0.01"]]
+        ["--rtol", "1e-2", "--save-dt", "0.01"], ["--rtol", "1e-2", "--dense", "--dt-max", "0.002"]]
 
 
 def _env(clone: Path) -> dict:
@@ -47,6 +47,8 @@ def prepare(commit: str, where: Path) -> tuple[Path, str]:
         done = subprocess.run([sys.executable, "-m", "ringbuckle", "simulate", "--pressure", "8", "--t-end", "0.05",
                                "--quiet", "--out", str(where / "warm.npz"), *extra], env=_env(clone),
                               capture_output=True, text=True)
+        if extra[-3:] == ["--dense", "--dt-max", "0.002"] and done.returncode == 2 and "--dense" in done.stderr:
+            continue        # a commit from before dense output (session 8): nothing to compile
         if done.returncode not in (0, 1):
             raise SystemExit(f"rebuild_ab: warm-up run failed in {clone}: {done.stderr.strip()[-300:]}")
     return clone, sha
