@@ -92,6 +92,8 @@ tables:
       ramp_time: {kind: float, tol: exact, digits: ~}
       scheme: ~
       rtol: {kind: float, tol: exact, digits: ~}
+      dense: {kind: category}
+      dt_max: {kind: float, tol: exact, digits: ~}
       status: ~
       message: {kind: text, report_only: true, why: "restates contact_time (judged) in words, to 4 digits"}
       contact_time: ~
