@@ -80,3 +80,22 @@ def interrupt_and_resume(params, at_step, out, monkeypatch):
     cut = simulate(params, out=out, progress=False)
     monkeypatch.setattr(run_mod.ProgressBar, "update", update)
     return ref, cut, resume(out, progress=False)
+
+
+class StopAfter:
+    """Stands in for ``run._Interrupt``: 'receives SIGTERM' after k checks of the flag (the resume
+    tests of error-controlled runs, whose progress counts time, not steps)."""
+
+    def __init__(self, k):
+        self.k = k
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    @property
+    def signal(self):
+        self.k -= 1
+        return "SIGTERM" if self.k < 0 else None

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import StopAfter
 
 from ringbuckle import pipeline
 from ringbuckle.analysis import measure as dg
@@ -168,35 +169,17 @@ def test_forced_newton_failure_under_error_control(monkeypatch, step_sizes):
 
 # -- determinism and resume --------------------------------------------------------------
 
-class _StopAfter:
-    """Stands in for run._Interrupt: 'receives SIGTERM' after k checks of the flag."""
-
-    def __init__(self, k):
-        self.k = k
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-    @property
-    def signal(self):
-        self.k -= 1
-        return "SIGTERM" if self.k < 0 else None
-
-
 def test_adaptive_resume_is_bit_identical(tmp_path, monkeypatch):
     kw = {**NOISE, "rtol": 1e-3}
     ref = sim(**kw)
     again = sim(**kw)
     for k in FIELDS:
         assert np.array_equal(getattr(ref, k), getattr(again, k)), k   # deterministic
-    monkeypatch.setattr(run_mod, "_Interrupt", lambda: _StopAfter(37))
+    monkeypatch.setattr(run_mod, "_Interrupt", lambda: StopAfter(37))
     out = tmp_path / "cut.npz"
     cut = simulate(RunParams(**kw), out=out, progress=False)
     assert cut.status == "interrupted" and 0 < cut.meta["t_reached"] < kw["t_end"]
-    monkeypatch.setattr(run_mod, "_Interrupt", lambda: _StopAfter(10 ** 9))
+    monkeypatch.setattr(run_mod, "_Interrupt", lambda: StopAfter(10 ** 9))
     done = resume(out, progress=False)
     assert done.status == "completed"
     assert np.array_equal(done.t, ref.t)

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import StopAfter
 
 from ringbuckle.cli import main as cli_main
 from ringbuckle.integrate import run as run_mod
@@ -84,35 +85,17 @@ def test_dense_frames_are_at_the_fixed_runs_times_and_as_accurate_as_landed_ones
     assert out[1e-4] < 0.5 * out[1e-2]
 
 
-class _StopAfter:
-    """Stands in for run._Interrupt: 'receives SIGTERM' after k checks of the flag."""
-
-    def __init__(self, k):
-        self.k = k
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-    @property
-    def signal(self):
-        self.k -= 1
-        return "SIGTERM" if self.k < 0 else None
-
-
 def test_a_dense_run_resumes_bit_for_bit(tmp_path, monkeypatch):
     """Reference: the same run uninterrupted (and a second one: deterministic)."""
     kw = dict(rtol=1e-2, dense=True)
     ref, again = sim(**kw), sim(**kw)
     for k in FIELDS:
         assert np.array_equal(getattr(ref, k), getattr(again, k)), k
-    monkeypatch.setattr(run_mod, "_Interrupt", lambda: _StopAfter(17))
+    monkeypatch.setattr(run_mod, "_Interrupt", lambda: StopAfter(17))
     out = tmp_path / "cut.npz"
     cut = simulate(RunParams(**{**BASE, **kw}), out=out, progress=False)
     assert cut.status == "interrupted" and 0 < cut.meta["t_reached"] < BASE["t_end"]
-    monkeypatch.setattr(run_mod, "_Interrupt", lambda: _StopAfter(10 ** 9))
+    monkeypatch.setattr(run_mod, "_Interrupt", lambda: StopAfter(10 ** 9))
     done = resume(out, progress=False)
     for k in FIELDS:
         assert np.array_equal(getattr(done, k), getattr(ref, k)), k
