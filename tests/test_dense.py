@@ -85,18 +85,26 @@ def test_dense_frames_are_at_the_fixed_runs_times_and_as_accurate_as_landed_ones
     assert out[1e-4] < 0.5 * out[1e-2]
 
 
-def test_a_dense_run_resumes_bit_for_bit(tmp_path, monkeypatch):
+@pytest.mark.parametrize("kw, at", [
+    (dict(rtol=1e-2, dense=True), 17),
+    # a ramped run to contact cut at its 30th step: before the error norm's last scale was kept
+    # in the run's state, the resumed step computed Newton's tolerance from the predictor and
+    # the run left the uninterrupted one from t = 0.08 on (found by review)
+    (dict(pressure=128.0, t_end=0.4, seed=0, rtol=1e-2, dense=True, ramp_time=0.05), 30),
+    (dict(rtol=1e-3, save_every=10), 30),
+])
+def test_a_dense_run_resumes_bit_for_bit(tmp_path, monkeypatch, kw, at):
     """Reference: the same run uninterrupted (and a second one: deterministic)."""
-    kw = dict(rtol=1e-2, dense=True)
     ref, again = sim(**kw), sim(**kw)
     for k in FIELDS:
         assert np.array_equal(getattr(ref, k), getattr(again, k)), k
-    monkeypatch.setattr(run_mod, "_Interrupt", lambda: StopAfter(17))
+    monkeypatch.setattr(run_mod, "_Interrupt", lambda: StopAfter(at))
     out = tmp_path / "cut.npz"
     cut = simulate(RunParams(**{**BASE, **kw}), out=out, progress=False)
-    assert cut.status == "interrupted" and 0 < cut.meta["t_reached"] < BASE["t_end"]
+    assert cut.status == "interrupted" and 0 < cut.meta["t_reached"] < kw.get("t_end", BASE["t_end"])
     monkeypatch.setattr(run_mod, "_Interrupt", lambda: StopAfter(10 ** 9))
     done = resume(out, progress=False)
+    assert done.status == ref.status
     for k in FIELDS:
         assert np.array_equal(getattr(done, k), getattr(ref, k)), k
 

@@ -157,7 +157,12 @@ class BDF2Stepper(TimeStepper):
         inside a step is of the order of the step's local error (the third derivative
         times h³), which the controller holds to its tolerance. The positions are not on
         the length constraint: :func:`~ringbuckle.integrate.projection.project_length`
-        puts them there.
+        puts them there. Over the first two steps the oldest level is the stepper's start,
+        whose forces are the first Newton guess (the circle's at P(dt)), not the rest forces
+        the t = 0 frame reports (the load is switched on at t = 0, where the force jumps), so
+        a frame inside them (only when frames come faster than dt) has its forces, not its
+        positions, interpolated towards that guess (found by review; the pipeline's frames
+        fall on those steps' ends).
         """
         zh, h, h1 = self._zh, self._h_prev, self._h_prev2
         s = float(t) - self.t                          # in [-h, 0]

@@ -79,6 +79,11 @@ class AdaptiveStepping:
         if resume_state is not None and "refine_dt_max" in resume_state:
             self.refining = float(resume_state["refine_dt_max"])
             self.ctl.dt_max = min(self.ctl.dt_max, params.dt)
+        if resume_state is not None and "norm_last_scale" in resume_state:
+            # the scale of the last accepted positions, which the next step's Newton tolerance
+            # reads (ErrorNorm.newton_tolerance): without it a resumed run computed it from the
+            # predictor and could stop one iteration apart (not bit for bit)
+            self.ctl.norm.last_scale = float(resume_state["norm_last_scale"])
         self.total = self.t_final
         #: dense output (``params.dense``): the save times strictly inside the last step, whose
         #: frames the recorder interpolates (:meth:`~.bdf2.BDF2Stepper.dense`)
@@ -141,6 +146,8 @@ class AdaptiveStepping:
         out = {"save_index": np.array(self.k_save)}
         if self.refining is not None:
             out["refine_dt_max"] = np.array(self.refining)
+        if self.ctl.norm.last_scale is not None:
+            out["norm_last_scale"] = np.array(self.ctl.norm.last_scale)
         return out
 
 
