@@ -177,9 +177,7 @@ class ErrorNorm:
         Also keeps the scale in ``last_scale`` (Newton's tolerance of the next step reads it).
         """
         if self._dft is not None:
-            e = self._rms(err_xy, self._w_err)
-            self.last_scale = self.atol + self.rtol * self._rms(xy, self._w_shape)
-            return e / self.last_scale
+            return self._rms(err_xy, self._w_err) / self.scale(xy)
         # one rfft of the four rows: the same coefficients as two calls of _ms, half the calls
         c = np.fft.rfft(np.concatenate((err_xy, xy)), axis=-1)[:, : self.k_c + 1] / self.nodes
         p = c.real ** 2 + c.imag ** 2

@@ -25,6 +25,7 @@ class FixedStepping:
     """Steps of ``dt``, the n-th ending at ``n dt`` exactly; a snapshot every ``save_every`` steps."""
 
     adaptive = False
+    passed = ()          # save times inside the last step (dense output): never, at fixed steps
 
     def __init__(self, stepper, params, j0):
         self.stepper, self.dt, self.j0 = stepper, params.dt, j0
@@ -114,11 +115,14 @@ class AdaptiveStepping:
         target = self.t_final if self.dense else self.save_time(self.k_save)
         self.stepper.step_adaptive(target, self.ctl)
         t, self.passed = self.stepper.t, []
-        while self.k_save <= self.n_saves and self.save_time(self.k_save) <= t:
+        while self.k_save <= self.n_saves:
+            ts = self.save_time(self.k_save)
+            if ts > t:
+                break
             self.k_save += 1
-            if self.save_time(self.k_save - 1) == t:
+            if ts == t:
                 return True
-            self.passed.append(self.save_time(self.k_save - 1))
+            self.passed.append(ts)
         return False
 
     def redo_finer(self) -> bool:

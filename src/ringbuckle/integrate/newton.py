@@ -282,7 +282,7 @@ class BandedNewton:
                 if eta * dx <= tol:
                     self.stats.tolerance_stops += 1
                     self._theta = theta if k > 0 else np.inf
-                    return True, project_length(znew, self.ring.ds), k + 1, ""
+                    return True, self.project(znew), k + 1, ""
                 dx_prev = dx
             z = znew
         return False, z, self.max_iter, f"no convergence in {self.max_iter} Newton iterations"
@@ -312,9 +312,7 @@ class BandedNewton:
         if out == _kernels.TOLERANCE:
             self.stats.tolerance_stops += 1
             self._theta = dx
-            zp = np.empty_like(z)
-            _kernels.project_length(z, ring.ds, PROJECT_MAXITER, PROJECT_CLOSURE, zp)
-            return True, zp, nit, ""
+            return True, self.project(z), nit, ""
         if out in (_kernels.CONVERGED, _kernels.STALLED):
             return True, z, nit, ""
         msg = {_kernels.NONFINITE: "non-finite residual", _kernels.DIVERGED: "Newton diverged"}

@@ -76,7 +76,7 @@ class RecorderTracker(Tracker):
 
     def handle(self, ctl):
         st = ctl.stepper
-        for t in getattr(ctl.stepping, "passed", ()):
+        for t in ctl.stepping.passed:
             z, v = st.dense(t)
             z = st.newton.project(z)
             work, pressure = ctl.work.deferred_at(t, z[0], z[1])
